@@ -1,0 +1,202 @@
+"""The ``modcad`` command: a thin shell over the library.
+
+Bad input (unknown design, broken file, wrong option) gives one message on
+stderr naming the culprit and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from enum import Enum
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+from rich.tree import Tree
+
+from modcad.configuration.configuration import Configuration
+from modcad.errors import ModcadError
+
+app = typer.Typer(
+    help="Compositional design and verification for modular robots.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+)
+console = Console()
+
+DesignArgument = Annotated[str, typer.Argument(help="a library design name (car) or a design file path")]
+
+
+class ExportFormat(str, Enum):
+    yaml = "yaml"
+    json = "json"
+    urdf = "urdf"
+
+
+def _summary(config: Configuration) -> dict[str, Any]:
+    return {
+        "name": config.name,
+        "description": config.description,
+        "order": config.order,
+        "modules": config.module_count,
+        "joints": config.joint_count,
+        "behaviors": sorted(config.behaviors),
+    }
+
+
+@app.command()
+def library(as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False) -> None:
+    """List every design of the standard library."""
+    from modcad.library import library_names
+    from modcad.loading import load
+
+    designs = sorted((load(n) for n in library_names()), key=lambda c: (c.order, c.name))
+    if as_json:
+        print(json.dumps([_summary(c) for c in designs], indent=2))
+        return
+    table = Table(title="modcad standard library")
+    for column in ("name", "order", "modules", "joints", "behaviors", "description"):
+        table.add_column(column, overflow="fold")
+    for c in designs:
+        table.add_row(c.name, str(c.order), str(c.module_count), str(c.joint_count),
+                      ", ".join(sorted(c.behaviors)) or "-", c.description)
+    console.print(table)
+
+
+def _tree_json(config: Configuration) -> dict[str, Any]:
+    out: dict[str, Any] = {"design": config.name, "order": config.order, "modules": config.module_count}
+    if config.parts:
+        out["parts"] = {instance: _tree_json(part) for instance, part in config.parts}
+    return out
+
+
+def _tree(config: Configuration, label: str) -> Tree:
+    if config.is_module:
+        return Tree(f"[bold]{label}[/]: {config.name}")
+    tree = Tree(f"[bold]{label}[/]: {config.name} (order {config.order}, {config.module_count} modules)")
+    for instance, part in config.parts:
+        tree.add(_tree(part, instance))
+    return tree
+
+
+@app.command()
+def show(design: DesignArgument, as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False) -> None:
+    """Show a design: its composition tree, counts, order, connections and behaviors."""
+    from modcad.loading import load
+
+    config = load(design)
+    facts = _summary(config) | {
+        "mass_kg": round(config.mass, 4),
+        "root": config.root,
+        "composition": _tree_json(config),
+        "connections": [[c.face_a, c.face_b, c.offset_deg] for c in config.connections],
+        "loops": [str(e.connection) for e in config.kinematics.loop_edges],
+        "free_faces": len(config.free_faces),
+    }
+    if as_json:
+        print(json.dumps(facts, indent=2))
+        return
+    console.print(_tree(config, config.name))
+    console.print(
+        f"order {config.order} · {config.module_count} modules · {config.joint_count} joints · "
+        f"{config.mass:.3f} kg · root {config.root} · {len(config.connections)} connections "
+        f"({len(facts['loops'])} closing loops) · {len(config.free_faces)} free faces"
+    )
+    if config.behaviors:
+        table = Table(title="behaviors")
+        table.add_column("name")
+        table.add_column("definition", overflow="fold")
+        for name, text in sorted(config.behaviors.items()):
+            table.add_row(name, text)
+        console.print(table)
+    else:
+        console.print("no behaviors")
+
+
+@app.command()
+def export(
+    design: DesignArgument,
+    format: Annotated[ExportFormat, typer.Option("--format", "-f", help="yaml, json or urdf")],
+    output: Annotated[Path | None, typer.Option("-o", "--output", help="file to write (default: stdout)")] = None,
+) -> None:
+    """Write a design as a design file (yaml/json) or a URDF robot description."""
+    from modcad.loading import load, to_spec
+
+    config = load(design)
+    relative_to = output.resolve().parent if output is not None else Path.cwd()
+    if format is ExportFormat.yaml:
+        from modcad.configuration.design_file import design_text
+
+        text = design_text(to_spec(config, relative_to))
+    elif format is ExportFormat.json:
+        text = to_spec(config, relative_to).model_dump_json(indent=2, exclude_defaults=True) + "\n"
+    else:
+        from modcad.export.urdf import urdf_text
+
+        text = urdf_text(config)
+    _write(text, output)
+
+
+@app.command()
+def schema(
+    output: Annotated[Path | None, typer.Option("-o", "--output", help="file to write (default: stdout)")] = None,
+) -> None:
+    """Print the JSON Schema of the design file format (for editors)."""
+    from modcad.configuration.design_file import design_schema
+
+    _write(json.dumps(design_schema(), indent=2) + "\n", output)
+
+
+@app.command()
+def render(
+    design: Annotated[str | None, typer.Argument(help="a library design name or a design file path")] = None,
+    output: Annotated[Path, typer.Option("-o", "--output", help="image file (PNG), or a folder with --all")] = Path(
+        "design.png"
+    ),
+    all_designs: Annotated[bool, typer.Option("--all", help="render every library design into the folder -o")] = False,
+) -> None:
+    """Draw a design in its default state (modules, wheels, faces, ground) to a PNG."""
+    from modcad.library import library_names
+    from modcad.loading import load
+    from modcad.render import render_design
+
+    if all_designs == (design is not None):
+        raise ModcadError("give either a DESIGN or --all (with -o FOLDER)")
+    if all_designs:
+        output.mkdir(parents=True, exist_ok=True)
+        for name in library_names():
+            render_design(load(name), output / f"{name}.png")
+            console.print(f"rendered {output / f'{name}.png'}")
+        return
+    assert design is not None
+    if output.suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise ModcadError(f"output '{output}': choose an image file ending in .png, .svg or .pdf")
+    render_design(load(design), output)
+    console.print(f"rendered {output}")
+
+
+def _write(text: str, output: Path | None) -> None:
+    if output is None:
+        sys.stdout.write(text)
+        return
+    try:
+        output.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise ModcadError(f"cannot write '{output}': {exc.strerror}") from None
+
+
+def main() -> None:
+    """Entry point: run the app, turning input errors into one line and exit code 2."""
+    try:
+        app()
+    except ModcadError as exc:
+        Console(stderr=True, soft_wrap=True).print(f"[bold red]error:[/] {exc}", highlight=False, markup=True)
+        sys.exit(2)
+
+
+if __name__ == "__main__":
+    main()

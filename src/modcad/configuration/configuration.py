@@ -1,0 +1,448 @@
+"""Configurations: named parts joined at faces, and :func:`compose`.
+
+A configuration is immutable. The smallest one is a single module
+(:func:`module_configuration`); every other is built by :func:`compose` from
+parts (named instances of other configurations) and connections between
+their faces. Composition checks the whole request first and either returns a
+new configuration or raises one :class:`~modcad.errors.CompositionError`
+naming the culprit and the valid choices.
+
+Naming: inside a composed configuration a module is ``<instance>.<path in
+the part>``; a part that is itself a single module is just ``<instance>``.
+Faces are ``<module path>.<face>``, joints ``<module path>.<joint>``.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from modcad.errors import (
+    CompositionError,
+    DisconnectedError,
+    DuplicateNameError,
+    FaceInUseError,
+    OffsetError,
+    SelfConnectionError,
+    UnknownFaceError,
+    UnknownJointError,
+    UnknownModuleError,
+    UnknownPartError,
+    choices,
+)
+from modcad.modules.module_type import ModuleType
+
+if TYPE_CHECKING:
+    from modcad.configuration.kinematics import Kinematics
+
+IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+@dataclass(frozen=True)
+class Connection:
+    """Two faces joined, with the offset (degrees) about the face normal."""
+
+    face_a: str
+    face_b: str
+    offset_deg: float = 0.0
+
+    def __str__(self) -> str:
+        return f"{self.face_a} : {self.face_b} ({self.offset_deg:g} deg)"
+
+
+ConnectionLike = Connection | tuple[str, str] | tuple[str, str, float]
+
+
+def _as_connection(item: ConnectionLike) -> Connection:
+    if isinstance(item, Connection):
+        return item
+    return Connection(*item)
+
+
+def split_face(face_path: str) -> tuple[str, str]:
+    """``'a.b.front'`` → ``('a.b', 'front')``."""
+    module, _, face = face_path.rpartition(".")
+    return module, face
+
+
+@dataclass(frozen=True, eq=False)
+class Configuration:
+    """A robot design: parts, connections, a default state and behaviors (text for now).
+
+    Use :func:`module_configuration` and :func:`compose` to make one; the
+    constructor does not validate.
+    """
+
+    name: str
+    description: str = ""
+    module_type: ModuleType | None = None
+    parts: tuple[tuple[str, Configuration], ...] = ()
+    own_connections: tuple[Connection, ...] = ()
+    own_state: Mapping[str, float] = field(default_factory=dict)
+    behaviors: Mapping[str, str] = field(default_factory=dict)
+    root_module: str | None = None
+    source: str | None = None
+
+    def __repr__(self) -> str:
+        return f"Configuration({self.name!r}, modules={self.module_count}, order={self.order})"
+
+    # --- structure -----------------------------------------------------
+    @property
+    def is_module(self) -> bool:
+        """True for the order-0 configuration: one module and nothing else."""
+        return self.module_type is not None
+
+    @cached_property
+    def order(self) -> int:
+        """0 for a module, else 1 + the largest order of the parts."""
+        if self.is_module:
+            return 0
+        return 1 + max(part.order for _, part in self.parts)
+
+    @cached_property
+    def part_names(self) -> tuple[str, ...]:
+        return tuple(name for name, _ in self.parts)
+
+    def part(self, name: str) -> Configuration:
+        for part_name, part in self.parts:
+            if part_name == name:
+                return part
+        raise UnknownPartError(f"'{self.name}' has no part '{name}'; parts are {choices(self.part_names)}")
+
+    @cached_property
+    def modules(self) -> tuple[str, ...]:
+        """Every module's path, in a fixed order (the order of the state vector)."""
+        if self.is_module:
+            return (self.name,)
+        return tuple(rename_into(instance, part, path) for instance, part in self.parts for path in part.modules)
+
+    @cached_property
+    def module_types(self) -> tuple[ModuleType, ...]:
+        if self.module_type is not None:
+            return (self.module_type,)
+        return tuple(t for _, part in self.parts for t in part.module_types)
+
+    @cached_property
+    def module_index(self) -> dict[str, int]:
+        return {path: i for i, path in enumerate(self.modules)}
+
+    def module_type_of(self, module: str) -> ModuleType:
+        return self.module_types[self.module_index[module]]
+
+    @property
+    def module_count(self) -> int:
+        return len(self.modules)
+
+    @cached_property
+    def joints(self) -> tuple[str, ...]:
+        """Every joint as ``<module path>.<joint>``: modules in order, joints in type order."""
+        return tuple(f"{m}.{j}" for m, t in zip(self.modules, self.module_types) for j in t.joint_names)
+
+    @cached_property
+    def joint_index(self) -> dict[str, int]:
+        return {name: i for i, name in enumerate(self.joints)}
+
+    @property
+    def joint_count(self) -> int:
+        return len(self.joints)
+
+    @cached_property
+    def joint_slices(self) -> tuple[slice, ...]:
+        """The slice of the state vector that holds each module's joints."""
+        out, start = [], 0
+        for t in self.module_types:
+            out.append(slice(start, start + t.joint_count))
+            start += t.joint_count
+        return tuple(out)
+
+    @cached_property
+    def connections(self) -> tuple[Connection, ...]:
+        """All connections, the parts' included, in full paths (parts first)."""
+        inner = tuple(
+            Connection(rename_into(instance, part, c.face_a), rename_into(instance, part, c.face_b), c.offset_deg)
+            for instance, part in self.parts
+            for c in part.connections
+        )
+        return inner + self.own_connections
+
+    @cached_property
+    def faces(self) -> tuple[str, ...]:
+        return tuple(f"{m}.{f}" for m, t in zip(self.modules, self.module_types) for f in t.face_names)
+
+    @cached_property
+    def used_faces(self) -> dict[str, Connection]:
+        """Face path → the connection that uses it."""
+        out: dict[str, Connection] = {}
+        for c in self.connections:
+            out[c.face_a] = c
+            out[c.face_b] = c
+        return out
+
+    @cached_property
+    def inner_used_faces(self) -> dict[str, Connection]:
+        """Faces already joined inside the parts (renamed into this configuration)."""
+        out: dict[str, Connection] = {}
+        for instance, part in self.parts:
+            for face, connection in part.used_faces.items():
+                out[rename_into(instance, part, face)] = connection
+        return out
+
+    @cached_property
+    def free_faces(self) -> tuple[str, ...]:
+        return tuple(f for f in self.faces if f not in self.used_faces)
+
+    @cached_property
+    def root(self) -> str:
+        """The module kept upright when the design is placed."""
+        if self.root_module is not None:
+            return self.root_module
+        if self.is_module:
+            return self.name
+        instance, part = self.parts[0]
+        return rename_into(instance, part, part.root)
+
+    @cached_property
+    def default_state(self) -> NDArray[np.float64]:
+        """Joint angles (radians) of the default state, in :attr:`joints` order."""
+        values = np.zeros(self.joint_count)
+        for joint, value in self.state_mapping.items():
+            values[self.joint_index[joint]] = value
+        values.setflags(write=False)
+        return values
+
+    @cached_property
+    def state_mapping(self) -> dict[str, float]:
+        """Non-zero default joint angles, the parts' renamed, overridden by our own."""
+        out: dict[str, float] = {}
+        for instance, part in self.parts:
+            for joint, value in part.state_mapping.items():
+                out[rename_into(instance, part, joint)] = value
+        out.update(self.own_state)
+        return out
+
+    def state(self, values: Mapping[str, float] | None = None) -> NDArray[np.float64]:
+        """The default state with some joints (radians) changed; unknown joints are an error."""
+        out = np.array(self.default_state)
+        for joint, value in (values or {}).items():
+            out[self.resolve_joint(joint)] = value
+        return out
+
+    def resolve_joint(self, joint: str) -> int:
+        """Index of a joint path in the state vector, or a clear error."""
+        if joint in self.joint_index:
+            return self.joint_index[joint]
+        module, _, name = joint.rpartition(".")
+        if module in self.module_index:
+            names = self.module_type_of(module).joint_names
+            raise UnknownJointError(f"module '{module}' has no joint '{name}'; joints are {choices(names)}")
+        raise UnknownModuleError(f"'{self.name}' has no module '{module}' (joint '{joint}'); modules are {choices(self.modules)}")
+
+    def resolve_face(self, face_path: str) -> tuple[str, str]:
+        """``(module path, face)`` of a face path, or a clear error."""
+        module, face = split_face(face_path)
+        if module not in self.module_index:
+            raise UnknownModuleError(
+                f"'{self.name}' has no module '{module}' (face '{face_path}'); modules are {choices(self.modules)}"
+            )
+        names = self.module_type_of(module).face_names
+        if face not in names:
+            raise UnknownFaceError(f"module '{module}' has no face '{face}'; faces are {choices(names)}")
+        return module, face
+
+    @cached_property
+    def mass(self) -> float:
+        return float(sum(t.mass for t in self.module_types))
+
+    # --- kinematics ----------------------------------------------------
+    @cached_property
+    def kinematics(self) -> Kinematics:
+        """The spanning tree and batched kinematics of this configuration."""
+        from modcad.configuration.kinematics import Kinematics
+
+        return Kinematics(self)
+
+    def forward_kinematics(
+        self, state: NDArray[np.float64] | None = None, *, placement: str = "ground"
+    ) -> dict[str, NDArray[np.float64]]:
+        """Module body frames in the world: ``{module path: 4×4}``, or ``N×4×4`` for ``N`` states.
+
+        ``placement="ground"`` puts the lowest point at z = 0 with the root
+        upright and centred at x = y = 0; ``"root"`` keeps the root's body frame
+        at the world origin.
+        """
+        states, batched = self._states(state)
+        poses = self.kinematics.module_poses(states, placement=placement)
+        return {m: (poses[:, i] if batched else poses[0, i]) for i, m in enumerate(self.modules)}
+
+    def face_frames(
+        self, state: NDArray[np.float64] | None = None, *, placement: str = "ground"
+    ) -> dict[str, NDArray[np.float64]]:
+        """Every face frame in the world: ``{face path: 4×4}`` (``N×4×4`` when batched)."""
+        states, batched = self._states(state)
+        frames = self.kinematics.face_poses(states, placement=placement)
+        return {f: (frames[:, i] if batched else frames[0, i]) for i, f in enumerate(self.faces)}
+
+    def _states(self, state: NDArray[np.float64] | None) -> tuple[NDArray[np.float64], bool]:
+        values = self.default_state if state is None else np.asarray(state, dtype=float)
+        if values.shape[-1] != self.joint_count or values.ndim not in (1, 2):
+            raise CompositionError(
+                f"a state of '{self.name}' has {self.joint_count} joint angles (shape ({self.joint_count},) "
+                f"or (N, {self.joint_count})); got shape {values.shape}"
+            )
+        return np.atleast_2d(values), values.ndim == 2
+
+
+def rename_into(instance: str, part: Configuration, path: str) -> str:
+    """A path inside ``part`` as seen from the configuration that holds it as ``instance``."""
+    if part.is_module:
+        if path == part.name:
+            return instance
+        if path.startswith(part.name + "."):
+            return instance + path[len(part.name) :]
+        raise UnknownModuleError(f"'{path}' is not a path of module '{part.name}'")
+    return f"{instance}.{path}"
+
+
+def module_configuration(module_type: ModuleType, name: str = "module", description: str = "") -> Configuration:
+    """The order-0 configuration: a single module of ``module_type``."""
+    if not IDENTIFIER.match(name):
+        raise DuplicateNameError(f"'{name}' is not a valid name: use letters, digits and '_', not starting with a digit")
+    return Configuration(name=name, description=description, module_type=module_type)
+
+
+def compose(
+    parts: Mapping[str, Configuration] | Sequence[tuple[str, Configuration]],
+    connections: Sequence[ConnectionLike],
+    *,
+    name: str = "composed",
+    description: str = "",
+    root: str | None = None,
+    state: Mapping[str, float] | None = None,
+    behaviors: Mapping[str, str] | None = None,
+    source: str | None = None,
+) -> Configuration:
+    """Join ``parts`` at their faces into a new configuration.
+
+    Checks everything first: instance names (identifiers, unique), every face
+    of every connection (known part, module and face; not already used; not
+    on the same part as the other face), offsets the connector allows, that
+    all parts end up connected, the root and the state's joints. Raises a
+    :class:`~modcad.errors.CompositionError` subclass naming the culprit and
+    the valid choices; nothing is changed.
+    """
+    pairs = list(parts.items()) if isinstance(parts, Mapping) else list(parts)
+    if not pairs:
+        raise CompositionError(f"'{name}' needs at least one part")
+    seen_names: set[str] = set()
+    for instance, _ in pairs:
+        if not IDENTIFIER.match(instance):
+            raise DuplicateNameError(
+                f"part name '{instance}' is not an identifier: use letters, digits and '_', not starting with a digit"
+            )
+        if instance in seen_names:
+            raise DuplicateNameError(f"two parts are named '{instance}'; instance names must be unique")
+        seen_names.add(instance)
+
+    candidate = Configuration(
+        name=name,
+        description=description,
+        parts=tuple(pairs),
+        own_connections=tuple(_as_connection(c) for c in connections),
+        own_state=dict(state or {}),
+        behaviors=dict(behaviors or {}),
+        root_module=root,
+        source=source,
+    )
+    for index, connection in enumerate(candidate.own_connections):
+        with _located("connections", index):
+            _check_connection(candidate, connection)
+    _check_connected(candidate)
+    if root is not None and root not in candidate.module_index:
+        raise UnknownModuleError(
+            f"root '{root}' is not a module of '{name}'; modules are {choices(candidate.modules)}", ("root",)
+        )
+    for joint, value in candidate.own_state.items():
+        with _located("state", joint):
+            candidate.resolve_joint(joint)
+            if not np.isfinite(value):
+                raise CompositionError(f"state of '{joint}' must be a finite angle, not {value}")
+    return candidate
+
+
+@contextmanager
+def _located(*field: str | int) -> Iterator[None]:
+    """Attach the request field to a composition error raised inside."""
+    try:
+        yield
+    except CompositionError as exc:
+        if not exc.field:
+            exc.field = field
+        raise
+
+
+def _part_of(config: Configuration, face_path: str) -> str:
+    instance = face_path.split(".", 1)[0]
+    if instance not in config.part_names:
+        raise UnknownPartError(
+            f"connection face '{face_path}': '{config.name}' has no part '{instance}'; parts are {choices(config.part_names)}"
+        )
+    return instance
+
+
+def _check_connection(config: Configuration, connection: Connection) -> None:
+    """One requested connection: known faces on two different parts, free, allowed offset."""
+    part_a, part_b = _part_of(config, connection.face_a), _part_of(config, connection.face_b)
+    for face_path in (connection.face_a, connection.face_b):
+        config.resolve_face(face_path)
+    if part_a == part_b:
+        raise SelfConnectionError(
+            f"connection {connection.face_a} : {connection.face_b} joins part '{part_a}' to itself; "
+            "connect faces of two different parts"
+        )
+    inner_used = config.inner_used_faces
+    for face_path, part in ((connection.face_a, part_a), (connection.face_b, part_b)):
+        if face_path in inner_used:
+            free = [f for f in config.faces if f.startswith(part + ".") and f not in config.used_faces]
+            raise FaceInUseError(
+                f"face '{face_path}' is already joined inside part '{part}' by {inner_used[face_path]}; "
+                f"free faces of '{part}' are {choices(free)}"
+            )
+        first = next(c for c in config.own_connections if face_path in (c.face_a, c.face_b))
+        if first is not connection:
+            raise FaceInUseError(f"face '{face_path}' is used by two connections: {first} and {connection}")
+    for face_path in (connection.face_a, connection.face_b):
+        allowed = config.module_type_of(split_face(face_path)[0]).offsets_deg
+        if not any(abs((connection.offset_deg - o) % 360.0) < 1e-9 for o in allowed):
+            raise OffsetError(
+                f"connection {connection.face_a} : {connection.face_b}: offset {connection.offset_deg:g} deg "
+                f"is not allowed; offsets are {', '.join(str(o) for o in allowed)}"
+            )
+
+
+def _check_connected(config: Configuration) -> None:
+    group = {instance: instance for instance in config.part_names}
+
+    def find(x: str) -> str:
+        while group[x] != x:
+            group[x] = group[group[x]]
+            x = group[x]
+        return x
+
+    for connection in config.own_connections:
+        a, b = find(connection.face_a.split(".", 1)[0]), find(connection.face_b.split(".", 1)[0])
+        group[a] = b
+    roots = {find(p) for p in config.part_names}
+    if len(roots) > 1:
+        main = find(config.part_names[0])
+        loose = [p for p in config.part_names if find(p) != main]
+        raise DisconnectedError(
+            f"parts {', '.join(loose)} of '{config.name}' are not connected to part '{config.part_names[0]}'; "
+            "add a connection that joins them"
+        )

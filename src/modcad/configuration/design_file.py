@@ -1,0 +1,198 @@
+"""The design file format (version 1): YAML text ⇄ a validated :class:`DesignSpec`.
+
+This room knows text, not files: :func:`parse_design` turns YAML text into a
+spec (every error names the file, the line where YAML gives one, the field
+path and what was expected), :func:`design_text` writes a spec back in a
+canonical layout, and :func:`design_schema` is the JSON Schema for editors.
+Reading files and resolving part references lives in :mod:`modcad.loading`.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
+
+from modcad.configuration.units import format_angle, parse_angle
+from modcad.errors import DesignFileError
+
+FORMAT_VERSION = 1
+IDENT = r"^[A-Za-z_][A-Za-z0-9_]*$"
+PATH = r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$"
+
+
+def _angle_rad(value: object) -> float:
+    return parse_angle(value, default_unit="rad")
+
+
+def _offset_deg(value: object) -> float:
+    import math
+
+    return math.degrees(parse_angle(value, default_unit="deg"))
+
+
+AngleRad = Annotated[float, BeforeValidator(_angle_rad), Field(description="radians, or a string like '45deg'")]
+OffsetDeg = Annotated[float, BeforeValidator(_offset_deg), Field(description="degrees (0, 90, 180 or 270 for SMORES)")]
+FacePath = Annotated[str, Field(pattern=PATH, description="<module path>.<face>, e.g. column.m1.left")]
+
+
+class DesignSpec(BaseModel):
+    """One configuration, as written in a design file."""
+
+    model_config = ConfigDict(extra="forbid", title="modcad design file")
+
+    modcad: Literal[1] = Field(description="format version")
+    name: str = Field(pattern=IDENT)
+    description: str = ""
+    module: str | None = Field(default=None, description="for the order-0 design only: its module type (smores)")
+    parts: dict[Annotated[str, Field(pattern=IDENT)], str] = Field(
+        default_factory=dict, description="instance name -> library design name or relative path"
+    )
+    connections: list[tuple[FacePath, FacePath, OffsetDeg]] = Field(
+        default_factory=list, description="[face, face, offset in degrees]"
+    )
+    root: Annotated[str, Field(pattern=PATH)] | None = None
+    state: dict[Annotated[str, Field(pattern=PATH)], AngleRad] = Field(
+        default_factory=dict, description="default joint angles; plain numbers are radians"
+    )
+    behaviors: dict[Annotated[str, Field(pattern=IDENT)], str] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _module_or_parts(self) -> DesignSpec:
+        if self.module is None and not self.parts:
+            raise ValueError("a design needs 'parts' (or, for the single-module design, 'module')")
+        if self.module is not None and (self.parts or self.connections):
+            raise ValueError("'module' is for the single-module design: it takes no 'parts' or 'connections'")
+        return self
+
+
+class _Loader(yaml.SafeLoader):
+    """A safe YAML loader that refuses duplicate keys (PyYAML keeps the last one silently)."""
+
+
+def _mapping_without_duplicates(loader: _Loader, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+    seen: dict[Any, int] = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)  # type: ignore[no-untyped-call]
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r} (first on line {seen[key] + 1})", key_node.start_mark
+            )
+        seen[key] = key_node.start_mark.line
+    return loader.construct_mapping(node, deep=deep)
+
+
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_without_duplicates)
+
+
+def _lines(node: yaml.Node, path: tuple[Any, ...] = ()) -> dict[tuple[Any, ...], int]:
+    """Field path → 1-based line, for every node of a composed YAML document."""
+    out = {path: node.start_mark.line + 1}
+    if isinstance(node, yaml.MappingNode):
+        for key, value in node.value:
+            out[path + (key.value,)] = key.start_mark.line + 1
+            out.update({k: v for k, v in _lines(value, path + (key.value,)).items() if k != path + (key.value,)})
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            out.update(_lines(item, path + (i,)))
+    return out
+
+
+def line_of(lines: dict[tuple[Any, ...], int], field: tuple[Any, ...]) -> int | None:
+    """The line of the deepest known prefix of ``field``."""
+    for n in range(len(field), -1, -1):
+        if field[:n] in lines:
+            return lines[field[:n]]
+    return None
+
+
+def field_text(field: tuple[Any, ...]) -> str:
+    out = ""
+    for part in field:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out or "(top level)"
+
+
+def parse_design(text: str, origin: str) -> tuple[DesignSpec, dict[tuple[Any, ...], int]]:
+    """Validate YAML text as a design file; also return the line of every field."""
+    try:
+        node = yaml.compose(text, Loader=_Loader)
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader derives from SafeLoader
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line = f":{mark.line + 1}" if mark is not None else ""
+        raise DesignFileError(f"{origin}{line}: not valid YAML: {exc.problem or exc.context}") from None
+    except yaml.YAMLError as exc:
+        raise DesignFileError(f"{origin}: not valid YAML: {exc}") from None
+    if not isinstance(data, dict):
+        raise DesignFileError(f"{origin}: a design file is a YAML mapping with 'modcad: 1', 'name' and 'parts'")
+    lines = _lines(node) if node is not None else {}
+    try:
+        return DesignSpec.model_validate(data), lines
+    except ValidationError as exc:
+        raise DesignFileError(_validation_message(exc, origin, lines)) from None
+
+
+def _validation_message(exc: ValidationError, origin: str, lines: dict[tuple[Any, ...], int]) -> str:
+    error = exc.errors()[0]
+    loc = tuple(p for p in error["loc"] if not (isinstance(p, str) and p.startswith(("function-", "[key]"))))
+    if error["type"] == "missing":
+        expected = "this field is required"
+    elif error["type"] == "extra_forbidden":
+        expected = (
+            "unknown field; fields are modcad, name, description, module, parts, connections, root, state, behaviors"
+        )
+    elif error["type"] == "literal_error" and loc == ("modcad",):
+        expected = f"format version must be {FORMAT_VERSION}, got {error['input']!r}"
+    elif error["type"] == "string_pattern_mismatch":
+        expected = f"expected a name or dotted path of identifiers, got {error['input']!r}"
+    elif error["type"] in ("too_short", "too_long", "tuple_type") and "connections" in loc:
+        expected = f"a connection is [face, face, offset in degrees], got {error['input']!r}"
+    else:
+        expected = error["msg"].removeprefix("Value error, ")
+    line = line_of(lines, loc)
+    where = f"{origin}:{line}" if line is not None else origin
+    return f"{where}: {field_text(loc)}: {expected}"
+
+
+def design_text(spec: DesignSpec) -> str:
+    """A spec as canonical design-file text (the inverse of :func:`parse_design`)."""
+    data: dict[str, Any] = {"modcad": spec.modcad, "name": spec.name}
+    if spec.description:
+        data["description"] = spec.description
+    if spec.module is not None:
+        data["module"] = spec.module
+    if spec.parts:
+        data["parts"] = dict(spec.parts)
+    if spec.connections:
+        data["connections"] = [_Flow([a, b, _number(offset)]) for a, b, offset in spec.connections]
+    if spec.root is not None:
+        data["root"] = spec.root
+    if spec.state:
+        data["state"] = {joint: format_angle(value) for joint, value in spec.state.items()}
+    if spec.behaviors:
+        data["behaviors"] = dict(spec.behaviors)
+    return yaml.dump(data, Dumper=_Dumper, sort_keys=False, allow_unicode=True, width=1000)
+
+
+def _number(value: float) -> int | float:
+    return int(value) if float(value).is_integer() else value
+
+
+class _Flow(list):  # type: ignore[type-arg]
+    """A list written on one line: ``[column.m1.left, fl.right, 0]``."""
+
+
+class _Dumper(yaml.SafeDumper):
+    pass
+
+
+_Dumper.add_representer(_Flow, lambda d, v: d.represent_sequence("tag:yaml.org,2002:seq", v, flow_style=True))
+
+
+def design_schema() -> dict[str, Any]:
+    """The JSON Schema of the design file format."""
+    schema = DesignSpec.model_json_schema()
+    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    return schema

@@ -1,0 +1,211 @@
+"""Forward kinematics of a configuration, batched over states.
+
+Conventions (DESIGN.md section 2): a joined child's face frame is the
+parent's face frame turned by the offset about its normal and flipped to
+face it, ``F_child = F_parent · Rz(offset) · Rx(π)``; the child's body frame
+is ``F_child · K_child(X, face)⁻¹``. World poses follow a spanning tree of
+the connection graph rooted at the configuration's root module. Connections
+that close a loop are checked against the tree's poses and reported as data
+(:class:`LoopClosure`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import TYPE_CHECKING
+
+import networkx as nx
+import numpy as np
+from numpy.typing import NDArray
+
+from modcad.configuration.shapes import ShapeTable
+from modcad.modules.kinematics import link_poses
+from modcad.transforms import joining_transform, rigid_inverse, rotation_angle
+
+if TYPE_CHECKING:
+    from modcad.configuration.configuration import Configuration, Connection
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class LoopClosure:
+    """How far a loop-closing connection is from agreeing with the tree's poses.
+
+    ``position_error`` (metres) and ``angle_error`` (radians) have one entry
+    per state.
+    """
+
+    connection: Connection
+    position_error: Array
+    angle_error: Array
+
+    def agrees(self, position_tolerance: float = 1e-3, angle_tolerance: float = np.deg2rad(1.0)) -> NDArray[np.bool_]:
+        return (self.position_error <= position_tolerance) & (self.angle_error <= angle_tolerance)
+
+
+@dataclass(frozen=True)
+class _Edge:
+    parent: int
+    parent_link: int
+    parent_face: Array
+    child: int
+    child_link: int
+    child_face_inverse: Array
+    joining: Array
+    connection: Connection
+
+
+class Kinematics:
+    """Spanning tree and batched kinematics of one configuration."""
+
+    def __init__(self, config: Configuration) -> None:
+        self.config = config
+        types = config.module_types
+        self.max_links = max(len(t.link_names) for t in types)
+        graph = nx.MultiGraph()
+        graph.add_nodes_from(range(config.module_count))
+        for c in config.connections:
+            graph.add_edge(self._module(c.face_a), self._module(c.face_b), connection=c)
+        root = config.module_index[config.root]
+        tree_edges: list[_Edge] = []
+        used: set[int] = set()
+        for parent, child in nx.bfs_edges(graph, root):
+            key, data = next((k, d) for k, d in graph[parent][child].items())
+            used.add(id(data["connection"]))
+            tree_edges.append(self._edge(data["connection"], parent))
+        self.tree_edges = tuple(tree_edges)
+        self.loop_edges = tuple(
+            self._edge(c, self._module(c.face_a)) for c in config.connections if id(c) not in used
+        )
+        self.reached = {root} | {e.child for e in tree_edges}
+        self.shapes = ShapeTable.build(types)
+        self._type_groups: list[tuple[int, list[int]]] = []
+        for t in dict.fromkeys(types):
+            self._type_groups.append((types.index(t), [i for i, u in enumerate(types) if u is t]))
+
+    def _module(self, face_path: str) -> int:
+        return self.config.module_index[face_path.rpartition(".")[0]]
+
+    def _edge(self, connection: Connection, parent: int) -> _Edge:
+        config = self.config
+        a, b = connection.face_a, connection.face_b
+        if self._module(a) != parent:
+            a, b = b, a
+        parent_module, parent_face = a.rpartition(".")[::2]
+        child_module, child_face = b.rpartition(".")[::2]
+        pt, ct = config.module_type_of(parent_module), config.module_type_of(child_module)
+        pf, cf = pt.face(parent_face), ct.face(child_face)
+        return _Edge(
+            parent=config.module_index[parent_module],
+            parent_link=pt.link_names.index(pf.link),
+            parent_face=pf.frame(),
+            child=config.module_index[child_module],
+            child_link=ct.link_names.index(cf.link),
+            child_face_inverse=rigid_inverse(cf.frame()),
+            joining=joining_transform(np.deg2rad(connection.offset_deg)),
+            connection=connection,
+        )
+
+    # --- local (module-frame) poses -----------------------------------
+    def local_link_poses(self, states: Array) -> Array:
+        """Each module's link poses in its own body frame: ``(N, M, L, 4, 4)``."""
+        n = states.shape[0]
+        out = np.broadcast_to(np.eye(4), (n, self.config.module_count, self.max_links, 4, 4)).copy()
+        slices = self.config.joint_slices
+        for type_index, modules in self._type_groups:
+            module_type = self.config.module_types[type_index]
+            q = np.stack([states[:, slices[m]] for m in modules], axis=1)
+            poses = link_poses(module_type, q.reshape(n * len(modules), module_type.joint_count))
+            out[:, modules, : poses.shape[1]] = poses.reshape(n, len(modules), *poses.shape[1:])
+        return out
+
+    # --- world poses ----------------------------------------------------
+    def rooted_module_poses(self, states: Array, local: Array | None = None) -> Array:
+        """Body frames with the root module's body frame at the origin: ``(N, M, 4, 4)``."""
+        local = self.local_link_poses(states) if local is None else local
+        n = states.shape[0]
+        poses = np.broadcast_to(np.eye(4), (n, self.config.module_count, 4, 4)).copy()
+        for e in self.tree_edges:
+            parent_face = local[:, e.parent, e.parent_link] @ e.parent_face
+            child_face_inverse = e.child_face_inverse @ rigid_inverse(local[:, e.child, e.child_link])
+            poses[:, e.child] = poses[:, e.parent] @ parent_face @ e.joining @ child_face_inverse
+        return poses
+
+    def placement(self, rooted: Array, local: Array, placement: str) -> Array:
+        """The world transform of the rooted design, ``(N, 4, 4)``."""
+        n = rooted.shape[0]
+        if placement == "root":
+            return np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
+        if placement != "ground":
+            raise ValueError(f"placement must be 'ground' or 'root', not {placement!r}")
+        lowest = self.shapes.lowest_z(rooted[:, :, None] @ local).min(axis=1)
+        out = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
+        out[:, 2, 3] = -lowest
+        return out
+
+    def solve(self, states: Array, placement: str = "ground") -> Solution:
+        """Everything about the given states at once: module, link and face poses in the world."""
+        states = np.atleast_2d(np.asarray(states, dtype=float))
+        local = self.local_link_poses(states)
+        rooted = self.rooted_module_poses(states, local)
+        world = self.placement(rooted, local, placement)[:, None] @ rooted
+        return Solution(self, states, local, world)
+
+    def module_poses(self, states: Array, placement: str = "ground") -> Array:
+        return self.solve(states, placement).module_poses
+
+    def face_poses(self, states: Array, placement: str = "ground") -> Array:
+        return self.solve(states, placement).face_poses
+
+    def loop_closures(self, states: Array) -> tuple[LoopClosure, ...]:
+        return self.solve(states, "root").loop_closures
+
+    @cached_property
+    def face_table(self) -> tuple[NDArray[np.int64], NDArray[np.int64], Array]:
+        """For every face of :attr:`Configuration.faces`: module index, link index, local frame."""
+        modules, links, frames = [], [], []
+        for m, t in enumerate(self.config.module_types):
+            for face in t.spec.faces:
+                modules.append(m)
+                links.append(t.link_names.index(face.link))
+                frames.append(face.frame())
+        return np.array(modules), np.array(links), np.array(frames)
+
+
+class Solution:
+    """Poses of one batch of states: computed once, read many times."""
+
+    def __init__(self, kinematics: Kinematics, states: Array, local: Array, module_poses: Array) -> None:
+        self.kinematics = kinematics
+        self.states = states
+        self.local = local
+        self.module_poses = module_poses
+
+    @cached_property
+    def link_poses(self) -> Array:
+        """World link poses ``(N, M, L, 4, 4)``."""
+        return self.module_poses[:, :, None] @ self.local
+
+    @cached_property
+    def face_poses(self) -> Array:
+        """World face frames ``(N, F, 4, 4)`` in :attr:`Configuration.faces` order."""
+        modules, links, frames = self.kinematics.face_table
+        return self.link_poses[:, modules, links] @ frames
+
+    @cached_property
+    def loop_closures(self) -> tuple[LoopClosure, ...]:
+        out = []
+        for e in self.kinematics.loop_edges:
+            expected = self.link_poses[:, e.parent, e.parent_link] @ e.parent_face @ e.joining
+            actual = self.link_poses[:, e.child, e.child_link] @ rigid_inverse(e.child_face_inverse)
+            difference = rigid_inverse(expected) @ actual
+            out.append(
+                LoopClosure(
+                    connection=e.connection,
+                    position_error=np.linalg.norm(difference[:, :3, 3], axis=1),
+                    angle_error=rotation_angle(difference),
+                )
+            )
+        return tuple(out)

@@ -1,0 +1,11 @@
+modcad: 1
+name: puma
+description: An arm in the manner of the PUMA robot, a base module that turns the waist and a chain3 of shoulder, elbow and wrist.
+parts:
+  base: module
+  arm: chain3
+connections:
+- [base.front, arm.m1.back, 0]
+root: base
+state:
+  base.tilt: 90deg

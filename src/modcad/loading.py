@@ -1,0 +1,170 @@
+"""Loading and saving design files: the I/O shell around :mod:`modcad.configuration`.
+
+A design is named by a library name (``car``) or a path to a design file.
+Parts are resolved the same way, relative paths against the directory of the
+file that names them. Loaded configurations are cached by file and
+modification time: they are immutable, so sharing them is safe.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from modcad.configuration.configuration import Configuration, compose, module_configuration
+from modcad.configuration.design_file import DesignSpec, design_text, field_text, line_of, parse_design
+from modcad.errors import CompositionError, DesignFileError, ModcadError, ModuleTypeError, UnknownDesignError, choices
+from modcad.library import LIBRARY_DIR, library_names, library_path
+from modcad.modules import load_module_type
+
+_cache: dict[tuple[Path, int], Configuration] = {}
+
+
+def is_path_like(name: str) -> bool:
+    return name.endswith((".yaml", ".yml")) or "/" in name or os.sep in name
+
+
+def resolve_design(name_or_path: str | os.PathLike[str], base: Path | None = None) -> Path:
+    """The file of a library name or a design path (relative to ``base``)."""
+    text = os.fspath(name_or_path)
+    if not is_path_like(text):
+        if text in library_names():
+            return library_path(text)
+        raise UnknownDesignError(
+            f"unknown design '{text}': not a library design and not a file; "
+            f"library designs are {choices(library_names())}"
+        )
+    path = Path(text) if base is None else base / text
+    if not path.is_file():
+        raise UnknownDesignError(f"design file '{path}' does not exist")
+    return path.resolve()
+
+
+def load(name_or_path: str | os.PathLike[str]) -> Configuration:
+    """A configuration from a library name or a design file path."""
+    return _load_file(resolve_design(name_or_path), ())
+
+
+def _source_name(path: Path) -> str:
+    """The library name for a library file, else the absolute path."""
+    return path.stem if path.parent == LIBRARY_DIR.resolve() and path.suffix == ".yaml" else str(path)
+
+
+def _load_file(path: Path, stack: tuple[Path, ...]) -> Configuration:
+    if path in stack:
+        cycle = " -> ".join(str(p) for p in stack + (path,))
+        raise DesignFileError(f"{path}: a design cannot contain itself: {cycle}")
+    key = (path, path.stat().st_mtime_ns)
+    if key in _cache:
+        return _cache[key]
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DesignFileError(f"{path}: cannot read design file: {exc}") from None
+    spec, lines = parse_design(text, str(path))
+    config = build(spec, str(path), lines, base=path.parent, stack=stack + (path,), source=_source_name(path))
+    _cache[key] = config
+    return config
+
+
+def loads(text: str, origin: str = "<text>", base: Path | None = None) -> Configuration:
+    """A configuration from design-file text (parts resolved against ``base``, default: cwd)."""
+    spec, lines = parse_design(text, origin)
+    return build(spec, origin, lines, base=base or Path.cwd(), stack=(), source=None)
+
+
+def build(
+    spec: DesignSpec,
+    origin: str,
+    lines: dict[tuple[object, ...], int],
+    *,
+    base: Path,
+    stack: tuple[Path, ...],
+    source: str | None,
+) -> Configuration:
+    """Resolve the parts of a spec and compose it; errors point at the file and line."""
+
+    def located(field: tuple[object, ...], message: str) -> str:
+        line = line_of(lines, field)
+        return f"{origin}{f':{line}' if line else ''}: {field_text(field)}: {message}"
+
+    if spec.module is not None:
+        try:
+            module_type = load_module_type(spec.module)
+        except ModuleTypeError as exc:
+            raise DesignFileError(located(("module",), str(exc))) from None
+        config = module_configuration(module_type, spec.name, spec.description)
+        return Configuration(
+            name=config.name, description=config.description, module_type=module_type, source=source,
+            behaviors=dict(spec.behaviors),
+        )
+    parts: list[tuple[str, Configuration]] = []
+    for instance, reference in spec.parts.items():
+        try:
+            part_path = resolve_design(reference, base)
+            parts.append((instance, _load_file(part_path, stack)))
+        except UnknownDesignError as exc:
+            raise DesignFileError(located(("parts", instance), str(exc))) from None
+        except ModcadError as exc:
+            raise DesignFileError(located(("parts", instance), f"in part file: {exc}")) from None
+    try:
+        return compose(
+            parts,
+            [tuple(c) for c in spec.connections],
+            name=spec.name,
+            description=spec.description,
+            root=spec.root,
+            state=spec.state,
+            behaviors=spec.behaviors,
+            source=source,
+        )
+    except CompositionError as exc:
+        raise DesignFileError(located(exc.field, f"{type(exc).__name__}: {exc}")) from None
+
+
+def to_spec(config: Configuration, relative_to: Path | None = None) -> DesignSpec:
+    """The design-file spec of a configuration; file parts are written relative to ``relative_to``."""
+    if config.is_module:
+        return DesignSpec(
+            modcad=1, name=config.name, description=config.description,
+            module=config.module_types[0].name, behaviors=dict(config.behaviors),
+        )
+    parts = {}
+    for instance, part in config.parts:
+        reference = part.source or part.name
+        if is_path_like(reference) and relative_to is not None:
+            reference = os.path.relpath(reference, relative_to)
+        parts[instance] = reference
+    return DesignSpec(
+        modcad=1,
+        name=config.name,
+        description=config.description,
+        parts=parts,
+        connections=[(c.face_a, c.face_b, c.offset_deg) for c in config.own_connections],
+        root=config.root_module,
+        state=dict(config.own_state),
+        behaviors=dict(config.behaviors),
+    )
+
+
+def dumps(config: Configuration, relative_to: Path | None = None) -> str:
+    """Design-file text of a configuration."""
+    return design_text(to_spec(config, relative_to))
+
+
+def save(config: Configuration, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
+    """Write a design file atomically (temporary file, then rename); refuses to overwrite unless asked."""
+    target = Path(path).resolve()
+    if target.exists() and not overwrite:
+        raise DesignFileError(f"{target}: already exists; choose another name or allow overwriting")
+    text = dumps(config, relative_to=target.parent)
+    handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as stream:
+            stream.write(text)
+        os.replace(temporary, target)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+    return target

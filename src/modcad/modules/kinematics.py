@@ -1,0 +1,34 @@
+"""Poses of a module's links and faces in its own body frame, batched over states.
+
+The link tree of a module type (``pose = parent · T(origin) · R(axis, q)``)
+is all there is: a new module type needs a data file, not new code here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from modcad.transforms import Matrix, rotation, translation
+from modcad.modules.module_type import ModuleType
+
+
+def link_poses(module_type: ModuleType, joint_angles: NDArray[np.float64]) -> Matrix:
+    """Every link's pose in the body frame: ``(N, links, 4, 4)`` for ``(N, joints)`` angles."""
+    q = np.asarray(joint_angles, dtype=float)
+    n = q.shape[0]
+    out = np.empty((n, len(module_type.link_names), 4, 4))
+    out[:, 0] = np.eye(4)
+    index = {name: i for i, name in enumerate(module_type.link_names)}
+    for i, link in enumerate(module_type.spec.links[1:], start=1):
+        local = np.broadcast_to(translation(link.origin), (n, 4, 4))
+        if link.joint is not None and link.axis is not None:
+            local = local @ rotation(link.axis, q[:, module_type.joint_names.index(link.joint)])
+        out[:, i] = out[:, index[link.parent or ""]] @ local
+    return out
+
+
+def face_pose(module_type: ModuleType, links: Matrix, face: str) -> Matrix:
+    """A face's frame in the body frame, ``(N, 4, 4)``, from :func:`link_poses`."""
+    spec = module_type.face(face)
+    return links[:, module_type.link_names.index(spec.link)] @ spec.frame()

@@ -1,0 +1,306 @@
+"""Module types as validated data.
+
+A module type (SMORES first) is a YAML file: joints, rigid links, faces,
+collision shapes, masses and connector limits, each number with its source.
+:func:`load_module_type` validates it with pydantic and returns an immutable
+:class:`ModuleType` whose link tree is all the kinematics needs, so a second
+module type is a new data file.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property, lru_cache
+from importlib import resources
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import yaml
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from modcad.errors import ModuleTypeError
+
+_IDENT = r"^[A-Za-z_][A-Za-z0-9_]*$"
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+class Quantity(_Frozen):
+    """A number with its unit and where it comes from (or ``estimated: why``)."""
+
+    value: float
+    unit: str
+    source: str = Field(min_length=3)
+
+
+class VectorQuantity(_Frozen):
+    value: tuple[float, float, float]
+    unit: str
+    source: str = Field(min_length=3)
+
+
+class JointSpec(_Frozen):
+    """One actuated joint. ``lower``/``upper`` are given for revolute joints only."""
+
+    name: str = Field(pattern=_IDENT)
+    kind: Literal["revolute", "continuous"]
+    max_speed: Quantity
+    max_torque: Quantity
+    lower: Quantity | None = None
+    upper: Quantity | None = None
+
+    @model_validator(mode="after")
+    def _range_matches_kind(self) -> JointSpec:
+        if self.kind == "revolute" and (self.lower is None or self.upper is None):
+            raise ValueError(f"revolute joint '{self.name}' needs 'lower' and 'upper'")
+        if self.kind == "continuous" and (self.lower is not None or self.upper is not None):
+            raise ValueError(f"continuous joint '{self.name}' takes no 'lower'/'upper'")
+        return self
+
+    @property
+    def limits_rad(self) -> tuple[float, float]:
+        """Joint range in radians; ``(-inf, inf)`` for a continuous joint."""
+        if self.lower is None or self.upper is None:
+            return (-np.inf, np.inf)
+        return (_to_rad(self.lower), _to_rad(self.upper))
+
+    @property
+    def max_speed_rad_s(self) -> float:
+        return _to_rad_s(self.max_speed)
+
+
+class ShapeSpec(_Frozen):
+    """A collision shape in its link's frame: a cylinder about an axis or a box."""
+
+    kind: Literal["cylinder", "box"]
+    centre: tuple[float, float, float]
+    axis: Literal["x", "y", "z"] | None = None
+    radius: float | None = Field(default=None, gt=0)
+    half_length: float | None = Field(default=None, gt=0)
+    half_extents: tuple[float, float, float] | None = None
+    source: str = Field(min_length=3)
+
+    @model_validator(mode="after")
+    def _fields_match_kind(self) -> ShapeSpec:
+        if self.kind == "cylinder" and None in (self.axis, self.radius, self.half_length):
+            raise ValueError("a cylinder needs 'axis', 'radius' and 'half_length'")
+        if self.kind == "box" and self.half_extents is None:
+            raise ValueError("a box needs 'half_extents'")
+        return self
+
+
+class LinkSpec(_Frozen):
+    """A rigid part. ``pose = parent · T(origin) · R(axis, angle of joint)``."""
+
+    name: str = Field(pattern=_IDENT)
+    parent: str | None = None
+    joint: str | None = None
+    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    axis: tuple[float, float, float] | None = None
+    mass: Quantity
+    centre_of_mass: VectorQuantity
+    shapes: tuple[ShapeSpec, ...] = ()
+
+    @field_validator("axis")
+    @classmethod
+    def _unit_axis(cls, axis: tuple[float, float, float] | None) -> tuple[float, float, float] | None:
+        if axis is not None and abs(float(np.linalg.norm(axis)) - 1.0) > 1e-9:
+            raise ValueError("axis must be a unit vector")
+        return axis
+
+
+class FaceSpec(_Frozen):
+    """An attachment point: origin on a link, outward normal (face z), face x axis."""
+
+    name: str = Field(pattern=_IDENT)
+    link: str
+    position: tuple[float, float, float]
+    normal: tuple[float, float, float]
+    x_axis: tuple[float, float, float]
+
+    @model_validator(mode="after")
+    def _orthonormal(self) -> FaceSpec:
+        n, x = np.asarray(self.normal), np.asarray(self.x_axis)
+        if abs(np.linalg.norm(n) - 1) > 1e-9 or abs(np.linalg.norm(x) - 1) > 1e-9 or abs(n @ x) > 1e-9:
+            raise ValueError(f"face '{self.name}': normal and x_axis must be orthogonal unit vectors")
+        return self
+
+    def frame(self) -> NDArray[np.float64]:
+        """The face frame in its link's frame (4×4)."""
+        z = np.asarray(self.normal, dtype=float)
+        x = np.asarray(self.x_axis, dtype=float)
+        out = np.eye(4)
+        out[:3, 0], out[:3, 1], out[:3, 2], out[:3, 3] = x, np.cross(z, x), z, self.position
+        return out
+
+
+class ConnectorSpec(_Frozen):
+    offsets_deg: tuple[int, ...]
+    normal_force: Quantity
+    shear_force: Quantity
+    bending_moment: Quantity
+
+
+class FrictionSpec(_Frozen):
+    tyre: Quantity
+    body: Quantity
+
+
+class ModuleTypeSpec(_Frozen):
+    """The validated content of a module-type file."""
+
+    name: str = Field(pattern=_IDENT)
+    description: str = ""
+    pitch: Quantity
+    joints: tuple[JointSpec, ...]
+    links: tuple[LinkSpec, ...]
+    faces: tuple[FaceSpec, ...]
+    connector: ConnectorSpec
+    friction: FrictionSpec
+    tyre_links: tuple[str, ...] = ()
+
+    @model_validator(mode="after")
+    def _consistent(self) -> ModuleTypeSpec:
+        joint_names = [j.name for j in self.joints]
+        link_names = [link.name for link in self.links]
+        _unique("joint", joint_names)
+        _unique("link", link_names)
+        _unique("face", [f.name for f in self.faces])
+        seen: set[str] = set()
+        used_joints: list[str] = []
+        for index, link in enumerate(self.links):
+            if index == 0:
+                if link.parent is not None or link.joint is not None:
+                    raise ValueError(f"the first link '{link.name}' is the body: no parent, no joint")
+            elif link.parent not in seen:
+                raise ValueError(f"link '{link.name}': parent '{link.parent}' must be a link listed before it")
+            if link.joint is not None:
+                if link.joint not in joint_names:
+                    raise ValueError(f"link '{link.name}': unknown joint '{link.joint}'; joints are {', '.join(joint_names)}")
+                if link.axis is None:
+                    raise ValueError(f"link '{link.name}' moves with joint '{link.joint}' and needs an 'axis'")
+                # A URDF joint turns about an axis through its own frame: the
+                # origin offset must lie along the axis so a joint can be reversed.
+                if np.linalg.norm(np.cross(link.origin, link.axis)) > 1e-12:
+                    raise ValueError(f"link '{link.name}': origin must lie along the joint axis")
+                used_joints.append(link.joint)
+            seen.add(link.name)
+        if sorted(used_joints) != sorted(joint_names):
+            raise ValueError("every joint must move exactly one link")
+        for face in self.faces:
+            if face.link not in seen:
+                raise ValueError(f"face '{face.name}': unknown link '{face.link}'")
+        for name in self.tyre_links:
+            if name not in seen:
+                raise ValueError(f"tyre_links: unknown link '{name}'")
+        return self
+
+
+def _unique(what: str, names: list[str]) -> None:
+    duplicates = sorted({n for n in names if names.count(n) > 1})
+    if duplicates:
+        raise ValueError(f"duplicate {what} names: {', '.join(duplicates)}")
+
+
+def _to_rad(q: Quantity) -> float:
+    if q.unit == "deg":
+        return float(np.deg2rad(q.value))
+    if q.unit == "rad":
+        return q.value
+    raise ValueError(f"angle unit must be deg or rad, not {q.unit!r}")
+
+
+def _to_rad_s(q: Quantity) -> float:
+    if q.unit == "deg/s":
+        return float(np.deg2rad(q.value))
+    if q.unit == "rad/s":
+        return q.value
+    raise ValueError(f"speed unit must be deg/s or rad/s, not {q.unit!r}")
+
+
+class ModuleType:
+    """An immutable, validated module type with derived arrays for kinematics."""
+
+    def __init__(self, spec: ModuleTypeSpec) -> None:
+        self.spec = spec
+        self.name = spec.name
+        self.joint_names: tuple[str, ...] = tuple(j.name for j in spec.joints)
+        self.face_names: tuple[str, ...] = tuple(f.name for f in spec.faces)
+        self.link_names: tuple[str, ...] = tuple(link.name for link in spec.links)
+        self.pitch = spec.pitch.value
+        self.offsets_deg: tuple[int, ...] = spec.connector.offsets_deg
+
+    def __repr__(self) -> str:
+        return f"ModuleType({self.name!r})"
+
+    @property
+    def joint_count(self) -> int:
+        return len(self.joint_names)
+
+    def joint(self, name: str) -> JointSpec:
+        return self.spec.joints[self.joint_names.index(name)]
+
+    def face(self, name: str) -> FaceSpec:
+        return self.spec.faces[self.face_names.index(name)]
+
+    def link(self, name: str) -> LinkSpec:
+        return self.spec.links[self.link_names.index(name)]
+
+    @cached_property
+    def joint_limits(self) -> NDArray[np.float64]:
+        """(joints, 2) lower/upper limits in radians (±inf for continuous)."""
+        return np.array([j.limits_rad for j in self.spec.joints])
+
+    @cached_property
+    def max_speeds(self) -> NDArray[np.float64]:
+        return np.array([j.max_speed_rad_s for j in self.spec.joints])
+
+    @cached_property
+    def max_torques(self) -> NDArray[np.float64]:
+        return np.array([j.max_torque.value for j in self.spec.joints])
+
+    @cached_property
+    def mass(self) -> float:
+        return float(sum(link.mass.value for link in self.spec.links))
+
+    def link_chain(self, link: str) -> tuple[LinkSpec, ...]:
+        """Links from the body (exclusive) down to ``link`` (inclusive)."""
+        chain: list[LinkSpec] = []
+        current: str | None = link
+        while current is not None:
+            spec = self.link(current)
+            if spec.parent is None:
+                break
+            chain.append(spec)
+            current = spec.parent
+        return tuple(reversed(chain))
+
+
+def load_module_type_file(path: Path) -> ModuleType:
+    """Read and validate a module-type file; errors name the file and field."""
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise ModuleTypeError(f"{path}: cannot read module type file: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise ModuleTypeError(f"{path}: not valid YAML: {exc}") from None
+    try:
+        return ModuleType(ModuleTypeSpec.model_validate(data))
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        where = ".".join(str(p) for p in first["loc"]) or "(top level)"
+        raise ModuleTypeError(f"{path}: {where}: {first['msg']}") from None
+
+
+@lru_cache(maxsize=None)
+def load_module_type(name: str = "smores") -> ModuleType:
+    """A built-in module type by name (``smores``)."""
+    package = resources.files("modcad.modules")
+    known = sorted(p.name.removesuffix(".yaml") for p in package.iterdir() if p.name.endswith(".yaml"))
+    if name not in known:
+        raise ModuleTypeError(f"unknown module type '{name}'; module types are {', '.join(known)}")
+    with resources.as_file(package / f"{name}.yaml") as path:
+        return load_module_type_file(path)

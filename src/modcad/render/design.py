@@ -1,0 +1,138 @@
+"""A design drawn in 3D: modules as shaded boxes, wheels as discs, faces marked, on the ground.
+
+Colours: one per top-level part (legend); wheels dark grey; the front plate
+(tilt and pan) a darker shade of its module; a free face is a white dot, a
+joined face a black dot; the short line on each face is its x axis, so pan
+and offsets are visible.
+"""
+
+from __future__ import annotations
+
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection  # noqa: E402
+from numpy.typing import NDArray  # noqa: E402
+
+from modcad.configuration.configuration import Configuration  # noqa: E402
+
+PALETTE = ["#4C78A8", "#F58518", "#54A24B", "#B279A2", "#E45756", "#72B7B2", "#EECA3B", "#9D755D", "#FF9DA6"]
+_LIGHT = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
+
+
+def _box(half: tuple[float, float, float], centre: tuple[float, float, float] = (0, 0, 0)) -> list[NDArray[np.float64]]:
+    hx, hy, hz = half
+    c = np.asarray(centre)
+    corners = np.array([[sx * hx, sy * hy, sz * hz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) + c
+    faces = [(0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5)]
+    return [corners[list(f)] for f in faces]
+
+
+def _disc(radius: float, x0: float, x1: float, sides: int = 20) -> list[NDArray[np.float64]]:
+    a = np.linspace(0, 2 * np.pi, sides, endpoint=False)
+    ring = np.stack([np.zeros(sides), radius * np.cos(a), radius * np.sin(a)], axis=1)
+    left, right = ring + [x0, 0, 0], ring + [x1, 0, 0]
+    polys = [left, right]
+    for i in range(sides):
+        j = (i + 1) % sides
+        polys.append(np.array([left[i], left[j], right[j], right[i]]))
+    return polys
+
+
+def _transform(pose: NDArray[np.float64], polys: list[NDArray[np.float64]]) -> list[NDArray[np.float64]]:
+    return [p @ pose[:3, :3].T + pose[:3, 3] for p in polys]
+
+
+def _shade(polys: list[NDArray[np.float64]], colour: str) -> list[tuple[float, float, float, float]]:
+    base = np.array(matplotlib.colors.to_rgba(colour))
+    out = []
+    for p in polys:
+        normal = np.cross(p[1] - p[0], p[2] - p[0])
+        norm = np.linalg.norm(normal)
+        k = 0.55 + 0.45 * abs(normal @ _LIGHT) / norm if norm > 0 else 0.8
+        out.append((*(base[:3] * k), 1.0))
+    return out
+
+
+def render_design(
+    config: Configuration,
+    path: str | os.PathLike[str],
+    state: NDArray[np.float64] | None = None,
+    title: str | None = None,
+    highlight: set[str] | None = None,
+) -> None:
+    """Draw ``config`` in ``state`` (default: its default state) to an image file."""
+    solution = config.kinematics.solve(np.atleast_2d(config.default_state if state is None else state))
+    links = solution.link_poses[0]
+    names = list(config.part_names) or [config.name]
+    colour_of = {name: PALETTE[i % len(PALETTE)] for i, name in enumerate(names)}
+    polys: list[NDArray[np.float64]] = []
+    colours: list[tuple[float, float, float, float]] = []
+    for m, (module, module_type) in enumerate(zip(config.modules, config.module_types)):
+        colour = "#D62728" if highlight and module in highlight else colour_of[module.split(".")[0] if config.parts else config.name]
+        link = {name: links[m, i] for i, name in enumerate(module_type.link_names)}
+        pieces = [
+            (link["body"], _box((0.040, 0.042, 0.042)), colour),
+            (link["body"], _box((0.040, 0.004, 0.0425), (0, -0.046, 0)), colour),
+            (link["front_plate"], _box((0.040, 0.004, 0.0425), (0, -0.004, 0)), _darker(colour)),
+            (link["left_wheel"], _disc(0.045, 0.0, 0.010), "#444444"),
+            (link["right_wheel"], _disc(0.045, -0.010, 0.0), "#444444"),
+        ]
+        for pose, shape, c in pieces:
+            placed = _transform(pose, shape)
+            polys += placed
+            colours += _shade(placed, c)
+    figure = plt.figure(figsize=(8, 6.5), dpi=110)
+    axes = figure.add_subplot(projection="3d")
+    axes.computed_zorder = False
+    everything = np.concatenate(polys)
+    low, high = everything.min(axis=0), everything.max(axis=0)
+    span = max(float((high - low).max()), 0.3)
+    middle = (low + high) / 2
+    _ground(axes, middle, 0.75 * span)
+    axes.add_collection3d(
+        Poly3DCollection(polys, facecolors=colours, edgecolors=(0, 0, 0, 0.25), linewidths=0.3, zorder=2)
+    )
+    frames = solution.face_poses[0]
+    used = config.used_faces
+    centres = frames[:, :3, 3] + 0.006 * frames[:, :3, 2]
+    free = np.array([f not in used for f in config.faces])
+    ticks = np.stack([centres, centres + 0.025 * frames[:, :3, 0]], axis=1)
+    axes.add_collection3d(Line3DCollection(ticks, colors="black", linewidths=0.8, zorder=3))
+    axes.scatter(*centres[free].T, s=14, c="white", edgecolors="black", linewidths=0.6, depthshade=False, zorder=4)
+    axes.scatter(*centres[~free].T, s=10, c="black", depthshade=False, zorder=4)
+    axes.set_xlim(middle[0] - span / 2, middle[0] + span / 2)
+    axes.set_ylim(middle[1] - span / 2, middle[1] + span / 2)
+    axes.set_zlim(0, span)
+    axes.set_box_aspect((1, 1, 1))
+    axes.view_init(elev=24, azim=-58)
+    axes.set_xlabel("x (m)")
+    axes.set_ylabel("y (m)")
+    axes.set_zlabel("z (m)")
+    heading = title or f"{config.name}: {config.module_count} modules, order {config.order}"
+    axes.set_title(heading)
+    if config.parts:
+        figure.legend(handles=[Patch(color=colour_of[n], label=n) for n in names], loc="upper right", title="parts")
+    figure.tight_layout()
+    figure.savefig(path)
+    plt.close(figure)
+
+
+def _ground(axes: plt.Axes, middle: NDArray[np.float64], half: float) -> None:
+    """A light square on z = 0 with a 0.1 m grid (one module pitch)."""
+    x0, x1, y0, y1 = middle[0] - half, middle[0] + half, middle[1] - half, middle[1] + half
+    square = np.array([[x0, y0, 0], [x1, y0, 0], [x1, y1, 0], [x0, y1, 0]])
+    axes.add_collection3d(Poly3DCollection([square], facecolors="#E6E6E6", edgecolors="none", zorder=0))
+    lines = [[(g, y0, 0), (g, y1, 0)] for g in np.arange(np.ceil(x0 * 10) / 10, x1, 0.1)]
+    lines += [[(x0, g, 0), (x1, g, 0)] for g in np.arange(np.ceil(y0 * 10) / 10, y1, 0.1)]
+    axes.add_collection3d(Line3DCollection(lines, colors="#C4C4C4", linewidths=0.5, zorder=1))
+
+
+def _darker(colour: str) -> str:
+    r, g, b, _ = matplotlib.colors.to_rgba(colour)
+    return matplotlib.colors.to_hex((r * 0.65, g * 0.65, b * 0.65))
