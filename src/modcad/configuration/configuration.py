@@ -37,6 +37,7 @@ from modcad.errors import (
     UnknownPartError,
     choices,
 )
+from modcad.configuration.union_find import UnionFind
 from modcad.modules.module_type import ModuleType
 
 if TYPE_CHECKING:
@@ -427,21 +428,12 @@ def _check_connection(config: Configuration, connection: Connection) -> None:
 
 
 def _check_connected(config: Configuration) -> None:
-    group = {instance: instance for instance in config.part_names}
-
-    def find(x: str) -> str:
-        while group[x] != x:
-            group[x] = group[group[x]]
-            x = group[x]
-        return x
-
+    groups = UnionFind(config.part_names)
     for connection in config.own_connections:
-        a, b = find(connection.face_a.split(".", 1)[0]), find(connection.face_b.split(".", 1)[0])
-        group[a] = b
-    roots = {find(p) for p in config.part_names}
-    if len(roots) > 1:
-        main = find(config.part_names[0])
-        loose = [p for p in config.part_names if find(p) != main]
+        groups.union(connection.face_a.split(".", 1)[0], connection.face_b.split(".", 1)[0])
+    main = groups.find(config.part_names[0])
+    loose = [p for p in config.part_names if groups.find(p) != main]
+    if loose:
         raise DisconnectedError(
             f"parts {', '.join(loose)} of '{config.name}' are not connected to part '{config.part_names[0]}'; "
             "add a connection that joins them"

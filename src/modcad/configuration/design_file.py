@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, WithJsonSchema, model_validator
 
 from modcad.configuration.units import format_angle, parse_angle
 from modcad.errors import DesignFileError
@@ -32,8 +32,17 @@ def _offset_deg(value: object) -> float:
     return math.degrees(parse_angle(value, default_unit="deg"))
 
 
-AngleRad = Annotated[float, BeforeValidator(_angle_rad), Field(description="radians, or a string like '45deg'")]
-OffsetDeg = Annotated[float, BeforeValidator(_offset_deg), Field(description="degrees (0, 90, 180 or 270 for SMORES)")]
+_ANGLE_TEXT = r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*(deg|rad)?\s*$"
+
+
+def _angle_schema(description: str) -> WithJsonSchema:
+    return WithJsonSchema(
+        {"anyOf": [{"type": "number"}, {"type": "string", "pattern": _ANGLE_TEXT}], "description": description}
+    )
+
+
+AngleRad = Annotated[float, BeforeValidator(_angle_rad), _angle_schema("radians, or a string like '45deg'")]
+OffsetDeg = Annotated[float, BeforeValidator(_offset_deg), _angle_schema("degrees (0, 90, 180 or 270 for SMORES)")]
 FacePath = Annotated[str, Field(pattern=PATH, description="<module path>.<face>, e.g. column.m1.left")]
 
 

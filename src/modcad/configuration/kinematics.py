@@ -19,12 +19,14 @@ import networkx as nx
 import numpy as np
 from numpy.typing import NDArray
 
+from modcad.configuration.configuration import Connection
 from modcad.configuration.shapes import ShapeTable
+from modcad.configuration.union_find import UnionFind
 from modcad.modules.kinematics import link_poses
 from modcad.transforms import joining_transform, rigid_inverse, rotation_angle
 
 if TYPE_CHECKING:
-    from modcad.configuration.configuration import Configuration, Connection
+    from modcad.configuration.configuration import Configuration
 
 Array = NDArray[np.float64]
 
@@ -64,21 +66,24 @@ class Kinematics:
         self.config = config
         types = config.module_types
         self.max_links = max(len(t.link_names) for t in types)
-        graph = nx.MultiGraph()
-        graph.add_nodes_from(range(config.module_count))
+        # Connections are taken in order: one that joins two modules already
+        # joined (directly or not) closes a loop; the rest form the spanning tree.
+        tree = nx.Graph()
+        tree.add_nodes_from(range(config.module_count))
+        closing: list[Connection] = []
+        groups = UnionFind(range(config.module_count))
         for c in config.connections:
-            graph.add_edge(self._module(c.face_a), self._module(c.face_b), connection=c)
+            a, b = self._module(c.face_a), self._module(c.face_b)
+            if groups.union(a, b):
+                tree.add_edge(a, b, connection=c)
+            else:
+                closing.append(c)
         root = config.module_index[config.root]
-        tree_edges: list[_Edge] = []
-        used: set[int] = set()
-        for parent, child in nx.bfs_edges(graph, root):
-            key, data = next((k, d) for k, d in graph[parent][child].items())
-            used.add(id(data["connection"]))
-            tree_edges.append(self._edge(data["connection"], parent))
-        self.tree_edges = tuple(tree_edges)
-        self.loop_edges = tuple(
-            self._edge(c, self._module(c.face_a)) for c in config.connections if id(c) not in used
+        self.tree_edges = tuple(
+            self._edge(tree.edges[parent, child]["connection"], parent) for parent, child in nx.bfs_edges(tree, root)
         )
+        self.loop_edges = tuple(self._edge(c, self._module(c.face_a)) for c in closing)
+        tree_edges = self.tree_edges
         self.reached = {root} | {e.child for e in tree_edges}
         self.shapes = ShapeTable.build(types)
         self._type_groups: list[tuple[int, list[int]]] = []

@@ -22,6 +22,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from modcad.errors import ModuleTypeError
 
 _IDENT = r"^[A-Za-z_][A-Za-z0-9_]*$"
+LIBRARY_FILE = Path(__file__).with_name("smores.yaml")
 
 
 class _Frozen(BaseModel):
@@ -54,6 +55,10 @@ class JointSpec(_Frozen):
 
     @model_validator(mode="after")
     def _range_matches_kind(self) -> JointSpec:
+        _to_rad_s(self.max_speed)
+        for bound in (self.lower, self.upper):
+            if bound is not None:
+                _to_rad(bound)
         if self.kind == "revolute" and (self.lower is None or self.upper is None):
             raise ValueError(f"revolute joint '{self.name}' needs 'lower' and 'upper'")
         if self.kind == "continuous" and (self.lower is not None or self.upper is not None):

@@ -2,8 +2,7 @@
 
 Colours: one per top-level part (legend); wheels dark grey; the front plate
 (tilt and pan) a darker shade of its module; a free face is a white dot, a
-joined face a black dot; the short line on each face is its x axis, so pan
-and offsets are visible.
+joined face is hidden between its two modules.
 """
 
 from __future__ import annotations
@@ -102,10 +101,8 @@ def render_design(
     used = config.used_faces
     centres = frames[:, :3, 3] + 0.006 * frames[:, :3, 2]
     free = np.array([f not in used for f in config.faces])
-    ticks = np.stack([centres, centres + 0.025 * frames[:, :3, 0]], axis=1)
-    axes.add_collection3d(Line3DCollection(ticks, colors="black", linewidths=0.8, zorder=3))
-    axes.scatter(*centres[free].T, s=14, c="white", edgecolors="black", linewidths=0.6, depthshade=False, zorder=4)
-    axes.scatter(*centres[~free].T, s=10, c="black", depthshade=False, zorder=4)
+    if free.any():
+        axes.scatter(*centres[free].T, s=14, c="white", edgecolors="black", linewidths=0.6, depthshade=False, zorder=4)
     axes.set_xlim(middle[0] - span / 2, middle[0] + span / 2)
     axes.set_ylim(middle[1] - span / 2, middle[1] + span / 2)
     axes.set_zlim(0, span)
@@ -119,7 +116,8 @@ def render_design(
     if config.parts:
         figure.legend(handles=[Patch(color=colour_of[n], label=n) for n in names], loc="upper right", title="parts")
     figure.tight_layout()
-    figure.savefig(path)
+    with np.errstate(over="ignore"):  # mplot3d's projection overflows harmlessly on off-screen helper points
+        figure.savefig(path)
     plt.close(figure)
 
 

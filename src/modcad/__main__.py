@@ -1,0 +1,5 @@
+"""``python -m modcad`` runs the command line."""
+
+from modcad.cli import main
+
+main()

@@ -1,0 +1,1 @@
+"""Writers of robot descriptions (URDF; MJCF with the simulation)."""

@@ -1,0 +1,81 @@
+"""The standard library (the paper's Fig. 7): counts, order, and standing on the ground cleanly."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial import ConvexHull, Delaunay
+
+import modcad.loading as loading
+from modcad.library import library_names
+from tests.geometry import overlapping_modules
+
+EXPECTED = {  # name: (order, modules)
+    "module": (0, 1),
+    "chain3": (1, 3),
+    "car": (2, 7),
+    "grasper": (2, 9),
+    "puma": (2, 4),
+    "walkbot": (3, 18),
+    "backhoe": (3, 18),
+    "centaur": (4, 29),
+}
+PARTS = {
+    "chain3": {"m1": "module", "m2": "module", "m3": "module"},
+    "car": {"column": "chain3", "fl": "module", "fr": "module", "rl": "module", "rr": "module"},
+    "grasper": {"palm": "chain3", "f1": "chain3", "f2": "chain3"},
+    "puma": {"base": "module", "arm": "chain3"},
+    "walkbot": {"a": "grasper", "b": "grasper"},
+    "backhoe": {"c1": "car", "c2": "car", "arm": "puma"},
+    "centaur": {"body": "walkbot", "t1": "module", "t2": "module", "g": "grasper"},
+}
+
+
+def test_the_library_is_complete() -> None:
+    assert set(library_names()) == set(EXPECTED)
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_counts_and_order(name: str) -> None:
+    config = loading.load(name)
+    assert (config.order, config.module_count) == EXPECTED[name]
+    assert config.joint_count == 4 * config.module_count
+    assert {instance: part.name for instance, part in config.parts} == PARTS.get(name, {})
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_stands_on_the_ground_without_overlaps(name: str) -> None:
+    config = loading.load(name)
+    solution = config.kinematics.solve(np.atleast_2d(config.default_state))
+    lowest = config.kinematics.shapes.lowest_z(solution.link_poses)[0]
+    assert lowest.min() == pytest.approx(0.0, abs=1e-12)
+    root = solution.module_poses[0, config.module_index[config.root]]
+    np.testing.assert_allclose(root[:3, 2], (0, 0, 1), atol=1e-12)  # root upright
+    assert overlapping_modules(config) == []
+    # Its centre of mass (module centres, equal masses: a close estimate) is over its footprint.
+    table = config.kinematics.shapes
+    centres, _ = table.world_frames(solution.link_poses)
+    touching = centres[0][lowest < 3e-3][:, :2]
+    centre_of_mass = solution.module_poses[0, :, :2, 3].mean(axis=0)
+    hull = touching[ConvexHull(touching).vertices]
+    assert Delaunay(hull).find_simplex(centre_of_mass) >= 0
+
+
+def test_no_loops_in_the_library() -> None:
+    for name in library_names():
+        assert loading.load(name).kinematics.loop_edges == ()
+
+
+def test_renders_every_design(tmp_path) -> None:  # noqa: ANN001
+    from modcad.render import render_design
+
+    for name in library_names():
+        render_design(loading.load(name), tmp_path / f"{name}.png")
+        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+
+
+def test_the_overlap_helper_sees_fingers_that_close_into_each_other() -> None:
+    """The library check above can fail: fold both fingers of the grasper fully inward."""
+    grasper = loading.load("grasper")
+    closed = grasper.state({"f1.m2.tilt": np.pi / 2, "f2.m2.tilt": -np.pi / 2})
+    assert overlapping_modules(grasper, closed) == [("f1.m3", "f2.m3")]
