@@ -19,18 +19,42 @@ def translation(vector: ArrayLike) -> Matrix:
     return out
 
 
-def rotation(axis: ArrayLike, angles: ArrayLike) -> Matrix:
+def rotation(axis: ArrayLike, angles: ArrayLike, out: Matrix | None = None) -> Matrix:
     """Rotations about a unit ``axis`` by ``angles`` (radians): shape ``angles.shape + (4, 4)``.
 
-    Rodrigues' formula, vectorised over the angles.
+    Rodrigues' formula, vectorised over the angles; rotations about x, y or z
+    are written entry by entry. ``out`` receives the result when given.
     """
     a = np.asarray(axis, dtype=float)
     theta = np.asarray(angles, dtype=float)
+    principal = np.flatnonzero(np.abs(a) == 1.0)
+    if principal.size == 1:
+        return _principal_rotation(int(principal[0]), float(a[principal[0]]) * theta, out)
     c, s = np.cos(theta)[..., None, None], np.sin(theta)[..., None, None]
     k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
     r3 = np.eye(3) + s * k + (1.0 - c) * (k @ k)
-    out = np.zeros(theta.shape + (4, 4))
+    if out is None:
+        out = np.zeros(theta.shape + (4, 4))
+    else:
+        out[...] = 0.0
     out[..., :3, :3] = r3
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def _principal_rotation(index: int, theta: NDArray[np.float64], out: Matrix | None = None) -> Matrix:
+    """Rotation about the x, y or z axis (``index`` 0, 1, 2), written entry by entry (into ``out``)."""
+    c, s = np.cos(theta), np.sin(theta)
+    if out is None:
+        out = np.zeros(theta.shape + (4, 4))
+    else:
+        out[...] = 0.0
+    i, j = (index + 1) % 3, (index + 2) % 3
+    out[..., index, index] = 1.0
+    out[..., i, i] = c
+    out[..., j, j] = c
+    out[..., i, j] = -s
+    out[..., j, i] = s
     out[..., 3, 3] = 1.0
     return out
 

@@ -47,7 +47,7 @@ def test_counts_and_order(name: str) -> None:
 def test_stands_on_the_ground_without_overlaps(name: str) -> None:
     config = loading.load(name)
     solution = config.kinematics.solve(np.atleast_2d(config.default_state))
-    lowest = config.kinematics.shapes.lowest_z(solution.link_poses)[0]
+    lowest = config.kinematics.shapes.lowest_z(solution.module_poses, solution.local)[0]
     assert lowest.min() == pytest.approx(0.0, abs=1e-12)
     root = solution.module_poses[0, config.module_index[config.root]]
     np.testing.assert_allclose(root[:3, 2], (0, 0, 1), atol=1e-12)  # root upright

@@ -116,8 +116,16 @@ class Kinematics:
     # --- local (module-frame) poses -----------------------------------
     def local_link_poses(self, states: Array) -> Array:
         """Each module's link poses in its own body frame: ``(N, M, L, 4, 4)``."""
-        n = states.shape[0]
-        out = np.broadcast_to(np.eye(4), (n, self.config.module_count, self.max_links, 4, 4)).copy()
+        n, count = states.shape[0], self.config.module_count
+        # Link-major storage: each link's poses of all modules and states are contiguous.
+        storage = np.empty((self.max_links, n, count, 4, 4))
+        out = storage.transpose(1, 2, 0, 3, 4)
+        if len(self._type_groups) == 1:  # one module type: the state reshapes to (N·M, joints) without a copy
+            module_type = self.config.module_types[0]
+            flat = storage.reshape(self.max_links, n * count, 4, 4).transpose(1, 0, 2, 3)
+            link_poses(module_type, states.reshape(n * count, module_type.joint_count), out=flat)
+            return out
+        out[...] = np.eye(4)
         slices = self.config.joint_slices
         for type_index, modules in self._type_groups:
             module_type = self.config.module_types[type_index]
@@ -130,13 +138,33 @@ class Kinematics:
     def rooted_module_poses(self, states: Array, local: Array | None = None) -> Array:
         """Body frames with the root module's body frame at the origin: ``(N, M, 4, 4)``."""
         local = self.local_link_poses(states) if local is None else local
-        n = states.shape[0]
-        poses = np.broadcast_to(np.eye(4), (n, self.config.module_count, 4, 4)).copy()
-        for e in self.tree_edges:
-            parent_face = local[:, e.parent, e.parent_link] @ e.parent_face
-            child_face_inverse = e.child_face_inverse @ rigid_inverse(local[:, e.child, e.child_link])
-            poses[:, e.child] = poses[:, e.parent] @ parent_face @ e.joining @ child_face_inverse
-        return poses
+        n, count = states.shape[0], self.config.module_count
+        if not self.tree_edges:
+            return np.broadcast_to(np.eye(4), (n, count, 4, 4)).copy()
+        # Each edge's transform, parent body → child body, for all edges at once ...
+        e = self._edge_arrays
+        parent_face = local[:, e["parent"], e["parent_link"]] @ e["parent_face_joined"]
+        child_face_inverse = e["child_face_inverse"] @ rigid_inverse(local[:, e["child"], e["child_link"]])
+        step = np.ascontiguousarray((parent_face @ child_face_inverse).transpose(1, 0, 2, 3))
+        # ... then down the tree, one contiguous (N, 4, 4) product per edge.
+        poses = np.empty((count, n, 4, 4))
+        poses[e["root"]] = np.eye(4)
+        for index, (parent, child) in enumerate(zip(e["parent"], e["child"])):
+            np.matmul(poses[parent], step[index], out=poses[child])
+        return poses.transpose(1, 0, 2, 3)
+
+    @cached_property
+    def _edge_arrays(self) -> dict[str, NDArray[np.int64] | Array | int]:
+        edges = self.tree_edges
+        return {
+            "root": self.config.module_index[self.config.root],
+            "parent": np.array([e.parent for e in edges]),
+            "parent_link": np.array([e.parent_link for e in edges]),
+            "child": np.array([e.child for e in edges]),
+            "child_link": np.array([e.child_link for e in edges]),
+            "parent_face_joined": np.array([e.parent_face @ e.joining for e in edges]),
+            "child_face_inverse": np.array([e.child_face_inverse for e in edges]),
+        }
 
     def placement(self, rooted: Array, local: Array, placement: str) -> Array:
         """The world transform of the rooted design, ``(N, 4, 4)``."""
@@ -145,7 +173,7 @@ class Kinematics:
             return np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
         if placement != "ground":
             raise ValueError(f"placement must be 'ground' or 'root', not {placement!r}")
-        lowest = self.shapes.lowest_z(rooted[:, :, None] @ local).min(axis=1)
+        lowest = self.shapes.lowest_z(rooted, local).min(axis=1)
         out = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
         out[:, 2, 3] = -lowest
         return out
@@ -155,7 +183,9 @@ class Kinematics:
         states = np.atleast_2d(np.asarray(states, dtype=float))
         local = self.local_link_poses(states)
         rooted = self.rooted_module_poses(states, local)
-        world = self.placement(rooted, local, placement)[:, None] @ rooted
+        world = rooted.copy()
+        if placement != "root":
+            world[..., 2, 3] += self.placement(rooted, local, placement)[:, None, 2, 3]
         return Solution(self, states, local, world)
 
     def module_poses(self, states: Array, placement: str = "ground") -> Array:

@@ -1,6 +1,6 @@
 modcad: 1
 name: puma
-description: An arm in the manner of the PUMA robot, a base module that turns the waist and a chain3 of shoulder, elbow and wrist.
+description: An arm in the manner of the PUMA robot, a base module that turns the waist and a chain3 of shoulder, elbow and wrist, leaning back over its base.
 parts:
   base: module
   arm: chain3
@@ -9,3 +9,4 @@ connections:
 root: base
 state:
   base.tilt: 90deg
+  arm.m1.tilt: 15deg

@@ -66,6 +66,18 @@ def render_design(
     highlight: set[str] | None = None,
 ) -> None:
     """Draw ``config`` in ``state`` (default: its default state) to an image file."""
+    # mplot3d's projection overflows harmlessly on its own off-screen helper points.
+    with np.errstate(over="ignore", invalid="ignore"):
+        _draw(config, path, state, title, highlight)
+
+
+def _draw(
+    config: Configuration,
+    path: str | os.PathLike[str],
+    state: NDArray[np.float64] | None,
+    title: str | None,
+    highlight: set[str] | None,
+) -> None:
     solution = config.kinematics.solve(np.atleast_2d(config.default_state if state is None else state))
     links = solution.link_poses[0]
     names = list(config.part_names) or [config.name]
@@ -116,8 +128,7 @@ def render_design(
     if config.parts:
         figure.legend(handles=[Patch(color=colour_of[n], label=n) for n in names], loc="upper right", title="parts")
     figure.tight_layout()
-    with np.errstate(over="ignore"):  # mplot3d's projection overflows harmlessly on off-screen helper points
-        figure.savefig(path)
+    figure.savefig(path)
     plt.close(figure)
 
 

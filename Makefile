@@ -1,0 +1,39 @@
+# Set-up and the two jobs of the README. Everything installs into .venv.
+VENV ?= .venv
+PYTHON ?= python3
+BIN := $(VENV)/bin
+
+.PHONY: run test test-fast lint bench docs clean
+
+$(BIN)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[test,dev]"
+	touch $@
+
+## run: list the standard library and render every design into renders/
+run: $(BIN)/.installed
+	$(BIN)/modcad library
+	$(BIN)/modcad render --all -o renders
+
+## test: the whole test suite (slow tests included)
+test: $(BIN)/.installed
+	$(BIN)/python -m pytest
+
+## test-fast: the suite without the tests marked slow
+test-fast: $(BIN)/.installed
+	$(BIN)/python -m pytest -m "not slow"
+
+lint: $(BIN)/.installed
+	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/mypy src
+
+bench: $(BIN)/.installed
+	for script in benchmarks/*.py; do echo "== $$script"; $(BIN)/python $$script; done
+
+## docs: the library pictures shown in the README
+docs: $(BIN)/.installed
+	$(BIN)/modcad render --all -o docs/library
+
+clean:
+	rm -rf $(VENV) renders .pytest_cache

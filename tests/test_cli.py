@@ -1,0 +1,90 @@
+"""The modcad command end to end: output, exit codes, and one clear message for bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+
+def modcad(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "modcad", *args], capture_output=True, text=True, cwd=cwd, timeout=120)
+
+
+def test_library_json() -> None:
+    result = modcad("library", "--json")
+    assert result.returncode == 0, result.stderr
+    rows = {row["name"]: row for row in json.loads(result.stdout)}
+    assert rows["centaur"]["modules"] == 29 and rows["centaur"]["order"] == 4
+    assert rows["module"]["joints"] == 4
+
+
+def test_library_table() -> None:
+    result = modcad("library")
+    assert result.returncode == 0 and "walkbot" in result.stdout and "order" in result.stdout
+
+
+def test_show_json_and_text() -> None:
+    result = modcad("show", "walkbot", "--json")
+    assert result.returncode == 0, result.stderr
+    facts = json.loads(result.stdout)
+    assert facts["modules"] == 18 and facts["order"] == 3 and facts["joints"] == 72
+    assert facts["composition"]["parts"]["a"]["parts"]["palm"]["design"] == "chain3"
+    text = modcad("show", "car").stdout
+    assert "column: chain3" in text and "fl: module" in text and "7 modules" in text
+
+
+def test_export_yaml_round_trips(tmp_path: Path) -> None:
+    out = tmp_path / "car.yaml"
+    assert modcad("export", "car", "--format", "yaml", "-o", str(out)).returncode == 0
+    assert modcad("show", str(out), "--json").returncode == 0
+    data = json.loads(modcad("export", "car", "--format", "json").stdout)
+    assert data["parts"]["column"] == "chain3" and data["connections"][0] == ["column.m3.left", "fl.right", 0.0]
+
+
+def test_export_urdf(tmp_path: Path) -> None:
+    out = tmp_path / "walkbot.urdf"
+    result = modcad("export", "walkbot", "--format", "urdf", "-o", str(out))
+    assert result.returncode == 0, result.stderr
+    assert '<link name="a.palm.m2">' in out.read_text()
+
+
+def test_schema() -> None:
+    result = modcad("schema")
+    assert result.returncode == 0 and json.loads(result.stdout)["title"] == "modcad design file"
+
+
+def test_render(tmp_path: Path) -> None:
+    out = tmp_path / "puma.png"
+    result = modcad("render", "puma", "-o", str(out))
+    assert result.returncode == 0, result.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("show", "carr"), "unknown design 'carr': not a library design and not a file; library designs are backhoe"),
+        (("show", "missing.yaml"), "design file 'missing.yaml' does not exist"),
+        (("export", "car", "--format", "step"), "'step' is not one of"),
+        (("render", "car", "-o", "car.txt"), "choose an image file ending in .png"),
+        (("export", "car", "--format", "yaml", "-o", "no/such/dir/car.yaml"), "cannot write 'no/such/dir/car.yaml'"),
+    ],
+)
+def test_bad_input_gives_one_message_and_exit_2(args: tuple[str, ...], message: str, tmp_path: Path) -> None:
+    result = modcad(*args, cwd=tmp_path)
+    assert result.returncode == 2
+    assert message in " ".join(result.stderr.split()), result.stderr
+    assert "Traceback" not in result.stderr
+    assert list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_a_broken_design_file(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("modcad: 1\nname: bad\nparts:\n  a: module\n  b: module\nconnections:\n- [a.front, b.back, 45]\n")
+    result = modcad("show", str(bad))
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert f"{bad}:7: connections[0]: OffsetError" in result.stderr.replace("\n", "")
