@@ -40,7 +40,11 @@ def boxes_overlap(
 
 
 def overlapping_modules(config: Configuration, state: NDArray[np.float64] | None = None) -> list[tuple[str, str]]:
-    """Pairs of modules whose boxes (body, front plate) overlap, joined pairs excepted for the plates."""
+    """Pairs of modules, not joined to each other, whose boxes (body, front plate) overlap.
+
+    Joined modules meet at their shared face and turn about the round body there, which
+    boxes would misread as overlap; the verification checks handle them with exact shapes.
+    """
     solution = config.kinematics.solve(np.atleast_2d(config.default_state if state is None else state))
     joined = {
         frozenset((c.face_a.rpartition(".")[0], c.face_b.rpartition(".")[0])) for c in config.connections
@@ -54,9 +58,12 @@ def overlapping_modules(config: Configuration, state: NDArray[np.float64] | None
     for i, j in itertools.combinations(range(config.module_count), 2):
         ci, ri, hi, pci, pri = pieces[i]
         cj, rj, hj, pcj, prj = pieces[j]
-        hit = boxes_overlap(ci, ri, hi, cj, rj, hj)
-        if frozenset((config.modules[i], config.modules[j])) not in joined:
-            hit = hit or boxes_overlap(pci, pri, PLATE_HALF, cj, rj, hj) or boxes_overlap(pcj, prj, PLATE_HALF, ci, ri, hi)
-        if hit:
+        if frozenset((config.modules[i], config.modules[j])) in joined:
+            continue
+        if (
+            boxes_overlap(ci, ri, hi, cj, rj, hj)
+            or boxes_overlap(pci, pri, PLATE_HALF, cj, rj, hj)
+            or boxes_overlap(pcj, prj, PLATE_HALF, ci, ri, hi)
+        ):
             out.append((config.modules[i], config.modules[j]))
     return out
