@@ -35,16 +35,21 @@ def main() -> None:
     rooted = best_of(5, lambda: kinematics.module_poses(states, placement="root"))
     grounded = best_of(5, lambda: kinematics.module_poses(states, placement="ground"))
     one_by_one = best_of(3, lambda: [kinematics.module_poses(s[None], placement="root") for s in states[:200]]) * 50
-    print(json.dumps({
-        "design": "centaur",
-        "modules": config.module_count,
-        "states": len(states),
-        "fk_root_placement_s": round(rooted, 4),
-        "fk_ground_placement_s": round(grounded, 4),
-        "per_module_state_us": round(rooted / (len(states) * config.module_count) * 1e6, 3),
-        "reference_one_state_at_a_time_s": round(one_by_one, 3),
-        "ratio_batched_to_reference": round(rooted / one_by_one, 4),
-    }, indent=2))
+    print(
+        json.dumps(
+            {
+                "design": "centaur",
+                "modules": config.module_count,
+                "states": len(states),
+                "fk_root_placement_s": round(rooted, 4),
+                "fk_ground_placement_s": round(grounded, 4),
+                "per_module_state_us": round(rooted / (len(states) * config.module_count) * 1e6, 3),
+                "reference_one_state_at_a_time_s": round(one_by_one, 3),
+                "ratio_batched_to_reference": round(rooted / one_by_one, 4),
+            },
+            indent=2,
+        )
+    )
 
 
 if __name__ == "__main__":

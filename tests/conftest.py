@@ -29,6 +29,11 @@ def ring(module: Configuration) -> Configuration:
     """Four modules in a square: a loop that closes at zero joint angles."""
     return compose(
         {"m1": module, "m2": module, "m3": module, "m4": module},
-        [("m1.right", "m2.left", 0), ("m2.front", "m3.back", 0), ("m3.left", "m4.right", 0), ("m4.back", "m1.front", 0)],
+        [
+            ("m1.right", "m2.left", 0),
+            ("m2.front", "m3.back", 0),
+            ("m3.left", "m4.right", 0),
+            ("m4.back", "m1.front", 0),
+        ],
         name="ring",
     )

@@ -20,8 +20,12 @@ PLATE_HALF = np.array([0.040, 0.004, 0.0425])
 
 
 def boxes_overlap(
-    c1: NDArray[np.float64], r1: NDArray[np.float64], h1: NDArray[np.float64],
-    c2: NDArray[np.float64], r2: NDArray[np.float64], h2: NDArray[np.float64],
+    c1: NDArray[np.float64],
+    r1: NDArray[np.float64],
+    h1: NDArray[np.float64],
+    c2: NDArray[np.float64],
+    r2: NDArray[np.float64],
+    h2: NDArray[np.float64],
     margin: float = 1e-6,
 ) -> bool:
     """True when two oriented boxes (centre, rotation columns = axes, half sizes) overlap by more than ``margin``."""
@@ -46,14 +50,14 @@ def overlapping_modules(config: Configuration, state: NDArray[np.float64] | None
     boxes would misread as overlap; the verification checks handle them with exact shapes.
     """
     solution = config.kinematics.solve(np.atleast_2d(config.default_state if state is None else state))
-    joined = {
-        frozenset((c.face_a.rpartition(".")[0], c.face_b.rpartition(".")[0])) for c in config.connections
-    }
+    joined = {frozenset((c.face_a.rpartition(".")[0], c.face_b.rpartition(".")[0])) for c in config.connections}
     pieces = []
     for m, module_type in enumerate(config.module_types):
         body = solution.link_poses[0, m, 0]
         plate = solution.link_poses[0, m, module_type.link_names.index("front_plate")]
-        pieces.append((body[:3, 3], body[:3, :3], BODY_HALF, plate[:3, :3] @ PLATE_CENTRE + plate[:3, 3], plate[:3, :3]))
+        pieces.append(
+            (body[:3, 3], body[:3, :3], BODY_HALF, plate[:3, :3] @ PLATE_CENTRE + plate[:3, 3], plate[:3, :3])
+        )
     out = []
     for i, j in itertools.combinations(range(config.module_count), 2):
         ci, ri, hi, pci, pri = pieces[i]

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 import sys
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -31,7 +31,7 @@ console = Console()
 DesignArgument = Annotated[str, typer.Argument(help="a library design name (car) or a design file path")]
 
 
-class ExportFormat(str, Enum):
+class ExportFormat(StrEnum):
     yaml = "yaml"
     json = "json"
     urdf = "urdf"
@@ -62,8 +62,14 @@ def library(as_json: Annotated[bool, typer.Option("--json", help="print JSON")] 
     for column in ("name", "order", "modules", "joints", "behaviors", "description"):
         table.add_column(column, overflow="fold")
     for c in designs:
-        table.add_row(c.name, str(c.order), str(c.module_count), str(c.joint_count),
-                      ", ".join(sorted(c.behaviors)) or "-", c.description)
+        table.add_row(
+            c.name,
+            str(c.order),
+            str(c.module_count),
+            str(c.joint_count),
+            ", ".join(sorted(c.behaviors)) or "-",
+            c.description,
+        )
     console.print(table)
 
 

@@ -96,7 +96,10 @@ def build(
             raise DesignFileError(located(("module",), str(exc))) from None
         config = module_configuration(module_type, spec.name, spec.description)
         return Configuration(
-            name=config.name, description=config.description, module_type=module_type, source=source,
+            name=config.name,
+            description=config.description,
+            module_type=module_type,
+            source=source,
             behaviors=dict(spec.behaviors),
         )
     parts: list[tuple[str, Configuration]] = []
@@ -111,7 +114,7 @@ def build(
     try:
         return compose(
             parts,
-            [tuple(c) for c in spec.connections],
+            [(a, b, offset) for a, b, offset in spec.connections],
             name=spec.name,
             description=spec.description,
             root=spec.root,
@@ -127,8 +130,11 @@ def to_spec(config: Configuration, relative_to: Path | None = None) -> DesignSpe
     """The design-file spec of a configuration; file parts are written relative to ``relative_to``."""
     if config.is_module:
         return DesignSpec(
-            modcad=1, name=config.name, description=config.description,
-            module=config.module_types[0].name, behaviors=dict(config.behaviors),
+            modcad=1,
+            name=config.name,
+            description=config.description,
+            module=config.module_types[0].name,
+            behaviors=dict(config.behaviors),
         )
     parts = {}
     for instance, part in config.parts:

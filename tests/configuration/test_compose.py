@@ -40,7 +40,9 @@ def test_state_of_parts_is_renamed_and_overridden(module: Configuration) -> None
     assert outer.default_state[outer.joint_index["p.b.pan"]] == 0.25
 
 
-def _raises(error: type[Exception], message: str, parts: dict[str, Configuration], connections: list, **kw: object) -> CompositionError:
+def _raises(
+    error: type[Exception], message: str, parts: dict[str, Configuration], connections: list, **kw: object
+) -> CompositionError:
     with pytest.raises(error, match=re.escape(message)) as info:
         compose(parts, connections, name="test", **kw)
     assert isinstance(info.value, CompositionError)
@@ -48,41 +50,69 @@ def _raises(error: type[Exception], message: str, parts: dict[str, Configuration
 
 
 def test_unknown_part(module: Configuration) -> None:
-    error = _raises(UnknownPartError, "connection face 'c.front': 'test' has no part 'c'; parts are a, b",
-                    {"a": module, "b": module}, [("a.front", "c.front", 0)])
+    error = _raises(
+        UnknownPartError,
+        "connection face 'c.front': 'test' has no part 'c'; parts are a, b",
+        {"a": module, "b": module},
+        [("a.front", "c.front", 0)],
+    )
     assert error.field == ("connections", 0)
 
 
 def test_unknown_module(pair: Configuration, module: Configuration) -> None:
-    _raises(UnknownModuleError, "'test' has no module 'p.c' (face 'p.c.front'); modules are p.a, p.b, q",
-            {"p": pair, "q": module}, [("p.c.front", "q.back", 0)])
+    _raises(
+        UnknownModuleError,
+        "'test' has no module 'p.c' (face 'p.c.front'); modules are p.a, p.b, q",
+        {"p": pair, "q": module},
+        [("p.c.front", "q.back", 0)],
+    )
 
 
 def test_unknown_face(module: Configuration) -> None:
-    _raises(UnknownFaceError, "module 'a' has no face 'top'; faces are back, front, left, right",
-            {"a": module, "b": module}, [("a.top", "b.back", 0)])
+    _raises(
+        UnknownFaceError,
+        "module 'a' has no face 'top'; faces are back, front, left, right",
+        {"a": module, "b": module},
+        [("a.top", "b.back", 0)],
+    )
 
 
 def test_face_already_used_inside_a_part(pair: Configuration, module: Configuration) -> None:
-    _raises(FaceInUseError, "face 'p.a.front' is already joined inside part 'p' by a.front : b.back (0 deg); "
-            "free faces of 'p' are p.a.back, p.a.left, p.a.right, p.b.front, p.b.left, p.b.right",
-            {"p": pair, "q": module}, [("p.a.front", "q.back", 0)])
+    _raises(
+        FaceInUseError,
+        "face 'p.a.front' is already joined inside part 'p' by a.front : b.back (0 deg); "
+        "free faces of 'p' are p.a.back, p.a.left, p.a.right, p.b.front, p.b.left, p.b.right",
+        {"p": pair, "q": module},
+        [("p.a.front", "q.back", 0)],
+    )
 
 
 def test_face_used_twice(module: Configuration) -> None:
-    error = _raises(FaceInUseError, "face 'a.front' is used by two connections: a.front : b.back (0 deg) and a.front : c.back (0 deg)",
-                    {"a": module, "b": module, "c": module}, [("a.front", "b.back", 0), ("a.front", "c.back", 0)])
+    error = _raises(
+        FaceInUseError,
+        "face 'a.front' is used by two connections: a.front : b.back (0 deg) and a.front : c.back (0 deg)",
+        {"a": module, "b": module, "c": module},
+        [("a.front", "b.back", 0), ("a.front", "c.back", 0)],
+    )
     assert error.field == ("connections", 1)
 
 
 def test_joining_a_part_to_itself(pair: Configuration, module: Configuration) -> None:
-    _raises(SelfConnectionError, "connection p.a.back : p.b.front joins part 'p' to itself",
-            {"p": pair, "q": module}, [("p.a.back", "p.b.front", 0)])
+    _raises(
+        SelfConnectionError,
+        "connection p.a.back : p.b.front joins part 'p' to itself",
+        {"p": pair, "q": module},
+        [("p.a.back", "p.b.front", 0)],
+    )
 
 
 def test_offset_not_allowed(module: Configuration) -> None:
-    _raises(OffsetError, "connection a.front : b.back: offset 45 deg is not allowed; offsets are 0, 90, 180, 270",
-            {"a": module, "b": module}, [("a.front", "b.back", 45)])
+    _raises(
+        OffsetError,
+        "connection a.front : b.back: offset 45 deg is not allowed; offsets are 0, 90, 180, 270",
+        {"a": module, "b": module},
+        [("a.front", "b.back", 45)],
+    )
 
 
 def test_offset_equal_modulo_360_is_allowed(module: Configuration) -> None:
@@ -90,8 +120,12 @@ def test_offset_equal_modulo_360_is_allowed(module: Configuration) -> None:
 
 
 def test_duplicate_instance_names(module: Configuration) -> None:
-    _raises(DuplicateNameError, "two parts are named 'a'; instance names must be unique",
-            [("a", module), ("a", module)], [("a.front", "a.back", 0)])
+    _raises(
+        DuplicateNameError,
+        "two parts are named 'a'; instance names must be unique",
+        [("a", module), ("a", module)],
+        [("a.front", "a.back", 0)],
+    )
 
 
 def test_instance_name_must_be_an_identifier(module: Configuration) -> None:
@@ -99,19 +133,33 @@ def test_instance_name_must_be_an_identifier(module: Configuration) -> None:
 
 
 def test_disconnected_parts(module: Configuration) -> None:
-    _raises(DisconnectedError, "parts c of 'test' are not connected to part 'a'; add a connection that joins them",
-            {"a": module, "b": module, "c": module}, [("a.front", "b.back", 0)])
+    _raises(
+        DisconnectedError,
+        "parts c of 'test' are not connected to part 'a'; add a connection that joins them",
+        {"a": module, "b": module, "c": module},
+        [("a.front", "b.back", 0)],
+    )
 
 
 def test_unknown_joint_in_state(module: Configuration) -> None:
-    error = _raises(UnknownJointError, "module 'a' has no joint 'elbow'; joints are left, pan, right, tilt",
-                    {"a": module, "b": module}, [("a.front", "b.back", 0)], state={"a.elbow": 1.0})
+    error = _raises(
+        UnknownJointError,
+        "module 'a' has no joint 'elbow'; joints are left, pan, right, tilt",
+        {"a": module, "b": module},
+        [("a.front", "b.back", 0)],
+        state={"a.elbow": 1.0},
+    )
     assert error.field == ("state", "a.elbow")
 
 
 def test_unknown_root(module: Configuration) -> None:
-    _raises(UnknownModuleError, "root 'z' is not a module of 'test'; modules are a, b",
-            {"a": module, "b": module}, [("a.front", "b.back", 0)], root="z")
+    _raises(
+        UnknownModuleError,
+        "root 'z' is not a module of 'test'; modules are a, b",
+        {"a": module, "b": module},
+        [("a.front", "b.back", 0)],
+        root="z",
+    )
 
 
 def test_no_parts() -> None:

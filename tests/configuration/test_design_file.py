@@ -29,7 +29,9 @@ def test_library_files_round_trip_exactly(name: str) -> None:
 def test_save_and_load_a_new_design(tmp_path: Path) -> None:
     (tmp_path / "sub").mkdir()
     wheel = tmp_path / "sub" / "wheel.yaml"
-    wheel.write_text("modcad: 1\nname: wheel\nparts:\n  w: module\n  h: module\nconnections:\n- [w.right, h.left, 90]\n")
+    wheel.write_text(
+        "modcad: 1\nname: wheel\nparts:\n  w: module\n  h: module\nconnections:\n- [w.right, h.left, 90]\n"
+    )
     design = tmp_path / "cart.yaml"
     design.write_text(
         "modcad: 1\nname: cart\nparts:\n  body: chain3\n  left: sub/wheel.yaml\n"
@@ -92,16 +94,29 @@ GOOD_HEAD = "modcad: 1\nname: bad\nparts:\n  a: module\n  b: module\n"
         (GOOD_HEAD + "colour: red\n", "bad.yaml:6: colour: unknown field; fields are modcad, name"),
         (GOOD_HEAD + "connections:\n- [a.front, b.back]\n", "bad.yaml:7: connections[0]"),
         (GOOD_HEAD + "connections:\n- [a.front, b.back, ninety]\n", "bad.yaml:7: connections[0][2]: expected an angle"),
-        (GOOD_HEAD + "connections:\n- [a.front, b.back, 0]\nstate:\n  a.tilt: fast\n",
-         "bad.yaml:9: state.a.tilt: expected an angle such as 45deg or 0.5rad, got 'fast'"),
-        (GOOD_HEAD + "connections:\n- [a.front, b.back, 0]\n- [a.top, b.front, 0]\n",
-         "bad.yaml:8: connections[1]: UnknownFaceError: module 'a' has no face 'top'; faces are back, front, left, right"),
+        (
+            GOOD_HEAD + "connections:\n- [a.front, b.back, 0]\nstate:\n  a.tilt: fast\n",
+            "bad.yaml:9: state.a.tilt: expected an angle such as 45deg or 0.5rad, got 'fast'",
+        ),
+        (
+            GOOD_HEAD + "connections:\n- [a.front, b.back, 0]\n- [a.top, b.front, 0]\n",
+            "bad.yaml:8: connections[1]: UnknownFaceError: module 'a' has no face 'top'; "
+            "faces are back, front, left, right",
+        ),
         (GOOD_HEAD + "connections:\n- [a.front, b.back, 45]\n", "bad.yaml:7: connections[0]: OffsetError"),
-        (GOOD_HEAD + "connections:\n- [a.front, b.back, 0]\nstate:\n  a.elbow: 1\n",
-         "bad.yaml:9: state.a.elbow: UnknownJointError: module 'a' has no joint 'elbow'"),
-        ("modcad: 1\nname: bad\nparts:\n  a: module\n  a: chain3\n", "bad.yaml:5: not valid YAML: duplicate key 'a' (first on line 4)"),
-        ("modcad: 1\nname: bad\nparts:\n  a: nothing\n",
-         "bad.yaml:4: parts.a: unknown design 'nothing': not a library design and not a file; library designs are backhoe"),
+        (
+            GOOD_HEAD + "connections:\n- [a.front, b.back, 0]\nstate:\n  a.elbow: 1\n",
+            "bad.yaml:9: state.a.elbow: UnknownJointError: module 'a' has no joint 'elbow'",
+        ),
+        (
+            "modcad: 1\nname: bad\nparts:\n  a: module\n  a: chain3\n",
+            "bad.yaml:5: not valid YAML: duplicate key 'a' (first on line 4)",
+        ),
+        (
+            "modcad: 1\nname: bad\nparts:\n  a: nothing\n",
+            "bad.yaml:4: parts.a: unknown design 'nothing': not a library design and not a file; "
+            "library designs are backhoe",
+        ),
         ("modcad: 1\nname: bad\nparts:\n  a: missing.yaml\n", "bad.yaml:4: parts.a: design file"),
         ("modcad: 1\nname: bad\nparts:\n  a: bad.yaml\n", "a design cannot contain itself"),
         ("modcad: 1\nname: bad\n", "bad.yaml:1: (top level): a design needs 'parts'"),
@@ -115,7 +130,9 @@ def test_bad_files_name_file_line_and_field(tmp_path: Path, body: str, expected:
 
 
 def test_a_broken_part_file_is_named(tmp_path: Path) -> None:
-    (tmp_path / "part.yaml").write_text("modcad: 1\nname: part\nparts:\n  a: module\n  b: module\nconnections:\n- [a.front, b.nose, 0]\n")
+    (tmp_path / "part.yaml").write_text(
+        "modcad: 1\nname: part\nparts:\n  a: module\n  b: module\nconnections:\n- [a.front, b.nose, 0]\n"
+    )
     message = _error(tmp_path, "modcad: 1\nname: bad\nparts:\n  p: part.yaml\n")
     assert "bad.yaml:4: parts.p: in part file:" in message and "part.yaml:7" in message and "no face 'nose'" in message
 
@@ -140,4 +157,6 @@ def test_schema_accepts_every_library_file() -> None:
     for name in library_names():
         jsonschema.validate(yaml.safe_load((LIBRARY_DIR / f"{name}.yaml").read_text()), design_schema())
     with pytest.raises(jsonschema.ValidationError):
-        jsonschema.validate({"modcad": 1, "name": "x", "parts": {"a": "module"}, "state": {"a.tilt": "fast"}}, design_schema())
+        jsonschema.validate(
+            {"modcad": 1, "name": "x", "parts": {"a": "module"}, "state": {"a.tilt": "fast"}}, design_schema()
+        )

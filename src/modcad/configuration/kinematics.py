@@ -59,6 +59,19 @@ class _Edge:
     connection: Connection
 
 
+@dataclass(frozen=True)
+class _EdgeArrays:
+    """The spanning tree's edges as arrays, for computing all edge transforms at once."""
+
+    root: int
+    parent: NDArray[np.int64]
+    parent_link: NDArray[np.int64]
+    child: NDArray[np.int64]
+    child_link: NDArray[np.int64]
+    parent_face_joined: Array
+    child_face_inverse: Array
+
+
 class Kinematics:
     """Spanning tree and batched kinematics of one configuration."""
 
@@ -143,28 +156,28 @@ class Kinematics:
             return np.broadcast_to(np.eye(4), (n, count, 4, 4)).copy()
         # Each edge's transform, parent body → child body, for all edges at once ...
         e = self._edge_arrays
-        parent_face = local[:, e["parent"], e["parent_link"]] @ e["parent_face_joined"]
-        child_face_inverse = e["child_face_inverse"] @ rigid_inverse(local[:, e["child"], e["child_link"]])
+        parent_face = local[:, e.parent, e.parent_link] @ e.parent_face_joined
+        child_face_inverse = e.child_face_inverse @ rigid_inverse(local[:, e.child, e.child_link])
         step = np.ascontiguousarray((parent_face @ child_face_inverse).transpose(1, 0, 2, 3))
         # ... then down the tree, one contiguous (N, 4, 4) product per edge.
         poses = np.empty((count, n, 4, 4))
-        poses[e["root"]] = np.eye(4)
-        for index, (parent, child) in enumerate(zip(e["parent"], e["child"])):
+        poses[e.root] = np.eye(4)
+        for index, (parent, child) in enumerate(zip(e.parent, e.child, strict=True)):
             np.matmul(poses[parent], step[index], out=poses[child])
         return poses.transpose(1, 0, 2, 3)
 
     @cached_property
-    def _edge_arrays(self) -> dict[str, NDArray[np.int64] | Array | int]:
+    def _edge_arrays(self) -> _EdgeArrays:
         edges = self.tree_edges
-        return {
-            "root": self.config.module_index[self.config.root],
-            "parent": np.array([e.parent for e in edges]),
-            "parent_link": np.array([e.parent_link for e in edges]),
-            "child": np.array([e.child for e in edges]),
-            "child_link": np.array([e.child_link for e in edges]),
-            "parent_face_joined": np.array([e.parent_face @ e.joining for e in edges]),
-            "child_face_inverse": np.array([e.child_face_inverse for e in edges]),
-        }
+        return _EdgeArrays(
+            root=self.config.module_index[self.config.root],
+            parent=np.array([e.parent for e in edges]),
+            parent_link=np.array([e.parent_link for e in edges]),
+            child=np.array([e.child for e in edges]),
+            child_link=np.array([e.child_link for e in edges]),
+            parent_face_joined=np.array([e.parent_face @ e.joining for e in edges]),
+            child_face_inverse=np.array([e.child_face_inverse for e in edges]),
+        )
 
     def placement(self, rooted: Array, local: Array, placement: str) -> Array:
         """The world transform of the rooted design, ``(N, 4, 4)``."""

@@ -30,7 +30,11 @@ def _invariant_carrier(module_type: ModuleType, link_index: int, shape: ShapeSpe
         link = module_type.spec.links[link_index]
         axis = np.zeros(3)
         axis[_AXES[shape.axis or "x"]] = 1.0
-        if link.axis is None or abs(abs(np.dot(axis, link.axis)) - 1.0) > 1e-12 or np.linalg.norm(np.cross(centre, link.axis)) > 1e-12:
+        if (
+            link.axis is None
+            or abs(abs(np.dot(axis, link.axis)) - 1.0) > 1e-12
+            or np.linalg.norm(np.cross(centre, link.axis)) > 1e-12
+        ):
             break
         centre = centre + np.asarray(link.origin)
         link_index = module_type.link_names.index(link.parent or "")
@@ -67,8 +71,18 @@ class ShapeTable:
                 for shape in link.shapes:
                     carrier, centre = _invariant_carrier(module_type, li, shape)
                     if shape.kind == "cylinder":
-                        rows.append((m, carrier, 0, centre, _AXES[shape.axis or "x"], shape.radius or 0.0,
-                                     shape.half_length or 0.0, (0.0, 0.0, 0.0)))
+                        rows.append(
+                            (
+                                m,
+                                carrier,
+                                0,
+                                centre,
+                                _AXES[shape.axis or "x"],
+                                shape.radius or 0.0,
+                                shape.half_length or 0.0,
+                                (0.0, 0.0, 0.0),
+                            )
+                        )
                     else:
                         rows.append((m, carrier, 1, centre, 0, 0.0, 0.0, shape.half_extents or (0.0, 0.0, 0.0)))
         columns = list(zip(*rows)) if rows else [()] * 8
@@ -132,7 +146,9 @@ class ShapeTable:
             centre_z = z[..., :3] @ self.centre[k] + z[..., 3]
             if self.kind[k] == 0:
                 axis_z = z[..., self.axis[k]]
-                drop = np.abs(axis_z) * self.half_length[k] + self.radius[k] * np.sqrt(np.clip(1.0 - axis_z**2, 0.0, 1.0))
+                drop = np.abs(axis_z) * self.half_length[k] + self.radius[k] * np.sqrt(
+                    np.clip(1.0 - axis_z**2, 0.0, 1.0)
+                )
             else:
                 drop = np.abs(z[..., :3]) @ self.half_extents[k]
             out[:, :, k] = centre_z - drop

@@ -53,7 +53,9 @@ def _geometry(parent: ET.Element, tag: str, shape: ShapeSpec) -> None:
     if shape.kind == "cylinder":
         ET.SubElement(element, "origin", xyz=_numbers(shape.centre), rpy=_numbers(_CYLINDER_RPY[shape.axis or "x"]))
         geometry = ET.SubElement(element, "geometry")
-        ET.SubElement(geometry, "cylinder", radius=f"{shape.radius:.12g}", length=f"{2 * (shape.half_length or 0):.12g}")
+        ET.SubElement(
+            geometry, "cylinder", radius=f"{shape.radius:.12g}", length=f"{2 * (shape.half_length or 0):.12g}"
+        )
     else:
         ET.SubElement(element, "origin", xyz=_numbers(shape.centre), rpy="0 0 0")
         geometry = ET.SubElement(element, "geometry")
@@ -68,8 +70,16 @@ def _add_links(robot: ET.Element, module: str, module_type: ModuleType) -> None:
         ET.SubElement(inertial, "origin", xyz=_numbers(props.centre_of_mass), rpy="0 0 0")
         ET.SubElement(inertial, "mass", value=f"{props.mass:.12g}")
         i = props.inertia
-        ET.SubElement(inertial, "inertia", ixx=f"{i[0, 0]:.9g}", ixy=f"{i[0, 1]:.9g}", ixz=f"{i[0, 2]:.9g}",
-                      iyy=f"{i[1, 1]:.9g}", iyz=f"{i[1, 2]:.9g}", izz=f"{i[2, 2]:.9g}")
+        ET.SubElement(
+            inertial,
+            "inertia",
+            ixx=f"{i[0, 0]:.9g}",
+            ixy=f"{i[0, 1]:.9g}",
+            ixz=f"{i[0, 2]:.9g}",
+            iyy=f"{i[1, 1]:.9g}",
+            iyz=f"{i[1, 2]:.9g}",
+            izz=f"{i[2, 2]:.9g}",
+        )
         for shape in link.shapes:
             _geometry(element, "visual", shape)
             _geometry(element, "collision", shape)
@@ -98,8 +108,12 @@ def _add_module_joints(robot: ET.Element, module: str, module_type: ModuleType, 
                 joint = ET.SubElement(robot, "joint", name=f"{module}.{moving.name}.fixed", type="fixed")
             else:
                 spec = module_type.joint(moving.joint)
-                joint = ET.SubElement(robot, "joint", name=f"{module}.{spec.name}",
-                                      type="revolute" if spec.kind == "revolute" else "continuous")
+                joint = ET.SubElement(
+                    robot,
+                    "joint",
+                    name=f"{module}.{spec.name}",
+                    type="revolute" if spec.kind == "revolute" else "continuous",
+                )
             ET.SubElement(joint, "parent", link=_link_name(module, module_type, current))
             ET.SubElement(joint, "child", link=_link_name(module, module_type, other))
             ET.SubElement(joint, "origin", xyz=_numbers(origin), rpy="0 0 0")
@@ -110,7 +124,7 @@ def _add_module_joints(robot: ET.Element, module: str, module_type: ModuleType, 
                     # A reversed joint turns round the negated axis, so its angle (and range) keep their meaning.
                     lower, upper = spec.limits_rad
                     limits |= {"lower": f"{lower:.12g}", "upper": f"{upper:.12g}"}
-                ET.SubElement(joint, "limit", **limits)
+                ET.SubElement(joint, "limit", attrib=limits)
 
 
 def urdf_element(config: Configuration) -> tuple[ET.Element, list[str]]:
@@ -126,7 +140,9 @@ def urdf_element(config: Configuration) -> tuple[ET.Element, list[str]]:
         parent_module, child_module = config.modules[edge.parent], config.modules[edge.child]
         start_link[edge.child] = child_type.link_names[edge.child_link]
         joint = ET.SubElement(robot, "joint", name=f"{edge.connection.face_a}={edge.connection.face_b}", type="fixed")
-        ET.SubElement(joint, "parent", link=_link_name(parent_module, parent_type, parent_type.link_names[edge.parent_link]))
+        ET.SubElement(
+            joint, "parent", link=_link_name(parent_module, parent_type, parent_type.link_names[edge.parent_link])
+        )
         ET.SubElement(joint, "child", link=_link_name(child_module, child_type, child_type.link_names[edge.child_link]))
         _origin(joint, edge.parent_face @ edge.joining @ edge.child_face_inverse)
     for index, (module, module_type) in enumerate(zip(config.modules, config.module_types)):

@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from modcad.transforms import Matrix, rotation
 from modcad.modules.module_type import ModuleType
+from modcad.transforms import Matrix, rotation
 
 
 def link_poses(module_type: ModuleType, joint_angles: NDArray[np.float64], out: Matrix | None = None) -> Matrix:

@@ -9,7 +9,7 @@ module type is a new data file.
 
 from __future__ import annotations
 
-from functools import cached_property, lru_cache
+from functools import cache, cached_property
 from importlib import resources
 from pathlib import Path
 from typing import Literal
@@ -184,7 +184,9 @@ class ModuleTypeSpec(_Frozen):
                 raise ValueError(f"link '{link.name}': parent '{link.parent}' must be a link listed before it")
             if link.joint is not None:
                 if link.joint not in joint_names:
-                    raise ValueError(f"link '{link.name}': unknown joint '{link.joint}'; joints are {', '.join(joint_names)}")
+                    raise ValueError(
+                        f"link '{link.name}': unknown joint '{link.joint}'; joints are {', '.join(joint_names)}"
+                    )
                 if link.axis is None:
                     raise ValueError(f"link '{link.name}' moves with joint '{link.joint}' and needs an 'axis'")
                 # A URDF joint turns about an axis through its own frame: the
@@ -300,7 +302,7 @@ def load_module_type_file(path: Path) -> ModuleType:
         raise ModuleTypeError(f"{path}: {where}: {first['msg']}") from None
 
 
-@lru_cache(maxsize=None)
+@cache
 def load_module_type(name: str = "smores") -> ModuleType:
     """A built-in module type by name (``smores``)."""
     package = resources.files("modcad.modules")

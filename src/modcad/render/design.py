@@ -15,6 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
+from mpl_toolkits.mplot3d import Axes3D  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
 
@@ -85,7 +86,11 @@ def _draw(
     polys: list[NDArray[np.float64]] = []
     colours: list[tuple[float, float, float, float]] = []
     for m, (module, module_type) in enumerate(zip(config.modules, config.module_types)):
-        colour = "#D62728" if highlight and module in highlight else colour_of[module.split(".")[0] if config.parts else config.name]
+        colour = (
+            "#D62728"
+            if highlight and module in highlight
+            else colour_of[module.split(".")[0] if config.parts else config.name]
+        )
         link = {name: links[m, i] for i, name in enumerate(module_type.link_names)}
         pieces = [
             (link["body"], _box((0.040, 0.042, 0.042)), colour),
@@ -132,7 +137,7 @@ def _draw(
     plt.close(figure)
 
 
-def _ground(axes: plt.Axes, middle: NDArray[np.float64], half: float) -> None:
+def _ground(axes: Axes3D, middle: NDArray[np.float64], half: float) -> None:
     """A light square on z = 0 with a 0.1 m grid (one module pitch)."""
     x0, x1, y0, y1 = middle[0] - half, middle[0] + half, middle[1] - half, middle[1] + half
     square = np.array([[x0, y0, 0], [x1, y0, 0], [x1, y1, 0], [x0, y1, 0]])
