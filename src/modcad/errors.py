@@ -83,3 +83,16 @@ class UnknownDesignError(ModcadError):
 
 class ExportError(ModcadError):
     """A design that cannot be written in the requested format."""
+
+
+class BehaviorError(ModcadError):
+    """A behavior text that does not parse or names something that does not exist.
+
+    ``line`` and ``column`` (1-based) locate the culprit in the behavior text.
+    """
+
+    def __init__(self, message: str, line: int = 1, column: int = 1, behavior: str | None = None) -> None:
+        super().__init__(message)
+        self.line = line
+        self.column = column
+        self.behavior = behavior

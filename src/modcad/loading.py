@@ -13,8 +13,8 @@ import tempfile
 from pathlib import Path
 
 from modcad.configuration.configuration import Configuration, compose, module_configuration
-from modcad.configuration.design_file import DesignSpec, design_text, field_text, line_of, parse_design
-from modcad.errors import CompositionError, DesignFileError, ModcadError, ModuleTypeError, UnknownDesignError, choices
+from modcad.configuration.design_file import DesignSpec, Positions, design_text, field_text, line_of, parse_design
+from modcad.errors import BehaviorError, CompositionError, DesignFileError, ModcadError, ModuleTypeError, UnknownDesignError, choices
 from modcad.library import LIBRARY_DIR, library_names, library_path
 from modcad.modules import load_module_type
 
@@ -77,7 +77,7 @@ def loads(text: str, origin: str = "<text>", base: Path | None = None) -> Config
 def build(
     spec: DesignSpec,
     origin: str,
-    lines: dict[tuple[object, ...], int],
+    lines: Positions,
     *,
     base: Path,
     stack: tuple[Path, ...],
@@ -95,12 +95,16 @@ def build(
         except ModuleTypeError as exc:
             raise DesignFileError(located(("module",), str(exc))) from None
         config = module_configuration(module_type, spec.name, spec.description)
-        return Configuration(
-            name=config.name,
-            description=config.description,
-            module_type=module_type,
-            source=source,
-            behaviors=dict(spec.behaviors),
+        return _with_behaviors(
+            Configuration(
+                name=config.name,
+                description=config.description,
+                module_type=module_type,
+                source=source,
+                behaviors=dict(spec.behaviors),
+            ),
+            origin,
+            lines,
         )
     parts: list[tuple[str, Configuration]] = []
     for instance, reference in spec.parts.items():
@@ -112,7 +116,7 @@ def build(
         except ModcadError as exc:
             raise DesignFileError(located(("parts", instance), f"in part file: {exc}")) from None
     try:
-        return compose(
+        config = compose(
             parts,
             [(a, b, offset) for a, b, offset in spec.connections],
             name=spec.name,
@@ -124,6 +128,21 @@ def build(
         )
     except CompositionError as exc:
         raise DesignFileError(located(exc.field, f"{type(exc).__name__}: {exc}")) from None
+    return _with_behaviors(config, origin, lines)
+
+
+def _with_behaviors(config: Configuration, origin: str, lines: Positions) -> Configuration:
+    """Parse the design's own behaviors now, so a bad one is reported with its file, line and column."""
+    try:
+        config.behavior_catalog.own  # noqa: B018 - parses and resolves every own behavior
+    except BehaviorError as exc:
+        field = ("behaviors", exc.behavior) if exc.behavior else ("behaviors",)
+        where = lines.locate(field, exc.line, exc.column)
+        line, column = where if where else (line_of(lines, field), None)
+        position = f":{line}" if line else ""
+        position += f":{column}" if column else ""
+        raise DesignFileError(f"{origin}{position}: {field_text(field)}: {exc}") from None
+    return config
 
 
 def to_spec(config: Configuration, relative_to: Path | None = None) -> DesignSpec:

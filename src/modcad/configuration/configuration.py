@@ -41,6 +41,8 @@ from modcad.errors import (
 from modcad.modules.module_type import ModuleType
 
 if TYPE_CHECKING:
+    from modcad.behavior.catalog import BehaviorCatalog
+    from modcad.behavior.nodes import Named
     from modcad.configuration.kinematics import Kinematics
 
 IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -262,6 +264,18 @@ class Configuration:
     @cached_property
     def mass(self) -> float:
         return float(sum(t.mass for t in self.module_types))
+
+    # --- behaviors -----------------------------------------------------
+    @cached_property
+    def behavior_catalog(self) -> BehaviorCatalog:
+        """Own and inherited behaviors, parsed (see :mod:`modcad.behavior.catalog`)."""
+        from modcad.behavior.catalog import BehaviorCatalog
+
+        return BehaviorCatalog(self)
+
+    def behavior(self, name: str) -> Named:
+        """A behavior by name (own, or a part's as ``<instance>.<name>``)."""
+        return self.behavior_catalog.get(name)
 
     # --- kinematics ----------------------------------------------------
     @cached_property

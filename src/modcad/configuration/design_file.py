@@ -95,16 +95,34 @@ def _mapping_without_duplicates(loader: _Loader, node: yaml.MappingNode, deep: b
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_without_duplicates)
 
 
-def _lines(node: yaml.Node, path: tuple[Any, ...] = ()) -> dict[tuple[Any, ...], int]:
+class Positions(dict[tuple[Any, ...], int]):
+    """Field path → 1-based line of every node; ``.text_start`` gives where a scalar's text begins."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.text_start: dict[tuple[Any, ...], tuple[int, int]] = {}
+
+    def locate(self, field: tuple[Any, ...], line: int, column: int) -> tuple[int, int] | None:
+        """File line and column of (line, column) inside the scalar text at ``field``."""
+        if field not in self.text_start:
+            return None
+        first_line, first_column = self.text_start[field]
+        return (first_line + line - 1, first_column + column - 1 if line == 1 else column)
+
+
+def _lines(node: yaml.Node, path: tuple[Any, ...] = (), out: Positions | None = None) -> Positions:
     """Field path → 1-based line, for every node of a composed YAML document."""
-    out = {path: node.start_mark.line + 1}
+    out = Positions() if out is None else out
+    out[path] = node.start_mark.line + 1
+    if isinstance(node, yaml.ScalarNode) and node.style in (None, "'", '"'):
+        out.text_start[path] = (node.start_mark.line + 1, node.start_mark.column + 1 + (node.style is not None))
     if isinstance(node, yaml.MappingNode):
         for key, value in node.value:
+            _lines(value, path + (key.value,), out)
             out[path + (key.value,)] = key.start_mark.line + 1
-            out.update({k: v for k, v in _lines(value, path + (key.value,)).items() if k != path + (key.value,)})
     elif isinstance(node, yaml.SequenceNode):
         for i, item in enumerate(node.value):
-            out.update(_lines(item, path + (i,)))
+            _lines(item, path + (i,), out)
     return out
 
 
@@ -123,7 +141,7 @@ def field_text(field: tuple[Any, ...]) -> str:
     return out or "(top level)"
 
 
-def parse_design(text: str, origin: str) -> tuple[DesignSpec, dict[tuple[Any, ...], int]]:
+def parse_design(text: str, origin: str) -> tuple[DesignSpec, Positions]:
     """Validate YAML text as a design file; also return the line of every field."""
     try:
         node = yaml.compose(text, Loader=_Loader)
@@ -136,7 +154,7 @@ def parse_design(text: str, origin: str) -> tuple[DesignSpec, dict[tuple[Any, ..
         raise DesignFileError(f"{origin}: not valid YAML: {exc}") from None
     if not isinstance(data, dict):
         raise DesignFileError(f"{origin}: a design file is a YAML mapping with 'modcad: 1', 'name' and 'parts'")
-    lines = _lines(node) if node is not None else {}
+    lines = _lines(node) if node is not None else Positions()
     try:
         return DesignSpec.model_validate(data), lines
     except ValidationError as exc:

@@ -9,3 +9,10 @@ connections:
 - [c1.column.m3.front, c2.column.m1.back, 0]
 - [c2.column.m3.front, arm.base.back, 0]
 root: c1.column.m2
+behaviors:
+  drive: parallel(c1.drive, c2.drive)
+  turn: parallel(c1.turn_left, c2.turn_left)
+  scan: arm.sweep
+  square: series(drive, turn, drive, turn, drive, turn, drive, turn)
+  patrol: parallel(scan, square)
+  corner_scan: repeat(4, series(drive, turn, scan))

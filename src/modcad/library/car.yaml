@@ -13,3 +13,8 @@ connections:
 - [column.m1.left, rl.right, 0]
 - [column.m1.right, rr.left, 0]
 root: column.m2
+behaviors:
+  drive: column.drive
+  turn_left: column.turn_left
+  turn_right: column.turn_right
+  square: series(drive, turn_left, drive, turn_left, drive, turn_left, drive, turn_left)

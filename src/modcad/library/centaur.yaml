@@ -13,3 +13,8 @@ connections:
 root: body.a.palm.m2
 state:
   body.a.palm.m3.tilt: 90deg
+behaviors:
+  walk: body.walk
+  grasp: g.grasp
+  lift: set(t2.tilt, 20deg)
+  pick_and_carry: series(grasp, lift, walk, g.release)

@@ -14,3 +14,14 @@ state:
   f2.m1.tilt: 90deg
   f1.m1.pan: 90deg
   f2.m1.pan: 90deg
+behaviors:
+  open1: set(f1.m2.tilt, -20deg)
+  close1: set(f1.m2.tilt, 20deg)
+  relax1: set(f1.m2.tilt, 0deg)
+  open2: set(f2.m2.tilt, 20deg)
+  close2: set(f2.m2.tilt, -20deg)
+  relax2: set(f2.m2.tilt, 0deg)
+  open: parallel(open1, open2)
+  close: parallel(close1, close2)
+  release: parallel(relax1, relax2)
+  grasp: series(open, close)

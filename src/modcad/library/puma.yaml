@@ -10,3 +10,7 @@ root: base
 state:
   base.tilt: 90deg
   arm.m1.tilt: 15deg
+behaviors:
+  reach: parallel(set(arm.m1.tilt, 45deg), set(arm.m2.tilt, -90deg))
+  lift: parallel(set(arm.m1.tilt, 15deg), set(arm.m2.tilt, 0deg))
+  sweep: series(set(base.pan, 60deg), set(base.pan, -60deg), set(base.pan, 0deg))

@@ -1,0 +1,108 @@
+"""The behaviors of a configuration: its own (parsed from text) and its parts' (inherited).
+
+A part's behaviors are available under its instance path (``c1.drive``,
+``front.c2.curl``) with their joints renamed into the configuration. Own
+behaviors may use any of them, and each other, by name; a behavior that
+uses itself, directly or not, is an error.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+from typing import TYPE_CHECKING
+
+from modcad.behavior.language import KEYWORDS, build
+from modcad.behavior.nodes import Named
+from modcad.errors import BehaviorError, CompositionError, choices
+
+if TYPE_CHECKING:
+    from modcad.configuration.configuration import Configuration
+
+
+class BehaviorCatalog:
+    """Every behavior a configuration can run, by name."""
+
+    def __init__(self, config: Configuration) -> None:
+        self.config = config
+        self._own: dict[str, Named] = {}
+        self._resolving: list[str] = []
+
+    @cached_property
+    def inherited(self) -> dict[str, Named]:
+        """The parts' behaviors (their own and inherited), under ``<instance>.<name>``."""
+        from modcad.configuration.configuration import rename_into
+
+        out: dict[str, Named] = {}
+        for instance, part in self.config.parts:
+            for name, behavior in part.behavior_catalog.all.items():
+                out[f"{instance}.{name}"] = behavior.prefixed(
+                    instance, lambda joint, p=part, i=instance: rename_into(i, p, joint)
+                )
+        return out
+
+    @cached_property
+    def own(self) -> dict[str, Named]:
+        """This configuration's own behaviors, parsed and resolved (errors name the behavior)."""
+        for name in self.config.behaviors:
+            self._resolve_own(name)
+        return {name: self._own[name] for name in self.config.behaviors}
+
+    @cached_property
+    def all(self) -> dict[str, Named]:
+        return self.own | self.inherited
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self.all)
+
+    def get(self, name: str) -> Named:
+        """A behavior by name, or an error that lists the names that exist."""
+        if name in self.all:
+            return self.all[name]
+        raise BehaviorError(f"'{self.config.name}' has no behavior '{name}'; behaviors are {choices(self.all)}")
+
+    # --- resolution ---------------------------------------------------
+    def _resolve_own(self, name: str) -> Named:
+        if name in self._own:
+            return self._own[name]
+        if name in KEYWORDS:
+            raise BehaviorError(f"'{name}' is a word of the language and cannot name a behavior", behavior=name)
+        if name in self._resolving:
+            cycle = " -> ".join(self._resolving[self._resolving.index(name) :] + [name])
+            raise BehaviorError(f"behavior '{name}' uses itself: {cycle}", behavior=self._resolving[0])
+        self._resolving.append(name)
+        try:
+            node = build(self.config.behaviors[name], _Resolver(self, name))
+        except BehaviorError as exc:
+            if exc.behavior is None:
+                exc.behavior = name
+            raise
+        finally:
+            self._resolving.pop()
+        self._own[name] = Named(name, node)
+        return self._own[name]
+
+
+class _Resolver:
+    def __init__(self, catalog: BehaviorCatalog, behavior: str) -> None:
+        self.catalog = catalog
+        self.name = behavior
+
+    def behavior(self, name: str, line: int, column: int) -> Named:
+        config = self.catalog.config
+        if name in config.behaviors:
+            return self.catalog._resolve_own(name)
+        if name in self.catalog.inherited:
+            return self.catalog.inherited[name]
+        known = list(config.behaviors) + list(self.catalog.inherited)
+        hint = " (it is a joint: use it in set(), move() or spin())" if name in config.joint_index else ""
+        raise BehaviorError(
+            f"unknown behavior '{name}'{hint}; behaviors are {choices(known)}", line, column, self.name
+        )
+
+    def joint(self, name: str, line: int, column: int) -> str:
+        try:
+            self.catalog.config.resolve_joint(name)
+        except CompositionError as exc:
+            raise BehaviorError(f"unknown joint '{name}': {exc}", line, column, self.name) from None
+        return name

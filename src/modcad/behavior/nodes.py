@@ -1,0 +1,278 @@
+"""The Series-Parallel Action Graph: immutable nodes (DESIGN.md section 3).
+
+A behavior is frozen data; running it creates a separate run object, so one
+library behavior can be used in many places at once.
+
+- :class:`Action`: one joint, mode ``position`` (move toward ``target`` at
+  ``speed``, end within ``tolerance``) or ``velocity`` (turn at ``speed``
+  rad/s until ``until`` or ``timeout``). ``relative`` makes the target an
+  offset from the angle the joint has when the action starts. An ``until``
+  condition or a ``timeout`` ends any action early.
+- :class:`Wait`: an action on no joint that lasts ``duration`` seconds.
+- :class:`Series`: each child starts when the previous one ends.
+- :class:`Parallel`: all children start together; it ends when all have ended.
+- :class:`Repeat`: ``count`` times its child, in series (iteration, which the
+  paper lists as missing).
+- :class:`Named`: a behavior used by name inside another; it changes nothing
+  in execution and keeps the name for reports and timelines.
+
+Angles are radians, times seconds, speeds rad/s.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+from typing import Literal
+
+Operator = Literal[">=", "<=", ">", "<"]
+DEFAULT_TOLERANCE = math.radians(1.0)
+
+
+@dataclass(frozen=True)
+class Condition:
+    """``joint <op> value``: an interrupt on any joint's angle (radians)."""
+
+    joint: str
+    op: Operator
+    value: float
+
+    def holds(self, angle: float) -> bool:
+        if self.op == ">=":
+            return angle >= self.value
+        if self.op == "<=":
+            return angle <= self.value
+        if self.op == ">":
+            return angle > self.value
+        return angle < self.value
+
+    def __str__(self) -> str:
+        return f"{self.joint} {self.op} {math.degrees(self.value):g}deg"
+
+
+class Node:
+    """Base of every SPAG node. Subclasses are frozen dataclasses."""
+
+    def children(self) -> tuple[Node, ...]:
+        return ()
+
+    @cached_property
+    def joints(self) -> frozenset[str]:
+        """Every joint this node can command."""
+        return frozenset().union(*(c.joints for c in self.children()))
+
+    @cached_property
+    def condition_joints(self) -> frozenset[str]:
+        """Every joint this node's interrupts read."""
+        return frozenset().union(*(c.condition_joints for c in self.children()))
+
+    @cached_property
+    def depth(self) -> int:
+        """1 for an action or wait; 1 + the deepest child for a composite (a name adds nothing)."""
+        return 1 + max((c.depth for c in self.children()), default=0)
+
+    @cached_property
+    def action_count(self) -> int:
+        """Actions and waits the node runs (a repeat counts each iteration)."""
+        return sum(c.action_count for c in self.children())
+
+    def rename(self, joint_name: Callable[[str], str]) -> Node:
+        """The same graph with every joint name mapped (used when a configuration is composed)."""
+        raise NotImplementedError
+
+    def walk(self) -> Iterator[Node]:
+        """This node and all below it, depth first."""
+        yield self
+        for child in self.children():
+            yield from child.walk()
+
+    def text(self) -> str:
+        """The node in the behavior language."""
+        raise NotImplementedError
+
+
+@dataclass(frozen=True, eq=True)
+class Action(Node):
+    joint: str
+    mode: Literal["position", "velocity"] = "position"
+    target: float = 0.0
+    speed: float | None = None
+    tolerance: float = DEFAULT_TOLERANCE
+    until: Condition | None = None
+    timeout: float | None = None
+    relative: bool = False
+
+    @cached_property
+    def joints(self) -> frozenset[str]:
+        return frozenset({self.joint})
+
+    @cached_property
+    def condition_joints(self) -> frozenset[str]:
+        return frozenset({self.until.joint}) if self.until else frozenset()
+
+    @cached_property
+    def depth(self) -> int:
+        return 1
+
+    @cached_property
+    def action_count(self) -> int:
+        return 1
+
+    def rename(self, joint_name: Callable[[str], str]) -> Action:
+        until = replace(self.until, joint=joint_name(self.until.joint)) if self.until else None
+        return replace(self, joint=joint_name(self.joint), until=until)
+
+    def text(self) -> str:
+        extras = []
+        if self.mode == "velocity":
+            head = f"spin({self.joint}, {_deg(self.speed or 0.0)}/s"
+            if self.timeout is not None:
+                extras.append(f"for={self.timeout:g}s")
+        else:
+            head = f"{'move' if self.relative else 'set'}({self.joint}, {_deg(self.target)}"
+            if self.speed is not None:
+                extras.append(f"speed={_deg(self.speed)}/s")
+            if self.tolerance != DEFAULT_TOLERANCE:
+                extras.append(f"tolerance={_deg(self.tolerance)}")
+            if self.timeout is not None:
+                extras.append(f"timeout={self.timeout:g}s")
+        if self.until is not None:
+            extras.append(f"until={self.until}")
+        return head + "".join(f", {e}" for e in extras) + ")"
+
+    def __str__(self) -> str:
+        return self.text()
+
+
+@dataclass(frozen=True)
+class Wait(Node):
+    duration: float
+
+    @cached_property
+    def depth(self) -> int:
+        return 1
+
+    @cached_property
+    def action_count(self) -> int:
+        return 1
+
+    def rename(self, joint_name: Callable[[str], str]) -> Wait:
+        return self
+
+    def text(self) -> str:
+        return f"wait({self.duration:g}s)"
+
+
+@dataclass(frozen=True)
+class Series(Node):
+    items: tuple[Node, ...]
+
+    def children(self) -> tuple[Node, ...]:
+        return self.items
+
+    def rename(self, joint_name: Callable[[str], str]) -> Series:
+        return Series(tuple(c.rename(joint_name) for c in self.items))
+
+    def text(self) -> str:
+        return f"series({', '.join(_ref(c) for c in self.items)})"
+
+
+@dataclass(frozen=True)
+class Parallel(Node):
+    items: tuple[Node, ...]
+
+    def children(self) -> tuple[Node, ...]:
+        return self.items
+
+    def rename(self, joint_name: Callable[[str], str]) -> Parallel:
+        return Parallel(tuple(c.rename(joint_name) for c in self.items))
+
+    def text(self) -> str:
+        return f"parallel({', '.join(_ref(c) for c in self.items)})"
+
+
+@dataclass(frozen=True)
+class Repeat(Node):
+    count: int
+    body: Node
+
+    def children(self) -> tuple[Node, ...]:
+        return (self.body,)
+
+    @cached_property
+    def action_count(self) -> int:
+        return self.count * self.body.action_count
+
+    def rename(self, joint_name: Callable[[str], str]) -> Repeat:
+        return Repeat(self.count, self.body.rename(joint_name))
+
+    def text(self) -> str:
+        return f"repeat({self.count}, {_ref(self.body)})"
+
+
+@dataclass(frozen=True)
+class Named(Node):
+    """A behavior used by name; ``name`` is its path as seen where it is used (``c1.drive``)."""
+
+    name: str
+    body: Node = field(compare=True)
+
+    def children(self) -> tuple[Node, ...]:
+        return (self.body,)
+
+    @cached_property
+    def depth(self) -> int:
+        return self.body.depth
+
+    def rename(self, joint_name: Callable[[str], str]) -> Named:
+        return Named(self.name, self.body.rename(joint_name))
+
+    def prefixed(self, instance: str, joint_name: Callable[[str], str]) -> Named:
+        """Seen from a configuration that holds this one's owner as part ``instance``."""
+        return Named(f"{instance}.{self.name}", _prefix_names(self.body, instance).rename(joint_name))
+
+    def text(self) -> str:
+        return self.body.text()
+
+
+def _prefix_names(node: Node, instance: str) -> Node:
+    if isinstance(node, Named):
+        return Named(f"{instance}.{node.name}", _prefix_names(node.body, instance))
+    if isinstance(node, Series):
+        return Series(tuple(_prefix_names(c, instance) for c in node.items))
+    if isinstance(node, Parallel):
+        return Parallel(tuple(_prefix_names(c, instance) for c in node.items))
+    if isinstance(node, Repeat):
+        return Repeat(node.count, _prefix_names(node.body, instance))
+    return node
+
+
+def _ref(node: Node) -> str:
+    return node.name if isinstance(node, Named) else node.text()
+
+
+def _deg(radians: float) -> str:
+    return f"{math.degrees(radians):.6g}deg"
+
+
+def series(*items: Node) -> Series:
+    """Run ``items`` one after another."""
+    if not items:
+        raise ValueError("series() needs at least one behavior")
+    return Series(tuple(items))
+
+
+def parallel(*items: Node) -> Parallel:
+    """Run ``items`` together; done when all are done."""
+    if not items:
+        raise ValueError("parallel() needs at least one behavior")
+    return Parallel(tuple(items))
+
+
+def repeat(count: int, body: Node) -> Repeat:
+    """Run ``body`` ``count`` times in series."""
+    if count < 1:
+        raise ValueError(f"repeat() needs a count of at least 1, got {count}")
+    return Repeat(count, body)

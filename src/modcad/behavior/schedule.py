@@ -1,0 +1,268 @@
+"""Exact kinematic execution: the schedule of every action and each joint's trajectory.
+
+Under the servo model (:mod:`~modcad.behavior.servo`) every joint moves
+piecewise linearly, so a behavior's run is computed event by event, with
+exact times (no time step): an action starts when the control flow says
+(:mod:`~modcad.behavior.control`), and ends when its joint comes within
+tolerance of the target (*reached*), when its interrupt condition becomes
+true (*interrupt*), or when its timeout passes (*timeout*), whichever comes
+first. :meth:`Run.sample` then gives the states at any times in one call.
+
+When two actions command one joint at once (a conflict, which verification
+reports), the one that started last commands it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from modcad.behavior.control import Control, EndReason, Leaf, Span
+from modcad.behavior.nodes import Action, Condition, Node, Wait
+from modcad.behavior.servo import Command, JointLimits, resolve
+from modcad.errors import ModcadError
+
+EPS = 1e-12
+MAX_EVENTS = 1_000_000
+
+
+@dataclass(frozen=True)
+class ActionRecord:
+    """One action (or wait) of a run: where it is in the graph, when it ran, why it ended."""
+
+    path: str
+    node: Action | Wait
+    start: float
+    end: float
+    reason: EndReason
+
+    @property
+    def joint(self) -> str | None:
+        return self.node.joint if isinstance(self.node, Action) else None
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "action": self.node.text(),
+            "path": self.path,
+            "joint": self.joint,
+            "start": round(self.start, 9),
+            "end": round(self.end, 9),
+            "why": self.reason,
+        }
+
+
+class _JointMotion:
+    """One joint's current straight-line motion: angle ``q0`` at ``t0``, slope ``rate`` until ``stop``."""
+
+    __slots__ = ("q0", "t0", "rate", "stop", "commander", "times", "angles")
+
+    def __init__(self, angle: float) -> None:
+        self.q0, self.t0, self.rate, self.stop = angle, 0.0, 0.0, angle
+        self.commander: int | None = None
+        self.times, self.angles = [0.0], [angle]
+
+    def angle(self, t: float) -> float:
+        if self.rate == 0.0:
+            return self.q0
+        q = self.q0 + self.rate * (t - self.t0)
+        return min(q, self.stop) if self.rate > 0 else max(q, self.stop)
+
+    def arrival(self) -> float:
+        """When the current motion reaches its stop (inf when not moving)."""
+        if self.rate == 0.0:
+            return math.inf
+        return self.t0 + (self.stop - self.q0) / self.rate
+
+    def set(self, t: float, rate: float, stop: float) -> None:
+        q = self.angle(t)
+        self.q0, self.t0 = q, t
+        self.rate, self.stop = (rate, stop) if stop != q else (0.0, q)
+        if self.times[-1] != t:
+            self.times.append(t)
+            self.angles.append(q)
+        else:
+            self.angles[-1] = q
+
+    def settle(self, t: float) -> None:
+        """Stop the motion record at ``t`` when it has arrived."""
+        if self.rate != 0.0 and t >= self.arrival() - EPS:
+            self.set(t, 0.0, self.stop)
+
+
+class Run:
+    """The result of :func:`execute`: actions with their times, and each joint's trajectory."""
+
+    def __init__(
+        self,
+        config: object,
+        behavior: Node,
+        name: str,
+        start_state: NDArray[np.float64],
+        records: tuple[ActionRecord, ...],
+        spans: tuple[Span, ...],
+        duration: float,
+        trajectories: tuple[tuple[NDArray[np.float64], NDArray[np.float64]], ...],
+    ) -> None:
+        self.config = config
+        self.behavior = behavior
+        self.name = name
+        self.start_state = start_state
+        self.records = records
+        self.spans = spans
+        self.duration = duration
+        self.trajectories = trajectories
+
+    def __repr__(self) -> str:
+        return f"Run({self.name!r}, actions={len(self.records)}, duration={self.duration:.3f}s)"
+
+    def sample(self, times: NDArray[np.float64] | float) -> NDArray[np.float64]:
+        """Joint angles at ``times`` (any shape ``S``): an array ``S + (joints,)``; held after the end."""
+        t = np.clip(np.asarray(times, dtype=float), 0.0, self.duration)
+        out = np.empty(t.shape + (len(self.trajectories),))
+        for j, (jt, jq) in enumerate(self.trajectories):
+            out[..., j] = np.interp(t, jt, jq)
+        return out
+
+    @property
+    def final_state(self) -> NDArray[np.float64]:
+        return self.sample(self.duration)
+
+    def breakpoints(self) -> NDArray[np.float64]:
+        """Every time at which some joint changes speed (sorted, unique)."""
+        return np.unique(np.concatenate([t for t, _ in self.trajectories]))
+
+    def max_speeds(self) -> NDArray[np.float64]:
+        """The largest speed (rad/s) each joint reaches in the run."""
+        out = np.zeros(len(self.trajectories))
+        for j, (jt, jq) in enumerate(self.trajectories):
+            if len(jt) > 1:
+                dt = np.diff(jt)
+                moving = dt > EPS
+                if moving.any():
+                    out[j] = np.max(np.abs(np.diff(jq)[moving] / dt[moving]))
+        return out
+
+    def to_json(self) -> dict[str, object]:
+        joints = getattr(self.config, "joints", ())
+        final = self.final_state
+        return {
+            "behavior": self.name,
+            "duration": round(self.duration, 9),
+            "events": [r.to_json() for r in self.records],
+            "final_state": {j: round(float(v), 9) for j, v in zip(joints, final) if abs(v) > 1e-12},
+        }
+
+
+def _crossing(condition: Condition, motion: _JointMotion, now: float) -> float:
+    """The first time ≥ ``now`` at which ``condition`` holds, while ``motion`` lasts (inf if never)."""
+    q = motion.angle(now)
+    if condition.holds(q):
+        return now
+    if motion.rate == 0.0:
+        return math.inf
+    crossing = motion.t0 + (condition.value - motion.q0) / motion.rate
+    if crossing < now - EPS or crossing > motion.arrival() + EPS:
+        return math.inf
+    return max(crossing, now)
+
+
+def execute(
+    config: object,
+    behavior: Node,
+    start_state: NDArray[np.float64] | None = None,
+    *,
+    name: str = "behavior",
+) -> Run:
+    """Run ``behavior`` on ``config`` under the servo model, exactly; returns a :class:`Run`."""
+    from modcad.configuration.configuration import Configuration
+
+    assert isinstance(config, Configuration)
+    state = np.array(config.default_state if start_state is None else start_state, dtype=float)
+    limits = JointLimits.of(config)
+    motions = [_JointMotion(float(q)) for q in state]
+    joint_of: dict[str, int] = config.joint_index
+    running: dict[int, tuple[Leaf, Command | None]] = {}
+
+    def on_start(leaf: Leaf) -> None:
+        node = leaf.node
+        command = None
+        if isinstance(node, Action):
+            j = joint_of[node.joint]
+            motion = motions[j]
+            command = resolve(node, motion.angle(leaf.start), limits.lower[j], limits.upper[j], limits.max_speed[j])
+            motion.set(leaf.start, command.rate, command.target)
+            motion.commander = leaf.index
+        running[leaf.index] = (leaf, command)
+
+    control = Control(behavior, name, on_start)
+    control.start(0.0)
+    now, events = 0.0, 0
+    while running:
+        events += 1
+        if events > MAX_EVENTS:
+            raise ModcadError(f"behavior '{name}' did not finish after {MAX_EVENTS} events; does it loop forever?")
+        ends: list[tuple[float, Leaf, EndReason]] = []
+        for leaf, command in running.values():
+            ends.append(_end_of(leaf, command, motions, joint_of, now))
+        candidates = [e[0] for e in ends] + [m.arrival() for m in motions]
+        t_next = min(candidates)
+        if not math.isfinite(t_next):
+            stuck = ", ".join(leaf.node.text() for leaf, _ in running.values())
+            raise ModcadError(f"behavior '{name}' never ends: {stuck} can never finish (give it a timeout)")
+        for m in motions:
+            m.settle(t_next)
+        now = t_next
+        for t_end, leaf, reason in sorted(ends, key=lambda e: e[1].index):
+            if t_end <= now + EPS and leaf.index in running:
+                del running[leaf.index]
+                node = leaf.node
+                if isinstance(node, Action) and node.mode == "velocity":
+                    motion = motions[joint_of[node.joint]]
+                    if motion.commander == leaf.index:
+                        motion.set(now, 0.0, motion.angle(now))  # a velocity action stops its joint
+                control.finish(leaf, now, reason)
+    duration = control.finished_at or 0.0
+    trajectories = []
+    for m in motions:
+        if m.rate != 0.0:
+            m.set(duration, 0.0, m.angle(duration))
+        if m.times[-1] < duration:
+            m.times.append(duration)
+            m.angles.append(m.q0)
+        trajectories.append((np.array(m.times), np.array(m.angles)))
+    records = tuple(
+        ActionRecord(leaf.path, leaf.node, leaf.start, leaf.end or 0.0, leaf.reason or "timeout")
+        for leaf in sorted(control.leaves, key=lambda x: (x.start, x.index))
+    )
+    return Run(config, behavior, name, state, records, tuple(control.spans), duration, tuple(trajectories))
+
+
+def _end_of(
+    leaf: Leaf, command: Command | None, motions: list[_JointMotion], joint_of: dict[str, int], now: float
+) -> tuple[float, Leaf, EndReason]:
+    """The earliest end of a running leaf given the joints' current motions, and why."""
+    node = leaf.node
+    if isinstance(node, Wait):
+        return leaf.start + node.duration, leaf, "timeout"
+    best: tuple[float, EndReason] = (math.inf, "timeout")
+    if node.timeout is not None:
+        best = (leaf.start + node.timeout, "timeout")
+    if node.until is not None:
+        t = _crossing(node.until, motions[joint_of[node.until.joint]], now)
+        if t < best[0] - EPS:
+            best = (t, "interrupt")
+    if node.mode == "position" and command is not None:
+        motion = motions[joint_of[node.joint]]
+        gap = abs(command.target - motion.angle(now))
+        if gap <= node.tolerance + EPS:
+            t = now
+        elif motion.commander == leaf.index and motion.rate != 0.0:
+            t = now + (gap - node.tolerance) / abs(motion.rate)
+        else:
+            t = math.inf  # another action commands the joint now
+        if t < best[0] - EPS:
+            best = (t, "reached")
+    return best[0], leaf, best[1]

@@ -1,0 +1,64 @@
+"""The servo model both executors share: how a commanded joint moves.
+
+A joint either follows a set-point (position mode: it moves toward the
+target at a speed, then holds it) or turns at a rate (velocity mode), and it
+never leaves its range: a set-point outside the range is clamped to it, a
+rate stops at the limit. Speeds are capped at the module type's maximum.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from modcad.behavior.nodes import Action
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """Per joint of a configuration: range (radians) and maximum speed (rad/s)."""
+
+    lower: NDArray[np.float64]
+    upper: NDArray[np.float64]
+    max_speed: NDArray[np.float64]
+
+    @staticmethod
+    def of(config: object) -> JointLimits:
+        from modcad.configuration.configuration import Configuration
+
+        assert isinstance(config, Configuration)
+        limits = np.concatenate([t.joint_limits for t in config.module_types]) if config.module_types else np.zeros((0, 2))
+        speeds = np.concatenate([t.max_speeds for t in config.module_types]) if config.module_types else np.zeros(0)
+        return JointLimits(limits[:, 0].copy(), limits[:, 1].copy(), speeds)
+
+
+@dataclass(frozen=True)
+class Command:
+    """What an action asks of its joint, resolved at the action's start.
+
+    ``rate`` is the signed speed: toward ``target`` in position mode, the
+    turning rate in velocity mode (``target`` is then the limit it stops at).
+    """
+
+    target: float
+    rate: float
+    velocity_mode: bool
+
+
+def resolve(action: Action, angle: float, lower: float, upper: float, max_speed: float) -> Command:
+    """The command of ``action`` for a joint at ``angle`` with the given range and speed cap."""
+    if action.mode == "velocity":
+        rate = math.copysign(min(abs(action.speed or 0.0), max_speed), action.speed or 0.0)
+        return Command(target=upper if rate > 0 else lower, rate=rate, velocity_mode=True)
+    goal = angle + action.target if action.relative else action.target
+    target = min(max(goal, lower), upper)
+    speed = min(action.speed, max_speed) if action.speed is not None else max_speed
+    return Command(target=target, rate=math.copysign(speed, target - angle), velocity_mode=False)
+
+
+def position_end_distance(action: Action, command: Command) -> float:
+    """How far before the set-point a position action counts as reached."""
+    return action.tolerance if not command.velocity_mode else 0.0
