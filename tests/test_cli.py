@@ -88,3 +88,54 @@ def test_a_broken_design_file(tmp_path: Path) -> None:
     result = modcad("show", str(bad))
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert f"{bad}:7: connections[0]: OffsetError" in result.stderr.replace("\n", "")
+
+
+def test_run_json_lists_events_and_the_final_state() -> None:
+    result = modcad("run", "car", "--behavior", "drive", "--json")
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["duration"] == 3.0 and len(data["events"]) == 6
+    assert data["events"][0]["why"] == "timeout" and data["events"][0]["start"] == 0.0
+    assert data["final_state"]["column.m2.left"] < -7
+
+
+def test_run_text() -> None:
+    result = modcad("run", "walkbot", "-b", "step")
+    assert result.returncode == 0 and "reached" in result.stdout and "final state" in result.stdout
+
+
+def test_plot(tmp_path: Path) -> None:
+    out = tmp_path / "walk.png"
+    result = modcad("plot", "walkbot", "--behavior", "walk", "-o", str(out))
+    assert result.returncode == 0, result.stderr
+    assert out.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_show_lists_own_and_inherited_behaviors() -> None:
+    facts = json.loads(modcad("show", "backhoe", "--json").stdout)
+    assert set(facts["own_behaviors"]) == {"drive", "turn", "scan", "square", "patrol", "corner_scan"}
+    assert "c1.drive" in facts["inherited_behaviors"] and "c2.column.m1.drive" in facts["inherited_behaviors"]
+    assert "arm.sweep" in facts["inherited_behaviors"]
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("run", "car", "--behavior", "fly"), "'car' has no behavior 'fly'; behaviors are column.drive"),
+        (("plot", "car", "-b", "drive", "-o", "x.txt"), "choose an image file ending in .png"),
+        (("run", "car"), "Missing option '--behavior'"),
+    ],
+)
+def test_bad_behavior_input(args: tuple[str, ...], message: str, tmp_path: Path) -> None:
+    result = modcad(*args, cwd=tmp_path)
+    assert result.returncode == 2 and message in " ".join(result.stderr.split()), result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_a_bad_behavior_in_a_design_file_names_file_line_and_column(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("modcad: 1\nname: bad\nparts:\n  c: car\nbehaviors:\n  go: series(c.drive, c.fly)\n")
+    result = modcad("show", str(bad))
+    assert result.returncode == 2
+    message = " ".join(result.stderr.split())
+    assert f"{bad}:6:23: behaviors.go: unknown behavior 'c.fly'; behaviors are c.column.drive" in message, message

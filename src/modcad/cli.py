@@ -12,6 +12,7 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
 
+import numpy as np
 import typer
 from rich.console import Console
 from rich.table import Table
@@ -102,6 +103,8 @@ def show(design: DesignArgument, as_json: Annotated[bool, typer.Option("--json",
         "connections": [[c.face_a, c.face_b, c.offset_deg] for c in config.connections],
         "loops": [str(e.connection) for e in config.kinematics.loop_edges],
         "free_faces": len(config.free_faces),
+        "own_behaviors": {name: config.behaviors[name] for name in config.behavior_catalog.own},
+        "inherited_behaviors": sorted(config.behavior_catalog.inherited),
     }
     if as_json:
         print(json.dumps(facts, indent=2))
@@ -112,12 +115,17 @@ def show(design: DesignArgument, as_json: Annotated[bool, typer.Option("--json",
         f"{config.mass:.3f} kg · root {config.root} · {len(config.connections)} connections "
         f"({len(facts['loops'])} closing loops) · {len(config.free_faces)} free faces"
     )
-    if config.behaviors:
+    catalog = config.behavior_catalog
+    if catalog.all:
         table = Table(title="behaviors")
         table.add_column("name")
+        table.add_column("from")
+        table.add_column("actions", justify="right")
         table.add_column("definition", overflow="fold")
-        for name, text in sorted(config.behaviors.items()):
-            table.add_row(name, text)
+        for name, node in catalog.own.items():
+            table.add_row(name, "own", str(node.action_count), config.behaviors[name])
+        for name, node in catalog.inherited.items():
+            table.add_row(name, name.rsplit(".", 1)[0], str(node.action_count), node.text())
         console.print(table)
     else:
         console.print("no behaviors")
@@ -183,6 +191,52 @@ def render(
         raise ModcadError(f"output '{output}': choose an image file ending in .png, .svg or .pdf")
     render_design(load(design), output)
     console.print(f"rendered {output}")
+
+
+BehaviorOption = Annotated[str, typer.Option("--behavior", "-b", help="a behavior of the design (own or c1.drive)")]
+
+
+@app.command()
+def run(
+    design: DesignArgument,
+    behavior: BehaviorOption,
+    as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
+) -> None:
+    """Run a behavior under the kinematic model: every action's start, end and why, and the final state."""
+    from modcad.behavior.schedule import execute
+    from modcad.loading import load
+
+    config = load(design)
+    result = execute(config, config.behavior(behavior), name=behavior)
+    if as_json:
+        print(json.dumps(result.to_json() | {"design": config.name}, indent=2))
+        return
+    table = Table(title=f"{config.name}: {behavior} ({result.duration:.3f} s, {len(result.records)} actions)")
+    for column in ("start (s)", "end (s)", "why", "action", "where"):
+        table.add_column(column, overflow="fold")
+    for record in result.records:
+        table.add_row(f"{record.start:.3f}", f"{record.end:.3f}", record.reason, record.node.text(), record.path)
+    console.print(table)
+    final = {j: v for j, v in zip(config.joints, result.final_state) if abs(v) > 1e-12}
+    console.print("final state (deg): " + (", ".join(f"{j} {np.rad2deg(v):.1f}" for j, v in final.items()) or "all 0"))
+
+
+@app.command()
+def plot(
+    design: DesignArgument,
+    behavior: BehaviorOption,
+    output: Annotated[Path, typer.Option("-o", "--output", help="image file (PNG)")] = Path("timeline.png"),
+) -> None:
+    """Draw a behavior's timeline: its structure, a Gantt chart of actions per joint, and joint angles."""
+    from modcad.behavior.schedule import execute
+    from modcad.loading import load
+    from modcad.render.timeline import plot_timeline
+
+    if output.suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise ModcadError(f"output '{output}': choose an image file ending in .png, .svg or .pdf")
+    config = load(design)
+    plot_timeline(execute(config, config.behavior(behavior), name=behavior), output)
+    console.print(f"plotted {output}")
 
 
 def _write(text: str, output: Path | None) -> None:

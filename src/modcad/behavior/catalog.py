@@ -8,6 +8,7 @@ uses itself, directly or not, is an error.
 
 from __future__ import annotations
 
+import difflib
 from functools import cached_property
 from typing import TYPE_CHECKING
 
@@ -95,7 +96,9 @@ class _Resolver:
         if name in self.catalog.inherited:
             return self.catalog.inherited[name]
         known = list(config.behaviors) + list(self.catalog.inherited)
+        close = difflib.get_close_matches(name, known, n=1)
         hint = " (it is a joint: use it in set(), move() or spin())" if name in config.joint_index else ""
+        hint += f" (did you mean '{close[0]}'?)" if close and not hint else ""
         raise BehaviorError(
             f"unknown behavior '{name}'{hint}; behaviors are {choices(known)}", line, column, self.name
         )

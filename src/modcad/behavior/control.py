@@ -17,7 +17,9 @@ from typing import Literal
 
 from modcad.behavior.nodes import Action, Named, Node, Parallel, Repeat, Series, Wait
 
-EndReason = Literal["reached", "interrupt", "timeout"]
+EndReason = Literal["reached", "interrupt", "timeout", "preempted"]
+"""Why an action ended: its joint reached the target, its interrupt condition held, its timeout
+passed, or another action took command of its joint (a conflict; verification reports it)."""
 
 
 @dataclass

@@ -55,6 +55,7 @@ class Interpreter:
         self._started = False
         self._previous: tuple[float, NDArray[np.float64]] = (0.0, state.copy())
         self._now = 0.0
+        self._preempted: list[tuple[Leaf, float]] = []
 
     @property
     def done(self) -> bool:
@@ -74,10 +75,24 @@ class Interpreter:
         if isinstance(leaf.node, Action):
             j = self._joint_of[leaf.node.joint]
             angle = self._sensed_at(j, leaf.start, self._now)  # commands start from where the joint is
-            command = resolve(leaf.node, angle, self.limits.lower[j], self.limits.upper[j], self.limits.max_speed[j])
+            limits = self.limits
+            command = resolve(
+                leaf.node, angle, limits.lower[j], limits.upper[j], limits.max_speed[j], self._held_setpoint(j)
+            )
             self._ramp_start[leaf.index] = (leaf.start, angle)
+            previous = self._commander.get(j)
+            if previous is not None and previous in self._running:
+                self._preempted.append((self._running[previous][0], leaf.start))
             self._commander[j] = leaf.index
         self._running[leaf.index] = (leaf, command)
+
+    def _held_setpoint(self, j: int) -> float | None:
+        """The set-point joint ``j`` is holding or heading for (None while a velocity action turns it)."""
+        leaf_index = self._commander.get(j)
+        if leaf_index is None or leaf_index not in self._running:
+            return float(self._hold[j])
+        command = self._running[leaf_index][1]
+        return None if command is None or command.velocity_mode else command.target
 
     def preview(self, t: float) -> NDArray[np.float64]:
         """The set-points the running actions will ask for at ``t``, before anything new is sensed."""
@@ -146,6 +161,11 @@ class Interpreter:
             self._started = True
             self._control.start(t)
         while True:  # actions that end now start others, which may end at once too
+            while self._preempted:
+                leaf, when = self._preempted.pop(0)
+                if leaf.index in self._running:
+                    del self._running[leaf.index]
+                    self._control.finish(leaf, when, "preempted")
             ended = [(leaf, end) for leaf, command in self._running.values() if (end := self._ended(leaf, command, t))]
             if not ended:
                 break

@@ -90,6 +90,8 @@ def _syntax_error(text: str, exc: UnexpectedInput) -> BehaviorError:
     elif isinstance(exc, UnexpectedToken):
         found = "the end of the text" if exc.token.type == "$END" else repr(str(exc.token))
         expected = sorted({_TOKEN_WORDS.get(t, t) for t in exc.expected if not t.startswith("__")})
+        if exc.token.type == "$END":
+            line, column = text.count("\n") + 1, len(text.rsplit("\n", 1)[-1]) + 1
     elif isinstance(exc, UnexpectedEOF):
         found, expected = "the end of the text", sorted({_TOKEN_WORDS.get(t, t) for t in exc.expected})
         line, column = text.count("\n") + 1, len(text.rsplit("\n", 1)[-1]) + 1

@@ -79,7 +79,8 @@ class _JointMotion:
     def set(self, t: float, rate: float, stop: float) -> None:
         q = self.angle(t)
         self.q0, self.t0 = q, t
-        self.rate, self.stop = (rate, stop) if stop != q else (0.0, q)
+        # A rate below 1e-12 rad/s is no motion (and would overflow the arrival time).
+        self.rate, self.stop = (rate, stop) if stop != q and abs(rate) > 1e-12 else (0.0, q)
         if self.times[-1] != t:
             self.times.append(t)
             self.angles.append(q)
@@ -104,6 +105,7 @@ class Run:
         records: tuple[ActionRecord, ...],
         spans: tuple[Span, ...],
         duration: float,
+        settled: float,
         trajectories: tuple[tuple[NDArray[np.float64], NDArray[np.float64]], ...],
     ) -> None:
         self.config = config
@@ -113,14 +115,19 @@ class Run:
         self.records = records
         self.spans = spans
         self.duration = duration
+        self.settled = settled
         self.trajectories = trajectories
 
     def __repr__(self) -> str:
         return f"Run({self.name!r}, actions={len(self.records)}, duration={self.duration:.3f}s)"
 
     def sample(self, times: NDArray[np.float64] | float) -> NDArray[np.float64]:
-        """Joint angles at ``times`` (any shape ``S``): an array ``S + (joints,)``; held after the end."""
-        t = np.clip(np.asarray(times, dtype=float), 0.0, self.duration)
+        """Joint angles at ``times`` (any shape ``S``): an array ``S + (joints,)``.
+
+        Times run from 0 to :attr:`settled` (the behavior ends at :attr:`duration`; joints may then
+        still be moving to their held set-points); the state is held outside that range.
+        """
+        t = np.clip(np.asarray(times, dtype=float), 0.0, self.settled)
         out = np.empty(t.shape + (len(self.trajectories),))
         for j, (jt, jq) in enumerate(self.trajectories):
             out[..., j] = np.interp(t, jt, jq)
@@ -128,7 +135,8 @@ class Run:
 
     @property
     def final_state(self) -> NDArray[np.float64]:
-        return self.sample(self.duration)
+        """The state once every joint has settled after the behavior."""
+        return self.sample(self.settled)
 
     def breakpoints(self) -> NDArray[np.float64]:
         """Every time at which some joint changes speed (sorted, unique)."""
@@ -151,6 +159,7 @@ class Run:
         return {
             "behavior": self.name,
             "duration": round(self.duration, 9),
+            "settled": round(self.settled, 9),
             "events": [r.to_json() for r in self.records],
             "final_state": {j: round(float(v), 9) for j, v in zip(joints, final) if abs(v) > 1e-12},
         }
@@ -186,13 +195,19 @@ def execute(
     joint_of: dict[str, int] = config.joint_index
     running: dict[int, tuple[Leaf, Command | None]] = {}
 
+    preempted: list[Leaf] = []
+
     def on_start(leaf: Leaf) -> None:
         node = leaf.node
         command = None
         if isinstance(node, Action):
             j = joint_of[node.joint]
             motion = motions[j]
-            command = resolve(node, motion.angle(leaf.start), limits.lower[j], limits.upper[j], limits.max_speed[j])
+            setpoint = motion.stop if math.isfinite(motion.stop) else None
+            angle = motion.angle(leaf.start)
+            command = resolve(node, angle, limits.lower[j], limits.upper[j], limits.max_speed[j], setpoint)
+            if motion.commander is not None and motion.commander in running:
+                preempted.append(running[motion.commander][0])
             motion.set(leaf.start, command.rate, command.target)
             motion.commander = leaf.index
         running[leaf.index] = (leaf, command)
@@ -204,6 +219,13 @@ def execute(
         events += 1
         if events > MAX_EVENTS:
             raise ModcadError(f"behavior '{name}' did not finish after {MAX_EVENTS} events; does it loop forever?")
+        while preempted:  # an action whose joint another action took over ends now
+            leaf = preempted.pop(0)
+            if leaf.index in running:
+                del running[leaf.index]
+                control.finish(leaf, now, "preempted")
+        if not running:
+            break
         ends: list[tuple[float, Leaf, EndReason]] = []
         for leaf, command in running.values():
             ends.append(_end_of(leaf, command, motions, joint_of, now))
@@ -215,7 +237,7 @@ def execute(
         for m in motions:
             m.settle(t_next)
         now = t_next
-        for t_end, leaf, reason in sorted(ends, key=lambda e: e[1].index):
+        for t_end, leaf, reason in sorted(ends, key=lambda e: (max(e[0], now), e[1].index)):
             if t_end <= now + EPS and leaf.index in running:
                 del running[leaf.index]
                 node = leaf.node
@@ -223,21 +245,23 @@ def execute(
                     motion = motions[joint_of[node.joint]]
                     if motion.commander == leaf.index:
                         motion.set(now, 0.0, motion.angle(now))  # a velocity action stops its joint
-                control.finish(leaf, now, reason)
+                control.finish(leaf, max(t_end, now), reason)  # its own time, within EPS of now
     duration = control.finished_at or 0.0
+    # After the behavior ends, joints still on their way to a held set-point get there.
+    settled = max([duration] + [m.arrival() for m in motions if m.rate != 0.0])
     trajectories = []
     for m in motions:
         if m.rate != 0.0:
-            m.set(duration, 0.0, m.angle(duration))
-        if m.times[-1] < duration:
-            m.times.append(duration)
+            m.set(m.arrival(), 0.0, m.stop)
+        if m.times[-1] < settled:
+            m.times.append(settled)
             m.angles.append(m.q0)
         trajectories.append((np.array(m.times), np.array(m.angles)))
     records = tuple(
         ActionRecord(leaf.path, leaf.node, leaf.start, leaf.end or 0.0, leaf.reason or "timeout")
         for leaf in sorted(control.leaves, key=lambda x: (x.start, x.index))
     )
-    return Run(config, behavior, name, state, records, tuple(control.spans), duration, tuple(trajectories))
+    return Run(config, behavior, name, state, records, tuple(control.spans), duration, settled, tuple(trajectories))
 
 
 def _end_of(

@@ -48,17 +48,16 @@ class Command:
     velocity_mode: bool
 
 
-def resolve(action: Action, angle: float, lower: float, upper: float, max_speed: float) -> Command:
-    """The command of ``action`` for a joint at ``angle`` with the given range and speed cap."""
+def resolve(
+    action: Action, angle: float, lower: float, upper: float, max_speed: float, setpoint: float | None = None
+) -> Command:
+    """The command of ``action`` for a joint at ``angle`` (holding ``setpoint``) with the given range and
+    speed cap. A relative action's target is measured from the held set-point (from the angle when none)."""
     if action.mode == "velocity":
         rate = math.copysign(min(abs(action.speed or 0.0), max_speed), action.speed or 0.0)
         return Command(target=upper if rate > 0 else lower, rate=rate, velocity_mode=True)
-    goal = angle + action.target if action.relative else action.target
+    base = angle if setpoint is None else setpoint
+    goal = base + action.target if action.relative else action.target
     target = min(max(goal, lower), upper)
     speed = min(action.speed, max_speed) if action.speed is not None else max_speed
     return Command(target=target, rate=math.copysign(speed, target - angle), velocity_mode=False)
-
-
-def position_end_distance(action: Action, command: Command) -> float:
-    """How far before the set-point a position action counts as reached."""
-    return action.tolerance if not command.velocity_mode else 0.0

@@ -1,0 +1,49 @@
+"""The step-by-step interpreter agrees with the exact schedule on every library behavior."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import modcad.loading as loading
+from modcad import Configuration
+from modcad.behavior.interpreter import Interpreter, run_stepped
+from modcad.behavior.schedule import execute
+from modcad.library import library_names
+from tests.behavior.helpers import behavior
+
+DT = 0.001
+CASES = [(name, b) for name in library_names() for b in loading.load(name).behaviors]
+
+
+@pytest.mark.parametrize(("design", "name"), CASES)
+def test_stepped_and_exact_runs_agree(design: str, name: str) -> None:
+    config = loading.load(design)
+    node = config.behavior(name)
+    exact = execute(config, node, name=name)
+    stepped, times, states = run_stepped(config, node, DT, name=name)
+    assert stepped.done
+    assert [r.node for r in stepped.records] == [r.node for r in exact.records]
+    assert [r.reason for r in stepped.records] == [r.reason for r in exact.records]
+    for a, b in zip(exact.records, stepped.records, strict=True):
+        assert abs(a.start - b.start) <= DT and abs(a.end - b.end) <= DT, (a, b)
+    np.testing.assert_allclose(states, exact.sample(times), atol=np.deg2rad(0.5))
+
+
+def test_setpoints_ramp_and_interrupts_read_the_sensed_state(module: Configuration) -> None:
+    node = behavior(module, "series(set(module.tilt, 30deg, speed=10deg/s), spin(module.left, 1rad/s, for=1s))")
+    interpreter = Interpreter(module, node)
+    tilt, left = module.joint_index["module.tilt"], module.joint_index["module.left"]
+    state = np.zeros(4)
+    assert interpreter.setpoints(0.0, state)[tilt] == 0.0
+    assert interpreter.setpoints(1.0, state)[tilt] == pytest.approx(np.deg2rad(10))  # ramps at 10°/s
+    # The joint is sensed stuck at 0°: the action cannot end however late it is.
+    assert interpreter.setpoints(5.0, state)[tilt] == pytest.approx(np.deg2rad(30))
+    assert not interpreter.records
+    # Sensed within tolerance: it ends, and the spin starts from where the wheel is.
+    state[tilt] = np.deg2rad(29.5)
+    out = interpreter.setpoints(5.1, state)
+    assert interpreter.records[0].reason == "reached"
+    assert out[left] == pytest.approx(0.0, abs=0.11)
+    interpreter.setpoints(7.0, state)
+    assert interpreter.done and interpreter.records[-1].reason == "timeout"
