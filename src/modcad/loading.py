@@ -14,7 +14,15 @@ from pathlib import Path
 
 from modcad.configuration.configuration import Configuration, compose, module_configuration
 from modcad.configuration.design_file import DesignSpec, Positions, design_text, field_text, line_of, parse_design
-from modcad.errors import BehaviorError, CompositionError, DesignFileError, ModcadError, ModuleTypeError, UnknownDesignError, choices
+from modcad.errors import (
+    BehaviorError,
+    CompositionError,
+    DesignFileError,
+    ModcadError,
+    ModuleTypeError,
+    UnknownDesignError,
+    choices,
+)
 from modcad.library import LIBRARY_DIR, library_names, library_path
 from modcad.modules import load_module_type
 

@@ -11,8 +11,14 @@ def with_behaviors(config: Configuration, **texts: str) -> Configuration:
     """``config`` with its own behaviors replaced by ``texts`` (parsed on first use)."""
     if config.is_module:
         return Configuration(name=config.name, module_type=config.module_type, behaviors=texts)
-    return compose(config.parts, config.own_connections, name=config.name, root=config.root_module,
-                   state=config.own_state, behaviors=texts)
+    return compose(
+        config.parts,
+        config.own_connections,
+        name=config.name,
+        root=config.root_module,
+        state=config.own_state,
+        behaviors=texts,
+    )
 
 
 def behavior(config: Configuration, text: str) -> Node:

@@ -82,15 +82,27 @@ def _error(config: Configuration, text: str) -> BehaviorError:
         ("dance(a.tilt)", "unknown function 'dance'; functions are series, parallel, repeat, set, move, spin, wait", 1),
         ("series(nope)", "unknown behavior 'nope'; behaviors are b", 8),
         ("series(a.tilt)", "unknown behavior 'a.tilt' (it is a joint: use it in set(), move() or spin())", 8),
-        ("set(a.elbow, 1deg)", "unknown joint 'a.elbow': module 'a' has no joint 'elbow'; joints are left, pan, right, tilt", 5),
+        (
+            "set(a.elbow, 1deg)",
+            "unknown joint 'a.elbow': module 'a' has no joint 'elbow'; joints are left, pan, right, tilt",
+            5,
+        ),
         ("set(c.tilt, 1deg)", "unknown joint 'c.tilt': 'pair' has no module 'c' (joint 'c.tilt'); modules are a, b", 5),
         ("set(a.tilt, 45deg/s)", "expected an angle (deg or rad), found 45deg/s", 13),
         ("set(a.tilt, 4deg, speed=3deg)", "expected a speed (deg/s or rad/s), found 3deg", 25),
         ("set(a.tilt, 4deg, speed=-3deg/s)", "'speed' must be positive", 25),
-        ("set(a.tilt, 4deg, colour=3)", "set() has no option 'colour'; options are speed, tolerance, timeout, until", 26),
+        (
+            "set(a.tilt, 4deg, colour=3)",
+            "set() has no option 'colour'; options are speed, tolerance, timeout, until",
+            26,
+        ),
         ("set(a.tilt, 4deg, timeout=1s, timeout=2s)", "set(): 'timeout' is given twice", 31),
         ("set(a.tilt)", "set() takes 2 arguments: set(joint, angle, speed=, tolerance=, timeout=, until=)", 1),
-        ("spin(a.left, 90deg/s)", "spin() never ends: give it a duration (for=3s) or an interrupt (until=m1.tilt >= 30deg)", 1),
+        (
+            "spin(a.left, 90deg/s)",
+            "spin() never ends: give it a duration (for=3s) or an interrupt (until=m1.tilt >= 30deg)",
+            1,
+        ),
         ("spin(a.left, 90deg/s, for=1s, timeout=2s)", "spin() takes 'for' or 'timeout', not both", 1),
         ("spin(a.left, 90deg/s, until=3deg)", "expected a condition such as m1.tilt >= 30deg, found 3deg", 29),
         ("repeat(2.5, wait(1s))", "repeat() needs a whole number of at least 1, found 2.5", 8),
@@ -103,7 +115,9 @@ def _error(config: Configuration, text: str) -> BehaviorError:
         ("set(3deg, 3deg)", "expected a joint such as m1.tilt, found 3deg", 5),
     ],
 )
-def test_errors_say_where_what_was_found_and_expected(pair: Configuration, text: str, message: str, column: int) -> None:
+def test_errors_say_where_what_was_found_and_expected(
+    pair: Configuration, text: str, message: str, column: int
+) -> None:
     error = _error(pair, text)
     assert message in str(error), str(error)
     assert (error.line, error.column) == (1, column), (error.line, error.column)

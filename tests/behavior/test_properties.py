@@ -14,8 +14,8 @@ from hypothesis import strategies as st
 from modcad import Configuration, compose
 from modcad.behavior.nodes import Action, Node, Parallel, Series, Wait, parallel, series
 from modcad.behavior.schedule import execute
-from modcad.modules import load_module_type
 from modcad.configuration.configuration import module_configuration
+from modcad.modules import load_module_type
 
 PAIR: Configuration = compose(
     {"a": module_configuration(load_module_type()), "b": module_configuration(load_module_type())},
@@ -30,11 +30,16 @@ def actions(joints: list[str]) -> st.SearchStrategy[Node]:
     speed = st.one_of(st.none(), st.floats(0.3, 3.0))
     position = st.builds(
         lambda j, q, v, timeout: Action(j, "position", q, speed=v, timeout=timeout),
-        st.sampled_from(joints), angle, speed, st.one_of(st.none(), st.floats(0.05, 1.0)),
+        st.sampled_from(joints),
+        angle,
+        speed,
+        st.one_of(st.none(), st.floats(0.05, 1.0)),
     )
     velocity = st.builds(
         lambda j, v, t: Action(j, "velocity", speed=v, timeout=t),
-        st.sampled_from(joints), st.floats(-2.0, 2.0), st.floats(0.0, 1.0),
+        st.sampled_from(joints),
+        st.floats(-2.0, 2.0),
+        st.floats(0.0, 1.0),
     )
     return st.one_of(position, velocity, st.builds(Wait, st.floats(0.0, 0.5)))
 
@@ -63,7 +68,9 @@ def test_series_is_associative_in_effect(a: Node, b: Node, c: Node) -> None:
     right = execute(PAIR, series(series(a, b), c))
     assert left.duration == pytest.approx(right.duration, abs=1e-12)
     assert [(r.node, r.reason) for r in left.records] == [(r.node, r.reason) for r in right.records]
-    np.testing.assert_allclose([(r.start, r.end) for r in left.records], [(r.start, r.end) for r in right.records], atol=1e-12)
+    np.testing.assert_allclose(
+        [(r.start, r.end) for r in left.records], [(r.start, r.end) for r in right.records], atol=1e-12
+    )
     times = np.linspace(0, max(left.settled, 1e-9), 100)
     np.testing.assert_allclose(left.sample(times), right.sample(times), atol=1e-12)
 

@@ -52,7 +52,9 @@ def test_speed_is_capped_at_the_maximum(module: Configuration) -> None:
 
 
 def test_parallel_ends_with_its_last_child(module: Configuration) -> None:
-    r = run(module, "series(parallel(set(module.tilt, 20deg, speed=10deg/s), spin(module.left, 90deg/s, for=1s)), wait(1s))")
+    r = run(
+        module, "series(parallel(set(module.tilt, 20deg, speed=10deg/s), spin(module.left, 90deg/s, for=1s)), wait(1s))"
+    )
     by_action = {rec.node.text(): rec for rec in r.records}
     assert by_action["set(module.tilt, 20deg, speed=10deg/s)"].end == pytest.approx(1.9)
     assert by_action["spin(module.left, 90deg/s, for=1s)"].end == pytest.approx(1.0)
@@ -65,7 +67,10 @@ def test_parallel_ends_with_its_last_child(module: Configuration) -> None:
 
 def test_interrupt_on_another_joint(module: Configuration) -> None:
     # The tilt passes 15° at 1.5 s, which interrupts the wheel after 1.5 s at 90°/s = 135°.
-    r = run(module, "parallel(spin(module.left, 90deg/s, until=module.tilt >= 15deg), set(module.tilt, 30deg, speed=10deg/s))")
+    r = run(
+        module,
+        "parallel(spin(module.left, 90deg/s, until=module.tilt >= 15deg), set(module.tilt, 30deg, speed=10deg/s))",
+    )
     spin = next(rec for rec in r.records if rec.joint == "module.left")
     assert (spin.end, spin.reason) == (pytest.approx(1.5), "interrupt")
     assert angle(module, r, "module.left", 2.5) == pytest.approx(135 * DEG)

@@ -79,3 +79,58 @@ def test_the_overlap_helper_sees_fingers_that_close_into_each_other() -> None:
     grasper = loading.load("grasper")
     closed = grasper.state({"f1.m2.tilt": np.pi / 2, "f2.m2.tilt": -np.pi / 2})
     assert overlapping_modules(grasper, closed) == [("f1.m3", "f2.m3")]
+
+
+BEHAVIORS = {
+    "module": {"drive", "turn_left", "turn_right"},
+    "chain3": {"drive", "turn_left", "turn_right"},
+    "car": {"drive", "turn_left", "turn_right", "square"},
+    "grasper": {"open", "close", "grasp", "release", "open1", "close1", "relax1", "open2", "close2", "relax2"},
+    "puma": {"reach", "lift", "sweep"},
+    "walkbot": {
+        "stand",
+        "step",
+        "walk",
+        "push",
+        "step_front_left",
+        "step_front_right",
+        "step_rear_left",
+        "step_rear_right",
+    },
+    "backhoe": {"drive", "turn", "scan", "patrol", "corner_scan", "square"},
+    "centaur": {"walk", "grasp", "lift", "pick_and_carry"},
+}
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_library_behaviors_stay_within_ranges_and_speeds(name: str) -> None:
+    from modcad.behavior.nodes import Action
+    from modcad.behavior.schedule import execute
+
+    config = loading.load(name)
+    assert set(config.behaviors) == BEHAVIORS[name]
+    limits = np.concatenate([t.joint_limits for t in config.module_types])
+    speeds = np.concatenate([t.max_speeds for t in config.module_types])
+    for behavior in config.behaviors:
+        node = config.behavior(behavior)
+        for action in (n for n in node.walk() if isinstance(n, Action)):
+            j = config.joint_index[action.joint]
+            if action.mode == "position" and not action.relative:
+                assert limits[j, 0] <= action.target <= limits[j, 1], (behavior, action)
+            assert action.speed is None or abs(action.speed) <= speeds[j] + 1e-12, (behavior, action)
+        run = execute(config, node)
+        assert np.all(run.max_speeds() <= speeds + 1e-9)
+        states = run.sample(np.linspace(0, run.settled, 400))
+        assert np.all(states >= limits[:, 0] - 1e-9) and np.all(states <= limits[:, 1] + 1e-9)
+
+
+def test_composed_behaviors_are_the_papers() -> None:
+    backhoe = loading.load("backhoe")
+    assert backhoe.behaviors["drive"] == "parallel(c1.drive, c2.drive)"
+    assert backhoe.behaviors["patrol"] == "parallel(scan, square)"
+    assert (
+        loading.load("car").behaviors["square"]
+        == "series(drive, turn_left, drive, turn_left, drive, turn_left, drive, turn_left)"
+    )
+    walk = loading.load("centaur").behavior("walk")
+    assert walk.joints == {f"body.{leg}.m{i}.tilt" for leg in ("a.f1", "a.f2", "b.f1", "b.f2") for i in (1, 2)}

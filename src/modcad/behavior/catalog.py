@@ -9,7 +9,7 @@ uses itself, directly or not, is an error.
 from __future__ import annotations
 
 import difflib
-from functools import cached_property
+from functools import cached_property, partial
 from typing import TYPE_CHECKING
 
 from modcad.behavior.language import KEYWORDS, build
@@ -35,10 +35,9 @@ class BehaviorCatalog:
 
         out: dict[str, Named] = {}
         for instance, part in self.config.parts:
+            rename = partial(rename_into, instance, part)
             for name, behavior in part.behavior_catalog.all.items():
-                out[f"{instance}.{name}"] = behavior.prefixed(
-                    instance, lambda joint, p=part, i=instance: rename_into(i, p, joint)
-                )
+                out[f"{instance}.{name}"] = behavior.prefixed(instance, rename)
         return out
 
     @cached_property
@@ -99,9 +98,7 @@ class _Resolver:
         close = difflib.get_close_matches(name, known, n=1)
         hint = " (it is a joint: use it in set(), move() or spin())" if name in config.joint_index else ""
         hint += f" (did you mean '{close[0]}'?)" if close and not hint else ""
-        raise BehaviorError(
-            f"unknown behavior '{name}'{hint}; behaviors are {choices(known)}", line, column, self.name
-        )
+        raise BehaviorError(f"unknown behavior '{name}'{hint}; behaviors are {choices(known)}", line, column, self.name)
 
     def joint(self, name: str, line: int, column: int) -> str:
         try:

@@ -134,7 +134,13 @@ class Control:
             instance.position += 1
             if instance.position < len(node.items):
                 child = node.items[instance.position]
-                self._start(child, self._child_path(instance.path, "series", instance.position, child), instance.depth + 1, instance, t)
+                self._start(
+                    child,
+                    self._child_path(instance.path, "series", instance.position, child),
+                    instance.depth + 1,
+                    instance,
+                    t,
+                )
                 return
         elif isinstance(node, Parallel):
             instance.position -= 1
@@ -143,7 +149,13 @@ class Control:
         elif isinstance(node, Repeat):
             instance.position += 1
             if instance.position < node.count:
-                self._start(node.body, self._child_path(instance.path, "repeat", instance.position, node.body), instance.depth + 1, instance, t)
+                self._start(
+                    node.body,
+                    self._child_path(instance.path, "repeat", instance.position, node.body),
+                    instance.depth + 1,
+                    instance,
+                    t,
+                )
                 return
         self.spans.append(Span(instance.path, _kind(node), _label(node), instance.depth, instance.start, t))
         self._child_done(instance.parent, t)

@@ -85,7 +85,8 @@ def parse(text: str) -> Tree[Token]:
 def _syntax_error(text: str, exc: UnexpectedInput) -> BehaviorError:
     line, column = max(exc.line, 1), max(exc.column, 1)
     if isinstance(exc, UnexpectedCharacters):
-        found = repr(text[exc.pos_in_stream]) if exc.pos_in_stream < len(text) else "the end of the text"
+        position = exc.pos_in_stream or 0
+        found = repr(text[position]) if position < len(text) else "the end of the text"
         expected = sorted(_TOKEN_WORDS.get(t, t) for t in exc.allowed) if exc.allowed else []
     elif isinstance(exc, UnexpectedToken):
         found = "the end of the text" if exc.token.type == "$END" else repr(str(exc.token))
@@ -132,7 +133,7 @@ class _Builder:
         name = str(unit[0]) if unit else None
         if name not in table:
             raise self._error(f"expected {kind}, found {number}{name}", tree)
-        return float(number) * table[name]
+        return float(str(number)) * table[name]
 
     def _describe(self, tree: Tree[Token] | Token) -> str:
         if isinstance(tree, Token):
@@ -161,7 +162,7 @@ class _Builder:
         function = str(head)
         args = [a for a in raw if a is not None]
         positional = [a for a in args if not (isinstance(a, Tree) and a.data == "keyword")]
-        keywords: dict[str, Tree[Token]] = {}
+        keywords: dict[str, Tree[Token] | Token] = {}
         for a in args:
             if isinstance(a, Tree) and a.data == "keyword":
                 key = str(a.children[0])
@@ -194,7 +195,7 @@ class _Builder:
             return self._spin(positional, keywords, tree)
         raise self._error(f"unknown function '{function}'; functions are {', '.join(KEYWORDS)}", head)
 
-    def _no_keywords(self, function: str, keywords: dict[str, Tree[Token]], tree: Tree[Token]) -> None:
+    def _no_keywords(self, function: str, keywords: dict[str, Tree[Token] | Token], tree: Tree[Token]) -> None:
         if keywords:
             raise self._error(f"{function}() takes no keyword '{next(iter(keywords))}'", tree)
 
@@ -208,18 +209,20 @@ class _Builder:
         line, column = self._at(tree)
         return self.resolver.joint(self._name(tree), line, column)
 
-    def _condition(self, tree: Tree[Token]) -> Condition:
+    def _condition(self, tree: Tree[Token] | Token) -> Condition:
         if not (isinstance(tree, Tree) and tree.data == "condition"):
             raise self._error(f"expected a condition such as m1.tilt >= 30deg, found {self._describe(tree)}", tree)
         name, op, value = tree.children
         return Condition(self._joint(name), str(op), self._quantity(value, "an angle (deg or rad)", _ANGLE))  # type: ignore[arg-type]
 
-    def _options(self, function: str, keywords: dict[str, Tree[Token]], allowed: tuple[str, ...], tree: Tree[Token]) -> None:
+    def _options(
+        self, function: str, keywords: dict[str, Tree[Token] | Token], allowed: tuple[str, ...], tree: Tree[Token]
+    ) -> None:
         for key, value in keywords.items():
             if key not in allowed:
                 raise self._error(f"{function}() has no option '{key}'; options are {', '.join(allowed)}", value)
 
-    def _timeout(self, keywords: dict[str, Tree[Token]], key: str = "timeout") -> float | None:
+    def _timeout(self, keywords: dict[str, Tree[Token] | Token], key: str = "timeout") -> float | None:
         if key not in keywords:
             return None
         value = self._quantity(keywords[key], "a duration (s or ms)", _TIME)
@@ -227,7 +230,9 @@ class _Builder:
             raise self._error(f"'{key}' must be at least 0 s, found {value:g} s", keywords[key])
         return value
 
-    def _position(self, function: str, positional: list, keywords: dict[str, Tree[Token]], tree: Tree[Token]) -> Action:  # type: ignore[type-arg]
+    def _position(
+        self, function: str, positional: list, keywords: dict[str, Tree[Token] | Token], tree: Tree[Token]
+    ) -> Action:  # type: ignore[type-arg]
         self._count(function, positional, 2, tree, f"{function}(joint, angle, speed=, tolerance=, timeout=, until=)")
         self._options(function, keywords, ("speed", "tolerance", "timeout", "until"), tree)
         speed = self._quantity(keywords["speed"], "a speed (deg/s or rad/s)", _SPEED) if "speed" in keywords else None
@@ -251,7 +256,7 @@ class _Builder:
             relative=function == "move",
         )
 
-    def _spin(self, positional: list, keywords: dict[str, Tree[Token]], tree: Tree[Token]) -> Action:  # type: ignore[type-arg]
+    def _spin(self, positional: list, keywords: dict[str, Tree[Token] | Token], tree: Tree[Token]) -> Action:  # type: ignore[type-arg]
         self._count("spin", positional, 2, tree, "spin(joint, speed, for=, until=)")
         self._options("spin", keywords, ("for", "timeout", "until"), tree)
         if "for" in keywords and "timeout" in keywords:

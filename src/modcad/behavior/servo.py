@@ -30,7 +30,9 @@ class JointLimits:
         from modcad.configuration.configuration import Configuration
 
         assert isinstance(config, Configuration)
-        limits = np.concatenate([t.joint_limits for t in config.module_types]) if config.module_types else np.zeros((0, 2))
+        limits = (
+            np.concatenate([t.joint_limits for t in config.module_types]) if config.module_types else np.zeros((0, 2))
+        )
         speeds = np.concatenate([t.max_speeds for t in config.module_types]) if config.module_types else np.zeros(0)
         return JointLimits(limits[:, 0].copy(), limits[:, 1].copy(), speeds)
 

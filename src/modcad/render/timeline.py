@@ -41,15 +41,28 @@ def plot_timeline(run: Run, path: str | os.PathLike[str], title: str | None = No
     )
     end = max(run.settled, 1e-3)
     for span in run.spans:
-        top.barh(span.depth, span.end - span.start, left=span.start, height=0.8,
-                 color=_KIND_COLOUR[span.kind], edgecolor="#555555", linewidth=0.6)
+        top.barh(
+            span.depth,
+            span.end - span.start,
+            left=span.start,
+            height=0.8,
+            color=_KIND_COLOUR[span.kind],
+            edgecolor="#555555",
+            linewidth=0.6,
+        )
         if span.end - span.start > 0.04 * end:
             top.text(span.start + 0.005 * end, span.depth, span.label, va="center", fontsize=7, clip_on=True)
     top.set_ylim(depth, -0.6)
     top.set_yticks([])
     top.set_ylabel("structure")
-    top.legend(handles=[Patch(color=c, label=k) for k, c in _KIND_COLOUR.items()], loc="upper left",
-               bbox_to_anchor=(1.005, 1.0), fontsize=7, title="node", title_fontsize=7)
+    top.legend(
+        handles=[Patch(color=c, label=k) for k, c in _KIND_COLOUR.items()],
+        loc="upper left",
+        bbox_to_anchor=(1.005, 1.0),
+        fontsize=7,
+        title="node",
+        title_fontsize=7,
+    )
     owners = sorted({_owner(r.path) for r in run.records if r.joint is not None})
     palette = PALETTE if len(owners) <= len(PALETTE) else [matplotlib.colormaps["tab20"](i % 20) for i in range(20)]
     colour = {o: palette[i % len(palette)] for i, o in enumerate(owners)}
@@ -59,7 +72,11 @@ def plot_timeline(run: Run, path: str | os.PathLike[str], title: str | None = No
             continue
         width = max(record.end - record.start, end * 0.002)
         middle.barh(
-            row[record.joint], width, left=record.start, height=0.7, color=colour[_owner(record.path)],
+            row[record.joint],
+            width,
+            left=record.start,
+            height=0.7,
+            color=colour[_owner(record.path)],
             hatch="//" if record.reason == "interrupt" else None,
             edgecolor="#D62728" if record.reason == "preempted" else "#333333",
             linewidth=1.5 if record.reason == "preempted" else 0.4,
@@ -68,8 +85,14 @@ def plot_timeline(run: Run, path: str | os.PathLike[str], title: str | None = No
     middle.set_ylim(len(used) - 0.4, -0.6)
     middle.set_ylabel("actions")
     if owners:
-        middle.legend(handles=[Patch(color=colour[o], label=o) for o in owners[:16]], loc="upper left",
-                      bbox_to_anchor=(1.005, 1.0), fontsize=7, title="from behavior", title_fontsize=7)
+        middle.legend(
+            handles=[Patch(color=colour[o], label=o) for o in owners[:16]],
+            loc="upper left",
+            bbox_to_anchor=(1.005, 1.0),
+            fontsize=7,
+            title="from behavior",
+            title_fontsize=7,
+        )
     times = np.linspace(0.0, end, 600)
     states = run.sample(times)
     for j in used:
@@ -82,7 +105,9 @@ def plot_timeline(run: Run, path: str | os.PathLike[str], title: str | None = No
         for axes in (top, middle, bottom):
             axes.axvline(run.duration, color="#888888", linestyle="--", linewidth=0.8)
     bottom.set_xlim(0, end)
-    figure.suptitle(title or f"{getattr(run.config, 'name', '')}: {run.name} ({run.duration:.2f} s, {len(run.records)} actions)")
+    figure.suptitle(
+        title or f"{getattr(run.config, 'name', '')}: {run.name} ({run.duration:.2f} s, {len(run.records)} actions)"
+    )
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)
