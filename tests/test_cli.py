@@ -94,7 +94,7 @@ def test_run_json_lists_events_and_the_final_state() -> None:
     result = modcad("run", "car", "--behavior", "drive", "--json")
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
-    assert data["duration"] == 3.0 and len(data["events"]) == 6
+    assert data["duration"] == 3.0 and len(data["events"]) == 14  # every wheel of the 7 modules
     assert data["events"][0]["why"] == "timeout" and data["events"][0]["start"] == 0.0
     assert data["final_state"]["column.m2.left"] < -7
 

@@ -160,7 +160,8 @@ def test_renaming_two_levels_up() -> None:
 
     car = loading.load("car")
     drive = car.behavior("drive")
-    assert drive.joints == {f"column.m{i}.{side}" for i in (1, 2, 3) for side in ("left", "right")}
+    wheels = [f"column.m{i}" for i in (1, 2, 3)] + ["fl", "fr", "rl", "rr"]
+    assert drive.joints == {f"{m}.{side}" for m in wheels for side in ("left", "right")}
     inherited = car.behavior("column.m2.drive")
     assert inherited.joints == {"column.m2.left", "column.m2.right"}
     r = execute(car, inherited)

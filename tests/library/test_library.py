@@ -61,9 +61,18 @@ def test_stands_on_the_ground_without_overlaps(name: str) -> None:
     assert Delaunay(hull).find_simplex(centre_of_mass) >= 0
 
 
-def test_no_loops_in_the_library() -> None:
+def test_only_the_walkbot_body_closes_loops() -> None:
+    """The walkbot's palms are joined at all three modules (a rigid body); its loops agree."""
     for name in library_names():
-        assert loading.load(name).kinematics.loop_edges == ()
+        config = loading.load(name)
+        loops = [str(e.connection) for e in config.kinematics.loop_edges]
+        if name in ("walkbot", "centaur"):
+            prefix = "" if name == "walkbot" else "body."
+            assert loops == [f"{prefix}a.palm.m1.right : {prefix}b.palm.m3.right (0 deg)",
+                             f"{prefix}a.palm.m3.right : {prefix}b.palm.m1.right (0 deg)"]
+            assert all(c.agrees()[0] for c in config.kinematics.loop_closures(np.atleast_2d(config.default_state)))
+        else:
+            assert loops == []
 
 
 def test_renders_every_design(tmp_path) -> None:  # noqa: ANN001
@@ -82,13 +91,15 @@ def test_the_overlap_helper_sees_fingers_that_close_into_each_other() -> None:
 
 
 BEHAVIORS = {
-    "module": {"drive", "turn_left", "turn_right"},
+    "module": {"drive", "turn_left", "turn_right", "forward", "backward"},
     "chain3": {"drive", "turn_left", "turn_right"},
     "car": {"drive", "turn_left", "turn_right", "square"},
     "grasper": {"open", "close", "grasp", "release", "open1", "close1", "relax1", "open2", "close2", "relax2"},
     "puma": {"reach", "lift", "sweep"},
     "walkbot": {
         "stand",
+        "ready",
+        "feet_level",
         "step",
         "walk",
         "push",
@@ -98,7 +109,7 @@ BEHAVIORS = {
         "step_rear_right",
     },
     "backhoe": {"drive", "turn", "scan", "patrol", "corner_scan", "square"},
-    "centaur": {"walk", "grasp", "lift", "pick_and_carry"},
+    "centaur": {"walk", "reach", "hold", "grasp", "lift", "release", "pick_and_carry"},
 }
 
 
@@ -133,4 +144,4 @@ def test_composed_behaviors_are_the_papers() -> None:
         == "series(drive, turn_left, drive, turn_left, drive, turn_left, drive, turn_left)"
     )
     walk = loading.load("centaur").behavior("walk")
-    assert walk.joints == {f"body.{leg}.m{i}.tilt" for leg in ("a.f1", "a.f2", "b.f1", "b.f2") for i in (1, 2)}
+    assert walk.joints == {f"body.{leg}.m{i}.tilt" for leg in ("a.f1", "a.f2", "b.f1", "b.f2") for i in (1, 2, 3)}

@@ -32,6 +32,7 @@ class Leaf:
     start: float
     end: float | None = None
     reason: EndReason | None = None
+    setpoint: float | None = None  # a position action's set-point as asked (before clamping to the range)
 
 
 @dataclass(frozen=True)

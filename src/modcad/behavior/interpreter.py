@@ -65,8 +65,8 @@ class Interpreter:
     def records(self) -> tuple[ActionRecord, ...]:
         """Actions that have ended so far, in order of start."""
         return tuple(
-            ActionRecord(leaf.path, leaf.node, leaf.start, leaf.end, leaf.reason)
-            for leaf in sorted(self._control.leaves, key=lambda x: (x.start, x.index))
+            ActionRecord(leaf.path, leaf.node, leaf.start, leaf.end, leaf.reason, leaf.setpoint)
+            for leaf in sorted(self._control.leaves, key=lambda x: (round(x.start, 9), x.index))
             if leaf.end is not None and leaf.reason is not None
         )
 
@@ -80,6 +80,7 @@ class Interpreter:
                 leaf.node, angle, limits.lower[j], limits.upper[j], limits.max_speed[j], self._held_setpoint(j)
             )
             self._ramp_start[leaf.index] = (leaf.start, angle)
+            leaf.setpoint = command.goal
             previous = self._commander.get(j)
             if previous is not None and previous in self._running:
                 self._preempted.append((self._running[previous][0], leaf.start))

@@ -38,6 +38,7 @@ class ActionRecord:
     start: float
     end: float
     reason: EndReason
+    setpoint: float | None = None
 
     @property
     def joint(self) -> str | None:
@@ -210,6 +211,7 @@ def execute(
                 preempted.append(running[motion.commander][0])
             motion.set(leaf.start, command.rate, command.target)
             motion.commander = leaf.index
+            leaf.setpoint = command.goal
         running[leaf.index] = (leaf, command)
 
     control = Control(behavior, name, on_start)
@@ -258,8 +260,8 @@ def execute(
             m.angles.append(m.q0)
         trajectories.append((np.array(m.times), np.array(m.angles)))
     records = tuple(
-        ActionRecord(leaf.path, leaf.node, leaf.start, leaf.end or 0.0, leaf.reason or "timeout")
-        for leaf in sorted(control.leaves, key=lambda x: (x.start, x.index))
+        ActionRecord(leaf.path, leaf.node, leaf.start, leaf.end or 0.0, leaf.reason or "timeout", leaf.setpoint)
+        for leaf in sorted(control.leaves, key=lambda x: (round(x.start, 9), x.index))
     )
     return Run(config, behavior, name, state, records, tuple(control.spans), duration, settled, tuple(trajectories))
 

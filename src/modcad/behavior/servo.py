@@ -48,6 +48,7 @@ class Command:
     target: float
     rate: float
     velocity_mode: bool
+    goal: float | None = None  # a position action's set-point before clamping to the range
 
 
 def resolve(
@@ -62,4 +63,4 @@ def resolve(
     goal = base + action.target if action.relative else action.target
     target = min(max(goal, lower), upper)
     speed = min(action.speed, max_speed) if action.speed is not None else max_speed
-    return Command(target=target, rate=math.copysign(speed, target - angle), velocity_mode=False)
+    return Command(target=target, rate=math.copysign(speed, target - angle), velocity_mode=False, goal=goal)

@@ -17,6 +17,14 @@ from modcad.modules.module_type import ModuleType, ShapeSpec
 _AXES = {"x": 0, "y": 1, "z": 2}
 
 
+def _label(link: str, shape: ShapeSpec) -> str:
+    """A short name for a shape: the link it is on, and 'plate' for a box off the body's centre."""
+    name = link.replace("_", " ")
+    if shape.kind == "box" and link == "body":
+        return "back plate"
+    return name if shape.kind == "cylinder" or "plate" in name else f"{name} box"
+
+
 def _invariant_carrier(module_type: ModuleType, link_index: int, shape: ShapeSpec) -> tuple[int, tuple[float, ...]]:
     """The link that can carry ``shape`` unchanged, and the shape's centre in that link's frame.
 
@@ -58,6 +66,8 @@ class ShapeTable:
     half_length: NDArray[np.float64]
     half_extents: NDArray[np.float64]
     per_module: int | None = None  # shapes per module when every module has the same type (rows module-major)
+    labels: tuple[str, ...] = ()  # what each shape is, for messages: "front plate"
+    owner_link: NDArray[np.int64] | None = None  # the link a shape belongs to (``link`` may be an ancestor)
 
     @property
     def count(self) -> int:
@@ -66,9 +76,13 @@ class ShapeTable:
     @staticmethod
     def build(module_types: tuple[ModuleType, ...]) -> ShapeTable:
         rows: list[tuple[int, int, int, tuple[float, ...], int, float, float, tuple[float, ...]]] = []
+        labels: list[str] = []
+        owners: list[int] = []
         for m, module_type in enumerate(module_types):
             for li, link in enumerate(module_type.spec.links):
                 for shape in link.shapes:
+                    labels.append(_label(link.name, shape))
+                    owners.append(li)
                     carrier, centre = _invariant_carrier(module_type, li, shape)
                     if shape.kind == "cylinder":
                         rows.append(
@@ -89,6 +103,8 @@ class ShapeTable:
         uniform = len(set(module_types)) == 1 and rows
         return ShapeTable(
             per_module=len(rows) // len(module_types) if uniform else None,
+            labels=tuple(labels),
+            owner_link=np.array(owners, dtype=np.int64),
             module=np.array(columns[0], dtype=np.int64),
             link=np.array(columns[1], dtype=np.int64),
             kind=np.array(columns[2], dtype=np.int64),

@@ -1,6 +1,6 @@
 modcad: 1
 name: car
-description: A three-module steering column with a wheel module on each side of both ends.
+description: A three-module steering column with a wheel module on each side of both ends; every wheel disc turns together, so the wheel modules roll without turning their bodies.
 parts:
   column: chain3
   fl: module
@@ -14,7 +14,7 @@ connections:
 - [column.m1.right, rr.left, 0]
 root: column.m2
 behaviors:
-  drive: column.drive
-  turn_left: column.turn_left
-  turn_right: column.turn_right
+  drive: parallel(column.drive, fl.drive, fr.drive, rl.drive, rr.drive)
+  turn_left: parallel(column.turn_left, fl.backward, rl.backward, fr.forward, rr.forward)
+  turn_right: parallel(column.turn_right, fl.forward, rl.forward, fr.backward, rr.backward)
   square: series(drive, turn_left, drive, turn_left, drive, turn_left, drive, turn_left)

@@ -15,11 +15,11 @@ state:
   f1.m1.pan: 90deg
   f2.m1.pan: 90deg
 behaviors:
-  open1: set(f1.m2.tilt, -20deg)
-  close1: set(f1.m2.tilt, 20deg)
+  open1: set(f1.m2.tilt, -15deg)
+  close1: set(f1.m2.tilt, 15deg)
   relax1: set(f1.m2.tilt, 0deg)
-  open2: set(f2.m2.tilt, 20deg)
-  close2: set(f2.m2.tilt, -20deg)
+  open2: set(f2.m2.tilt, 15deg)
+  close2: set(f2.m2.tilt, -15deg)
   relax2: set(f2.m2.tilt, 0deg)
   open: parallel(open1, open2)
   close: parallel(close1, close2)

@@ -1,0 +1,6 @@
+"""Verification: one file a check, one report type, and :func:`verify` that runs them all."""
+
+from modcad.verify.report import Finding, Report
+from modcad.verify.verify import verify
+
+__all__ = ["Finding", "Report", "verify"]

@@ -1,0 +1,370 @@
+"""Self-collision with the module type's exact shapes, for one state or a whole behavior.
+
+Shapes are the module type's collision shapes (for SMORES: the round body
+about the axle, the wheel discs, the back plate and the tilting front
+plate). Each is eroded by :data:`TOUCH` before the exact overlap test, so
+shapes that touch, or overlap by less than 2 × :data:`TOUCH`, are not a
+collision: modules one pitch apart only touch. Two joined modules are never
+reported: they meet at their shared face by construction.
+
+Broad phase: a bounding sphere per module, then per shape; narrow phase: a
+certified clearance lower bound, then Minkowski portal refinement
+(:mod:`~modcad.verify.convex`) for the pairs it cannot clear.
+
+Between samples: the distance between two shapes can shrink at most as fast
+as the joints on the kinematic path between them move them, so
+``clearance(t) ≥ clearance(t_k) − D · Σ_j |q̇_j| · (t − t_k)`` (``D`` bounds
+how far any point of the pair is from any joint axis on the path). An
+interval whose two ends have clearance enough for that is free of contact;
+every other interval is halved until it is shorter than the stated minimum
+duration, so no collision lasting at least that long can be missed.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import NDArray
+
+from modcad.configuration.configuration import Configuration
+from modcad.verify.convex import Shapes, clearance_lower_bound, intersect
+from modcad.verify.report import Finding
+
+Array = NDArray[np.float64]
+TOUCH = 0.25e-3  # m: each shape is eroded by this much; overlaps under 0.5 mm count as touching
+_ALL_PAIRS_LIMIT = 40_000_000  # sample × module-pair entries above which the broad phase uses a k-d tree
+
+
+@dataclass(frozen=True)
+class PairResult:
+    """Per module pair (rows of :attr:`CollisionModel.pairs`) and sample: overlap and clearance."""
+
+    hit: NDArray[np.bool_]  # (N, P)
+    clearance: Array  # (N, P) certified lower bound on the distance of the eroded shapes (0 if unknown)
+    shapes: NDArray[np.int64]  # (N, P, 2) the shape rows that overlap, where hit
+
+
+class CollisionModel:
+    """What the collision check needs of one configuration, computed once."""
+
+    def __init__(self, config: Configuration) -> None:
+        self.config = config
+        self.table = config.kinematics.shapes
+        table = self.table
+        count = config.module_count
+        self.shape_start = np.searchsorted(table.module, np.arange(count))
+        self.shape_stop = np.searchsorted(table.module, np.arange(count), side="right")
+        self.shape_radius = np.where(
+            table.kind == 1, np.linalg.norm(table.half_extents, axis=1), np.hypot(table.radius, table.half_length)
+        )
+        # A module's bounding sphere about its body origin: the chain of link origins down to each
+        # shape, plus the shape's own reach (rigorous whatever the joint angles).
+        reach = np.zeros(table.count)
+        for row in range(table.count):
+            module_type = config.module_types[table.module[row]]
+            link = module_type.link_names[table.link[row]]
+            chain = sum(float(np.linalg.norm(spec.origin)) for spec in module_type.link_chain(link))
+            reach[row] = chain + float(np.linalg.norm(table.centre[row])) + self.shape_radius[row]
+        self.module_radius = np.array(
+            [reach[self.shape_start[m] : self.shape_stop[m]].max(initial=0.0) for m in range(count)]
+        )
+        self.joined = {
+            tuple(sorted((config.module_index[c.face_a.rpartition(".")[0]], config.module_index[c.face_b.rpartition(".")[0]])))
+            for c in config.connections
+        }
+
+    @cached_property
+    def pairs(self) -> NDArray[np.int64]:
+        """Every pair of modules that are not joined (P, 2); only for modest module counts."""
+        count = self.config.module_count
+        i, j = np.triu_indices(count, k=1)
+        keep = np.array([(a, b) not in self.joined for a, b in zip(i.tolist(), j.tolist())], dtype=bool)
+        return np.stack([i[keep], j[keep]], axis=1) if keep.size else np.zeros((0, 2), dtype=np.int64)
+
+    # --- broad phase -------------------------------------------------------
+    def candidates(self, module_centres: Array) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+        """(sample, module i, module j) of unjoined module pairs whose bounding spheres meet."""
+        n, count = module_centres.shape[:2]
+        if n * count * (count - 1) // 2 <= _ALL_PAIRS_LIMIT:
+            pairs = self.pairs
+            gaps = np.linalg.norm(module_centres[:, pairs[:, 0]] - module_centres[:, pairs[:, 1]], axis=2)
+            near = gaps < (self.module_radius[pairs[:, 0]] + self.module_radius[pairs[:, 1]])[None, :]
+            sample, which = np.nonzero(near)
+            return sample, pairs[which, 0], pairs[which, 1]
+        from scipy.spatial import cKDTree
+
+        samples, first, second = [], [], []
+        reach = 2.0 * float(self.module_radius.max(initial=0.0))
+        for s in range(n):
+            found = cKDTree(module_centres[s]).query_pairs(reach, output_type="ndarray")
+            if len(found) == 0:
+                continue
+            a, b = found[:, 0], found[:, 1]
+            gaps = np.linalg.norm(module_centres[s, a] - module_centres[s, b], axis=1)
+            keep = gaps < self.module_radius[a] + self.module_radius[b]
+            keep &= np.array([(x, y) not in self.joined for x, y in zip(np.minimum(a, b).tolist(), np.maximum(a, b).tolist())], dtype=bool)
+            samples.append(np.full(int(keep.sum()), s))
+            first.append(np.minimum(a, b)[keep])
+            second.append(np.maximum(a, b)[keep])
+        if not samples:
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty, empty
+        return np.concatenate(samples), np.concatenate(first), np.concatenate(second)
+
+    # --- narrow phase ------------------------------------------------------
+    def shape_pairs(self, sample: NDArray[np.int64], i: NDArray[np.int64], j: NDArray[np.int64]) -> tuple[NDArray[np.int64], ...]:
+        """Expand (sample, module i, module j) to (candidate index, sample, shape a, shape b)."""
+        counts_i = self.shape_stop[i] - self.shape_start[i]
+        counts_j = self.shape_stop[j] - self.shape_start[j]
+        combos = counts_i * counts_j
+        owner = np.repeat(np.arange(len(i)), combos)
+        local = np.arange(combos.sum()) - np.repeat(np.cumsum(combos) - combos, combos)
+        a = self.shape_start[i][owner] + local // counts_j[owner]
+        b = self.shape_start[j][owner] + local % counts_j[owner]
+        return owner, sample[owner], a, b
+
+    def evaluate(
+        self, centres: Array, rotations: Array, sample: NDArray[np.int64], i: NDArray[np.int64], j: NDArray[np.int64]
+    ) -> tuple[NDArray[np.bool_], Array, NDArray[np.int64]]:
+        """For candidate module pairs: overlap, clearance lower bound, and an overlapping shape pair."""
+        owner, s, a, b = self.shape_pairs(sample, i, j)
+        table = self.table
+        gap = np.linalg.norm(centres[s, a] - centres[s, b], axis=1) - (self.shape_radius[a] + self.shape_radius[b])
+        clearance = np.maximum(gap + 2 * TOUCH, 0.0)
+        hit = np.zeros(len(owner), dtype=bool)
+        close = np.flatnonzero(gap + 2 * TOUCH <= 0.0)
+        if close.size:
+            sa = self._shapes(centres, rotations, s[close], a[close])
+            sb = self._shapes(centres, rotations, s[close], b[close])
+            bound = clearance_lower_bound(sa, sb)
+            clearance[close] = bound
+            unclear = close[bound <= 0.0]
+            if unclear.size:
+                keep = bound <= 0.0
+                sa_u = self._subset(sa, keep)
+                sb_u = self._subset(sb, keep)
+                hit[unclear] = intersect(sa_u, sb_u)
+        best_clearance = np.full(len(i), np.inf)
+        np.minimum.at(best_clearance, owner, clearance)
+        any_hit = np.zeros(len(i), dtype=bool)
+        np.logical_or.at(any_hit, owner, hit)
+        culprit = np.full((len(i), 2), -1, dtype=np.int64)
+        hits = np.flatnonzero(hit)
+        culprit[owner[hits[::-1]]] = np.stack([a[hits[::-1]], b[hits[::-1]]], axis=1)
+        del table
+        return any_hit, best_clearance, culprit
+
+    def _shapes(self, centres: Array, rotations: Array, s: NDArray[np.int64], rows: NDArray[np.int64]) -> Shapes:
+        table = self.table
+        return Shapes(
+            kind=table.kind[rows],
+            centre=centres[s, rows],
+            rotation=rotations[s, rows],
+            axis=table.axis[rows],
+            radius=table.radius[rows],
+            half_length=table.half_length[rows],
+            half_extents=table.half_extents[rows],
+        ).shrunk(TOUCH)
+
+    @staticmethod
+    def _subset(shapes: Shapes, keep: NDArray[np.bool_]) -> Shapes:
+        return Shapes(*(getattr(shapes, f)[keep] for f in ("kind", "centre", "rotation", "axis", "radius", "half_length", "half_extents")))
+
+    # --- whole batches of states -----------------------------------------
+    def check_states(self, states: Array) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.bool_], Array, NDArray[np.int64]]:
+        """Every candidate (sample, i, j) of a batch of states with its verdict."""
+        solution = self.config.kinematics.solve(states, placement="root")
+        centres, rotations = self.table.world_frames(solution.link_poses)
+        module_centres = solution.module_poses[:, :, :3, 3]
+        sample, i, j = self.candidates(module_centres)
+        if len(sample) == 0:
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty, empty, np.zeros(0, dtype=bool), np.zeros(0), np.zeros((0, 2), dtype=np.int64)
+        hit, clearance, culprit = self.evaluate(centres, rotations, sample, i, j)
+        return sample, i, j, hit, clearance, culprit
+
+    # --- kinematic paths, for the motion bound between samples ------------
+    @cached_property
+    def _tree(self) -> tuple[NDArray[np.int64], list[tuple[int, int] | None], NDArray[np.int64]]:
+        """Parent module, (parent link, own link) of the joining edge, and depth, of every module."""
+        count = self.config.module_count
+        parent = np.full(count, -1)
+        links: list[tuple[int, int] | None] = [None] * count
+        depth = np.zeros(count, dtype=np.int64)
+        for e in self.config.kinematics.tree_edges:
+            parent[e.child] = e.parent
+            links[e.child] = (e.parent_link, e.child_link)
+            depth[e.child] = depth[e.parent] + 1
+        return parent, links, depth
+
+    def path(self, i: int, j: int) -> tuple[list[int], int]:
+        """Joint indices (state vector) that can move module j's shapes relative to module i's, and hops."""
+        parent, links, depth = self._tree
+        ports: dict[int, set[int]] = {}
+        a, b, hops = i, j, 0
+        while a != b:
+            if depth[a] >= depth[b]:
+                child, a = a, int(parent[a])
+            else:
+                child, b = b, int(parent[b])
+            hops += 1
+            edge = links[child]
+            assert edge is not None
+            ports.setdefault(child, set()).add(edge[1])
+            ports.setdefault(int(parent[child]), set()).add(edge[0])
+        joints: list[int] = []
+        for module, module_ports in ports.items():
+            if module in (i, j):
+                start, stop = self.shape_start[module], self.shape_stop[module]
+                module_ports = module_ports | set(self.table.link[start:stop].tolist())
+            joints += self._joints_between(module, module_ports)
+        if i == j:
+            joints += self._joints_between(i, set(self.table.link[self.shape_start[i] : self.shape_stop[i]].tolist()))
+        return sorted(set(joints)), hops
+
+    def _joints_between(self, module: int, link_set: set[int]) -> list[int]:
+        module_type = self.config.module_types[module]
+        names = module_type.link_names
+        chains = [set(module_type.link_chain(names[link])) for link in link_set]
+        union = set().union(*chains) if chains else set()
+        common = set.intersection(*chains) if chains else set()
+        moving = union - common  # links between the ports: each turns with its joint
+        offset = self.config.joint_slices[module].start
+        return [offset + module_type.joint_names.index(spec.joint) for spec in moving if spec.joint is not None]
+
+
+def _module_name(config: Configuration, index: int) -> str:
+    return config.modules[index]
+
+
+def collision_findings_for_state(model: CollisionModel, state: Array) -> list[Finding]:
+    """Self-collisions of one state."""
+    sample, i, j, hit, _, culprit = model.check_states(np.atleast_2d(state))
+    config, labels = model.config, model.table.labels
+    out = []
+    for k in np.flatnonzero(hit):
+        a, b = int(i[k]), int(j[k])
+        sa, sb = culprit[k]
+        out.append(
+            Finding(
+                "collision",
+                "error",
+                f"modules {config.modules[a]} and {config.modules[b]} overlap ({labels[sa]} of {config.modules[a]} "
+                f"and {labels[sb]} of {config.modules[b]}); move them apart: change a joint angle between them "
+                "or the faces they are joined at",
+                modules=(config.modules[a], config.modules[b]),
+            )
+        )
+    return out
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    findings: list[Finding]
+    samples: int
+    refined_samples: int
+    min_interval: float
+
+
+def collision_findings_for_run(
+    model: CollisionModel,
+    sample_states: Callable[[Array], Array],
+    times: Array,
+    joint_speeds: Array,
+    min_duration: float,
+) -> SweepResult:
+    """Self-collisions over a behavior: at ``times``, then between them as the motion bound requires.
+
+    Refinement runs in rounds over all pairs at once: each round halves every interval that some
+    pair cannot clear and solves the kinematics once for all the new times.
+    """
+    config = model.config
+    solution = config.kinematics.solve(sample_states(times), placement="root")
+    centres, rotations = model.table.world_frames(solution.link_poses)
+    module_centres = solution.module_poses[:, :, :3, 3]
+    sample, i, j = model.candidates(module_centres)
+    hit, clearance, culprit = model.evaluate(centres, rotations, sample, i, j) if len(sample) else (
+        np.zeros(0, dtype=bool), np.zeros(0), np.zeros((0, 2), dtype=np.int64))
+    timelines: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int]]]] = {}
+    for k in range(len(sample)):
+        timelines.setdefault((int(i[k]), int(j[k])), {})[float(times[sample[k]])] = (
+            bool(hit[k]), float(clearance[k]), (int(culprit[k, 0]), int(culprit[k, 1]))
+        )
+    pitch = max(t.pitch for t in config.module_types)
+    rates: dict[tuple[int, int], float] = {}
+    for (a, b), timeline in timelines.items():
+        joints, hops = model.path(a, b)
+        reach = pitch * (hops + 1) + float(model.module_radius[[a, b]].max())
+        rates[(a, b)] = float(joint_speeds[joints].sum()) * reach if joints else 0.0
+        # Where the pair was not a candidate, its bounding spheres were apart: that gap is a clearance.
+        gap = np.linalg.norm(module_centres[:, a] - module_centres[:, b], axis=1) - model.module_radius[[a, b]].sum()
+        for index, t in enumerate(times.tolist()):
+            if t not in timeline:
+                timeline[t] = (False, max(float(gap[index]), 0.0), (-1, -1))
+    pending = {pair: list(itertools.pairwise(sorted(timeline))) for pair, timeline in timelines.items() if rates[pair] > 0}
+    refined = 0
+    while pending:
+        todo: dict[tuple[int, int], list[tuple[float, float]]] = {}
+        for pair, intervals in pending.items():
+            timeline, rate = timelines[pair], rates[pair]
+            for t0, t1 in intervals:
+                s0, s1 = timeline[t0], timeline[t1]
+                if t1 - t0 <= min_duration or (s0[0] and s1[0]):
+                    continue
+                if s0[0] or s1[0] or s0[1] + s1[1] - rate * (t1 - t0) <= 0.0:
+                    todo.setdefault(pair, []).append((t0, t1))
+        if not todo:
+            break
+        mids = sorted({(t0 + t1) / 2 for intervals in todo.values() for t0, t1 in intervals})
+        refined += len(mids)
+        index_of = {t: k for k, t in enumerate(mids)}
+        mid_solution = config.kinematics.solve(sample_states(np.array(mids)), placement="root")
+        mid_centres, mid_rotations = model.table.world_frames(mid_solution.link_poses)
+        requests = [(pair, (t0 + t1) / 2) for pair, intervals in todo.items() for t0, t1 in intervals]
+        r_sample = np.array([index_of[t] for _, t in requests])
+        r_i = np.array([pair[0] for pair, _ in requests])
+        r_j = np.array([pair[1] for pair, _ in requests])
+        r_hit, r_clearance, r_culprit = model.evaluate(mid_centres, mid_rotations, r_sample, r_i, r_j)
+        for k, (pair, t) in enumerate(requests):
+            timelines[pair][t] = (bool(r_hit[k]), float(r_clearance[k]), (int(r_culprit[k, 0]), int(r_culprit[k, 1])))
+        pending = {
+            pair: [(t0, (t0 + t1) / 2) for t0, t1 in intervals] + [((t0 + t1) / 2, t1) for t0, t1 in intervals]
+            for pair, intervals in todo.items()
+        }
+    return SweepResult(_collision_intervals(config, model, timelines), len(times), refined, min_duration)
+
+
+def _collision_intervals(
+    config: Configuration, model: CollisionModel, events: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int]]]]
+) -> list[Finding]:
+    labels = model.table.labels
+    out = []
+    for (a, b), timeline in sorted(events.items()):
+        times = sorted(timeline)
+        start = None
+        for index, t in enumerate(times + [None]):  # type: ignore[list-item]
+            hit = t is not None and timeline[t][0]
+            if hit and start is None:
+                start, culprit = t, timeline[t][2]
+            if not hit and start is not None:
+                end = times[index - 1]
+                sa, sb = culprit
+                what = f" ({labels[sa]} of {config.modules[a]} and {labels[sb]} of {config.modules[b]})" if sa >= 0 else ""
+                out.append(
+                    Finding(
+                        "collision",
+                        "error",
+                        f"modules {config.modules[a]} and {config.modules[b]} collide from {start:.3f} s to {end:.3f} s"
+                        f"{what}; change the behavior so they do not move into each other then "
+                        "(smaller joint angles, or move them one after the other)",
+                        t_start=start,
+                        t_end=end,
+                        modules=(config.modules[a], config.modules[b]),
+                    )
+                )
+                start = None
+    return out

@@ -1,0 +1,211 @@
+"""Quasi-static loads under gravity on every connector and joint, without a physics engine.
+
+For each connector (a connection of the spanning tree) and each joint, cut
+the design there into two sides. If one side has no ground contact, it
+hangs from the cut: the cut carries that side's weight and its moment about
+the cut. A connector is compared with the module type's connector limits
+(pull-off force along the face normal, shear across it, bending moment
+across it); a joint with its torque limit (the moment about its axis). When
+both sides touch the ground the load is shared in a way statics alone does
+not decide, and is not reported; likewise for a cut inside a loop.
+
+The link tree of the whole design is laid out in depth-first order once, so
+each side's mass, first moment and contacts are differences of prefix sums:
+all cuts of all states at once, in time linear in the size of the design.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import NDArray
+
+from modcad.configuration.configuration import Configuration
+from modcad.configuration.kinematics import Solution
+
+Array = NDArray[np.float64]
+GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class Cut:
+    kind: str  # "connector" or "joint"
+    name: str  # connection text or joint path
+    modules: tuple[str, ...]
+    joint: str | None
+    first: int  # DFS range [first, last) of the side away from the root
+    last: int
+    link: int  # global link whose frame carries the cut (the face link or the moving link)
+    face: int | None  # face index (Configuration.faces) for a connector, on the far side
+    axis: Array | None  # joint axis in the moving link's frame
+
+
+@dataclass(frozen=True)
+class Loads:
+    """Per cut (columns) and state (rows): the fraction of the limit used (0 where supported)."""
+
+    cuts: tuple[Cut, ...]
+    fraction: Array  # (N, cuts)
+    detail: Array  # (N, cuts, 4): force along normal, shear, bending (connectors) or torque (joints), hanging mass
+
+
+class LoadModel:
+    """The design's link tree in depth-first order, and its cuts."""
+
+    def __init__(self, config: Configuration) -> None:
+        self.config = config
+        types = config.module_types
+        self.offset = np.concatenate([[0], np.cumsum([len(t.link_names) for t in types])]).astype(int)
+        total = int(self.offset[-1])
+        adjacency: list[list[tuple[int, str, object]]] = [[] for _ in range(total)]
+        for m, module_type in enumerate(types):
+            for li, link in enumerate(module_type.spec.links):
+                if link.parent is not None:
+                    parent = int(self.offset[m] + module_type.link_names.index(link.parent))
+                    child = int(self.offset[m] + li)
+                    joint = f"{config.modules[m]}.{link.joint}" if link.joint else None
+                    adjacency[parent].append((child, "joint", (m, li, joint)))
+                    adjacency[child].append((parent, "joint", (m, li, joint)))
+        kinematics = config.kinematics
+        for e in kinematics.tree_edges:
+            a = int(self.offset[e.parent] + e.parent_link)
+            b = int(self.offset[e.child] + e.child_link)
+            adjacency[a].append((b, "connector", e))
+            adjacency[b].append((a, "connector", e))
+        root = int(self.offset[config.module_index[config.root]])
+        order, first, last, via = [], np.zeros(total, int), np.zeros(total, int), [None] * total
+        stack: list[tuple[int, int, bool]] = [(root, -1, False)]
+        seen = np.zeros(total, dtype=bool)
+        while stack:  # iterative DFS: first = entry position, last = exit position
+            node, parent, leaving = stack.pop()
+            if leaving:
+                last[node] = len(order)
+                continue
+            seen[node] = True
+            first[node] = len(order)
+            order.append(node)
+            stack.append((node, parent, True))
+            for other, kind, data in adjacency[node]:
+                if not seen[other]:
+                    via[other] = (kind, data)
+                    stack.append((other, node, False))
+        self.order = np.array(order)
+        self.position = np.empty(total, dtype=int)
+        self.position[self.order] = np.arange(len(order))
+        loops = [
+            (int(self.offset[e.parent] + e.parent_link), int(self.offset[e.child] + e.child_link))
+            for e in kinematics.loop_edges
+        ]
+        cuts: list[Cut] = []
+        face_index = {f: i for i, f in enumerate(config.faces)}
+        for node in range(total):
+            if via[node] is None:
+                continue
+            lo, hi = int(first[node]), int(last[node])
+            if any((lo <= self.position[a] < hi) != (lo <= self.position[b] < hi) for a, b in loops):
+                continue  # inside a loop: the cut does not split the design
+            kind, data = via[node]
+            if kind == "connector":
+                e = data
+                far_module = e.child if self.offset[e.child] <= node < self.offset[e.child + 1] else e.parent
+                far_link = node - int(self.offset[far_module])
+                module_type = types[far_module]
+                face_name = next(
+                    f.name for f in module_type.spec.faces
+                    if module_type.link_names.index(f.link) == far_link
+                    and f"{config.modules[far_module]}.{f.name}" in (e.connection.face_a, e.connection.face_b)
+                )
+                cuts.append(Cut("connector", str(e.connection), (config.modules[e.parent], config.modules[e.child]),
+                                None, lo, hi, node, face_index[f"{config.modules[far_module]}.{face_name}"], None))
+            else:
+                m, li, joint = data
+                spec = types[m].spec.links[li]
+                cuts.append(Cut("joint", joint or "", (config.modules[m],), joint, lo, hi,
+                                int(self.offset[m] + li), None, np.asarray(spec.axis, dtype=float)))
+        self.cuts = tuple(cuts)
+
+    @cached_property
+    def _mass(self) -> tuple[Array, Array]:
+        masses, coms = [], []
+        for module_type in self.config.module_types:
+            for link in module_type.spec.links:
+                masses.append(link.mass.value)
+                coms.append(link.centre_of_mass.value)
+        return np.array(masses), np.array(coms)
+
+    def loads(self, solution: Solution, link_contact: NDArray[np.bool_]) -> Loads:
+        """Loads of every cut for states whose link poses and per-link ground contact are given.
+
+        ``link_contact`` is (N, links of the design) in the order modules × links.
+        """
+        config = self.config
+        n = solution.link_poses.shape[0]
+        poses = np.concatenate(
+            [solution.link_poses[:, m, : len(t.link_names)] for m, t in enumerate(config.module_types)], axis=1
+        )  # (N, links, 4, 4)
+        masses, local_com = self._mass
+        com = np.einsum("nlij,lj->nli", poses[..., :3, :3], local_com) + poses[..., :3, 3]
+        ordered_mass = masses[self.order]
+        ordered_moment = (masses[:, None] * com.transpose(1, 0, 2).reshape(len(masses), -1)).reshape(len(masses), n, 3)[self.order]
+        ordered_contact = link_contact[:, self.order].astype(np.int64)
+        zero = np.zeros((1,))
+        mass_sum = np.concatenate([zero, np.cumsum(ordered_mass)])
+        moment_sum = np.concatenate([np.zeros((1, n, 3)), np.cumsum(ordered_moment, axis=0)], axis=0)
+        contact_sum = np.concatenate([np.zeros((n, 1), dtype=np.int64), np.cumsum(ordered_contact, axis=1)], axis=1)
+        total_mass, total_moment = mass_sum[-1], moment_sum[-1]
+        fraction = np.zeros((n, len(self.cuts)))
+        detail = np.zeros((n, len(self.cuts), 4))
+        face_poses = solution.face_poses
+        limits = self._limits
+        for c, cut in enumerate(self.cuts):
+            far_mass = mass_sum[cut.last] - mass_sum[cut.first]
+            far_moment = moment_sum[cut.last] - moment_sum[cut.first]
+            far_contact = (contact_sum[:, cut.last] - contact_sum[:, cut.first]) > 0
+            near_contact = (contact_sum[:, -1] - (contact_sum[:, cut.last] - contact_sum[:, cut.first])) > 0
+            hanging_far = ~far_contact & near_contact
+            hanging_near = far_contact & ~near_contact
+            mass = np.where(hanging_far, far_mass, np.where(hanging_near, total_mass - far_mass, 0.0))
+            first_moment = np.where(hanging_far[:, None], far_moment, total_moment - far_moment)
+            side_com = first_moment / np.maximum(mass, 1e-12)[:, None]
+            weight = mass * GRAVITY
+            if cut.kind == "connector":
+                frame = face_poses[:, cut.face]
+                origin, normal = frame[:, :3, 3], frame[:, :3, 2]
+            else:
+                frame = poses[:, cut.link]
+                origin, normal = frame[:, :3, 3], np.einsum("nij,j->ni", frame[:, :3, :3], cut.axis)
+            # The hanging side's gravity about the cut: force (0, 0, -w) at its centre of mass.
+            moment = np.cross(side_com - origin, np.stack([np.zeros(n), np.zeros(n), -weight], axis=1))
+            if cut.kind == "connector":
+                # The cut holds the side up with +w ẑ; its component along the far side's outward normal
+                # pulls the faces apart when the far side hangs (and the near one pushes, likewise).
+                support_force = np.stack([np.zeros(n), np.zeros(n), weight], axis=1)
+                sign = np.where(hanging_far, 1.0, -1.0)  # the near side's face normal is the far one's, reversed
+                pull = sign * np.einsum("ni,ni->n", support_force, normal)
+                along = np.einsum("ni,ni->n", support_force, normal)[:, None] * normal
+                shear = np.linalg.norm(support_force - along, axis=1)
+                bend_vector = moment - np.einsum("ni,ni->n", moment, normal)[:, None] * normal
+                bending = np.linalg.norm(bend_vector, axis=1)
+                detail[:, c] = np.stack([pull, shear, bending, mass], axis=1)
+                fraction[:, c] = np.maximum.reduce([np.maximum(pull, 0.0) / limits["normal"], shear / limits["shear"], bending / limits["bending"]])
+            else:
+                torque = np.abs(np.einsum("ni,ni->n", moment, normal))
+                detail[:, c] = np.stack([torque, np.zeros(n), np.zeros(n), mass], axis=1)
+                fraction[:, c] = torque / limits[cut.joint or ""]
+        return Loads(self.cuts, fraction, detail)
+
+    @cached_property
+    def _limits(self) -> dict[str, float]:
+        config = self.config
+        out = {
+            "normal": min(t.spec.connector.normal_force.value for t in config.module_types),
+            "shear": min(t.spec.connector.shear_force.value for t in config.module_types),
+            "bending": min(t.spec.connector.bending_moment.value for t in config.module_types),
+        }
+        for joint, index in config.joint_index.items():
+            module = joint.rpartition(".")[0]
+            module_type = config.module_type_of(module)
+            out[joint] = float(module_type.max_torques[module_type.joint_names.index(joint.rpartition(".")[2])])
+        return out

@@ -1,0 +1,248 @@
+"""``verify()``: every check on a configuration, or on one of its behaviors, in one report.
+
+Configuration check (one state, the default unless given): self-collision,
+stability, connector and joint loads, loops, joint limits. Behavior check:
+the exact kinematic run sampled every ``dt``, plus conflicts (static and
+dynamic), limits of set-points and speeds, stability (unstable for longer
+than ``t_max`` or at the end), loads, loops, the ground, and self-collision
+between samples as :mod:`~modcad.verify.collision` explains.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator
+
+import numpy as np
+from numpy.typing import NDArray
+
+from modcad.behavior.nodes import Named, Node
+from modcad.behavior.schedule import Run, execute
+from modcad.configuration.configuration import Configuration
+from modcad.errors import ModcadError
+from modcad.verify import checks
+from modcad.verify.collision import CollisionModel, collision_findings_for_run, collision_findings_for_state
+from modcad.verify.force import LoadModel, Loads
+from modcad.verify.report import Finding, Report
+from modcad.verify.stability import CONTACT_TOLERANCE, contact_points, support
+
+Array = NDArray[np.float64]
+Progress = Callable[[str, float], None]
+CHUNK = 400  # states per batch: bounds the memory of the per-sample arrays
+STABILITY_WARNING = 0.005  # m: a margin under this is reported as a warning
+LOAD_WARNING = 0.8  # a load above this fraction of its limit is reported as a warning
+
+
+def _chunks(count: int, size: int = CHUNK) -> Iterator[slice]:
+    for start in range(0, count, size):
+        yield slice(start, min(start + size, count))
+
+
+def _models(config: Configuration) -> tuple[CollisionModel, LoadModel]:
+    cache = config.__dict__.setdefault("_verify_models", {})
+    if "models" not in cache:
+        cache["models"] = (CollisionModel(config), LoadModel(config))
+    return cache["models"]
+
+
+def verify(
+    config: Configuration,
+    behavior: str | Node | None = None,
+    *,
+    dt: float = 0.01,
+    t_max: float = 0.5,
+    min_duration: float | None = None,
+    state: Array | None = None,
+    progress: Progress | None = None,
+) -> Report:
+    """Check ``config`` (in ``state``, default its default state) or one of its behaviors.
+
+    ``dt``: sampling time (s); ``t_max``: how long a behavior may be unstable (s);
+    ``min_duration``: the shortest self-collision the between-sample check must not miss
+    (default ``dt / 10``).
+    """
+    if not (dt > 0 and math.isfinite(dt)):
+        raise ModcadError(f"dt must be a positive number of seconds, got {dt}")
+    if not (t_max >= 0 and math.isfinite(t_max)):
+        raise ModcadError(f"t_max must be a number of seconds ≥ 0, got {t_max}")
+    if behavior is None:
+        return _verify_state(config, config.default_state if state is None else np.asarray(state, dtype=float))
+    node = config.behavior(behavior) if isinstance(behavior, str) else behavior
+    name = behavior if isinstance(behavior, str) else (node.name if isinstance(node, Named) else "behavior")
+    run = execute(config, node, state, name=name)
+    return _verify_run(config, node, name, run, dt, t_max, min_duration or dt / 10, progress)
+
+
+def _verify_state(config: Configuration, state: Array) -> Report:
+    collision_model, load_model = _models(config)
+    states = np.atleast_2d(state)
+    findings: list[Finding] = []
+    findings += checks.state_limits(config, state)
+    solution = config.kinematics.solve(states)
+    findings += checks.loop_findings(solution.loop_closures)
+    findings += collision_findings_for_state(collision_model, state)
+    stable = support(config, solution)
+    margin, kind = float(stable.margin[0]), str(stable.kind[0])
+    findings += _stability_state(margin, kind)
+    loads = load_model.loads(solution, _link_contact(config, solution))
+    findings += _load_findings(loads, np.zeros(1))
+    summary = {"stability_margin_m": round(margin, 6), "support": kind} | _worst_loads(loads)
+    return Report(config.name, config.module_count, config.order, None, tuple(findings), "", summary)
+
+
+def _stability_state(margin: float, kind: str) -> list[Finding]:
+    if margin <= 0 or kind != "polygon":
+        what = {"line": "balanced on a line", "point": "balanced on a point"}.get(kind, "tips over")
+        return [Finding(
+            "stability", "error",
+            f"unstable: {what}; the centre of mass is {abs(margin) * 1000:.1f} mm "
+            f"{'outside' if margin < 0 else 'on the edge of'} the support polygon. Widen the base or move mass over it",
+            data={"margin_m": margin, "support": kind},
+        )]
+    if margin < STABILITY_WARNING:
+        return [Finding("stability", "warning",
+                        f"barely stable: the centre of mass is only {margin * 1000:.1f} mm inside the support polygon",
+                        data={"margin_m": margin})]
+    return []
+
+
+def _link_contact(config: Configuration, solution) -> NDArray[np.bool_]:  # noqa: ANN001
+    """Which links touch the ground, (N, links of the design) in modules × links order."""
+    points, owners = contact_points(config, solution)
+    lowest = points[..., 2].min(axis=1, keepdims=True)
+    touching = points[..., 2] <= lowest + CONTACT_TOLERANCE
+    table = config.kinematics.shapes
+    offsets = np.concatenate([[0], np.cumsum([len(t.link_names) for t in config.module_types])])
+    owner_link = table.owner_link if table.owner_link is not None else table.link
+    global_link = offsets[table.module[owners]] + owner_link[owners]
+    out = np.zeros((points.shape[0], int(offsets[-1])), dtype=bool)
+    rows, cols = np.nonzero(touching)
+    out[rows, global_link[cols]] = True
+    return out
+
+
+def _load_findings(loads: Loads, times: Array) -> list[Finding]:
+    out = []
+    for c, cut in enumerate(loads.cuts):
+        fraction = loads.fraction[:, c]
+        for start, end in checks._runs(fraction > LOAD_WARNING):
+            worst = int(np.argmax(fraction[start:end + 1])) + start
+            value = float(fraction[worst])
+            severity = "error" if value > 1.0 else "warning"
+            detail = loads.detail[worst, c]
+            if cut.kind == "connector":
+                what = (f"connector {cut.name} carries {detail[3]:.2f} kg hanging from it: pull {max(detail[0], 0):.1f} N, "
+                        f"shear {detail[1]:.1f} N, bending {detail[2]:.2f} N·m, {value:.2f}× its limit")
+            else:
+                what = f"joint {cut.name} must hold {detail[0]:.2f} N·m ({detail[3]:.2f} kg hanging), {value:.2f}× its torque limit"
+            when = f" from {times[start]:.3f} s to {times[end]:.3f} s" if len(times) > 1 else ""
+            advice = "support that side on the ground or make it shorter/lighter" if value > 1 else "close to its limit"
+            out.append(Finding(
+                "force", severity, f"{what}{when}; {advice}",
+                t_start=float(times[start]), t_end=float(times[end]),
+                modules=cut.modules, joints=(cut.joint,) if cut.joint else (),
+                data={"fraction": value, "cut": cut.name, "kind": cut.kind},
+            ))
+    return out
+
+
+def _worst_loads(loads: Loads) -> dict[str, object]:
+    out: dict[str, object] = {}
+    for kind in ("connector", "joint"):
+        columns = [c for c, cut in enumerate(loads.cuts) if cut.kind == kind]
+        if not columns:
+            continue
+        values = loads.fraction[:, columns]
+        index = np.unravel_index(int(np.argmax(values)), values.shape)
+        out[f"worst_{kind}"] = {"name": loads.cuts[columns[index[1]]].name, "fraction_of_limit": round(float(values[index]), 4)}
+    return out
+
+
+def _verify_run(
+    config: Configuration, node: Node, name: str, run: Run, dt: float, t_max: float, min_duration: float,
+    progress: Progress | None,
+) -> Report:
+    collision_model, load_model = _models(config)
+    report = progress or (lambda _stage, _fraction: None)
+    times = np.arange(0.0, run.settled, dt)
+    times = np.append(times, run.settled) if (len(times) == 0 or times[-1] < run.settled - 1e-12) else times
+    findings: list[Finding] = []
+    findings += checks.static_conflicts(node, name)
+    findings += checks.dynamic_conflicts(run)
+    findings += checks.state_limits(config, run.start_state)
+    findings += checks.behavior_limits(config, run)
+    margins = np.empty(len(times))
+    kinds = np.empty(len(times), dtype="<U7")
+    fractions: list[Array] = []
+    details: list[Array] = []
+    lowest_parts: list[Array] = []
+    closures: list[tuple] = []
+    start_offset = None
+    for chunk in _chunks(len(times)):
+        states = run.sample(times[chunk])
+        solution = config.kinematics.solve(states)
+        stable = support(config, solution)
+        margins[chunk], kinds[chunk] = stable.margin, stable.kind
+        loads = load_model.loads(solution, _link_contact(config, solution))
+        fractions.append(loads.fraction)
+        details.append(loads.detail)
+        rooted = config.kinematics.solve(states, placement="root")
+        lowest = config.kinematics.shapes.lowest_z(rooted.module_poses, rooted.local)
+        if start_offset is None:
+            start_offset = -float(lowest[0].min())  # the height the start state puts the root at
+        lowest_parts.append(lowest + start_offset)
+        closures.append(rooted.loop_closures)
+        report("statics", chunk.stop / len(times))
+    findings += _stability_run(margins, kinds, times, t_max, run.duration)
+    all_loads = Loads(load_model.cuts, np.concatenate(fractions), np.concatenate(details))
+    findings += _load_findings(all_loads, times)
+    findings += checks.ground_findings(config, np.concatenate(lowest_parts), times)
+    if closures and closures[0]:
+        from modcad.configuration.kinematics import LoopClosure
+
+        merged = tuple(
+            LoopClosure(parts[0].connection, np.concatenate([p.position_error for p in parts]),
+                        np.concatenate([p.angle_error for p in parts]))
+            for parts in zip(*closures)
+        )
+        findings += checks.loop_findings(merged, times)
+    report("collision", 0.0)
+    sweep = collision_findings_for_run(collision_model, run.sample, times, run.max_speeds(), min_duration)
+    findings += sweep.findings
+    report("collision", 1.0)
+    guarantee = (
+        f"checked every {dt * 1000:g} ms ({sweep.samples} samples, {sweep.refined_samples} more between them where "
+        f"parts came close); self-collisions lasting ≥ {min_duration * 1000:g} ms cannot be missed"
+    )
+    summary = {
+        "duration_s": round(run.duration, 6),
+        "samples": sweep.samples,
+        "refined_samples": sweep.refined_samples,
+        "min_stability_margin_m": round(float(margins.min()), 6),
+    } | _worst_loads(all_loads)
+    findings.sort(key=lambda f: (f.t_start, f.check))
+    return Report(config.name, config.module_count, config.order, name, tuple(findings), guarantee, summary)
+
+
+def _stability_run(margins: Array, kinds: NDArray[np.str_], times: Array, t_max: float, duration: float) -> list[Finding]:
+    unstable = (margins <= 0) | (kinds != "polygon")
+    out = []
+    for start, end in checks._runs(unstable):
+        t0, t1 = float(times[start]), float(times[end])
+        at_end = end == len(times) - 1
+        worst = float(margins[start:end + 1].min())
+        if t1 - t0 > t_max or at_end:
+            why = "at the end of the behavior" if at_end and t1 - t0 <= t_max else f"for {t1 - t0:.2f} s (more than {t_max:g} s)"
+            out.append(Finding(
+                "stability", "error",
+                f"unstable {why}, from {t0:.3f} s to {t1:.3f} s: the centre of mass is up to {abs(worst) * 1000:.1f} mm "
+                "outside the support polygon; keep the mass over the feet (shift it first, or move one part at a time)",
+                t_start=t0, t_end=t1, data={"margin_m": worst},
+            ))
+        else:
+            out.append(Finding(
+                "stability", "warning",
+                f"briefly unstable for {t1 - t0:.3f} s from {t0:.3f} s (allowed up to {t_max:g} s)",
+                t_start=t0, t_end=t1, data={"margin_m": worst},
+            ))
+    return out
