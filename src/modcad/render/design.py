@@ -112,7 +112,8 @@ def _draw(
     middle = (low + high) / 2
     _ground(axes, middle, 0.75 * span)
     axes.add_collection3d(
-        Poly3DCollection(polys, facecolors=colours, edgecolors=(0, 0, 0, 0.25), linewidths=0.3, zorder=2)
+        Poly3DCollection(polys, facecolors=colours, edgecolors=(0, 0, 0, 0.25), linewidths=0.3, zorder=2),
+        autolim=False,
     )
     frames = solution.face_poses[0]
     used = config.used_faces
@@ -141,10 +142,10 @@ def _ground(axes: Axes3D, middle: NDArray[np.float64], half: float) -> None:
     """A light square on z = 0 with a 0.1 m grid (one module pitch)."""
     x0, x1, y0, y1 = middle[0] - half, middle[0] + half, middle[1] - half, middle[1] + half
     square = np.array([[x0, y0, 0], [x1, y0, 0], [x1, y1, 0], [x0, y1, 0]])
-    axes.add_collection3d(Poly3DCollection([square], facecolors="#E6E6E6", edgecolors="none", zorder=0))
+    axes.add_collection3d(Poly3DCollection([square], facecolors="#E6E6E6", edgecolors="none", zorder=0), autolim=False)
     lines = [[(g, y0, 0), (g, y1, 0)] for g in np.arange(np.ceil(x0 * 10) / 10, x1, 0.1)]
     lines += [[(x0, g, 0), (x1, g, 0)] for g in np.arange(np.ceil(y0 * 10) / 10, y1, 0.1)]
-    axes.add_collection3d(Line3DCollection(lines, colors="#C4C4C4", linewidths=0.5, zorder=1))
+    axes.add_collection3d(Line3DCollection(lines, colors="#C4C4C4", linewidths=0.5, zorder=1), autolim=False)
 
 
 def _darker(colour: str) -> str:
