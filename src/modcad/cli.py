@@ -239,6 +239,86 @@ def plot(
     console.print(f"plotted {output}")
 
 
+@app.command()
+def verify(
+    design: DesignArgument,
+    behavior: Annotated[str | None, typer.Option("--behavior", "-b", help="check this behavior")] = None,
+    all_behaviors: Annotated[bool, typer.Option("--all-behaviors", help="check the design and every behavior")] = False,
+    dt: Annotated[float, typer.Option("--dt", help="sampling time of a behavior check, seconds")] = 0.01,
+    t_max: Annotated[float, typer.Option("--t-max", help="how long a behavior may be unstable, seconds")] = 0.5,
+    as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
+) -> None:
+    """Verify a design (default state) or its behaviors: exit 0 when valid, 1 when any finding is an error."""
+    from modcad.loading import load
+    from modcad.verify import verify as run_verify
+
+    if behavior is not None and all_behaviors:
+        raise ModcadError("give --behavior NAME or --all-behaviors, not both")
+    if not (dt > 0) or dt > 10:
+        raise ModcadError(f"--dt must be a time step in seconds between 0 and 10 (e.g. 0.01), got {dt}")
+    if not (t_max >= 0):
+        raise ModcadError(f"--t-max must be a time in seconds ≥ 0, got {t_max}")
+    config = load(design)
+    targets: list[str | None] = [behavior] if behavior is not None else [None]
+    if all_behaviors:
+        targets += list(config.behavior_catalog.own)
+    elif behavior is not None:
+        config.behavior(behavior)  # an unknown name is bad input: exit 2 before any work
+    reports = []
+    from rich.progress import Progress
+
+    with Progress(transient=True, console=Console(stderr=True), disable=as_json) as bar:
+        for target in targets:
+            task = bar.add_task(f"{config.name}: {target or 'configuration'}", total=1.0)
+            reports.append(run_verify(config, target, dt=dt, t_max=t_max,
+                                      progress=lambda stage, done, task=task: bar.update(task, completed=done,
+                                                                                        description=f"{target}: {stage}")))
+            bar.update(task, completed=1.0)
+    if as_json:
+        payload = [r.to_json() for r in reports]
+        print(json.dumps(payload[0] if len(payload) == 1 else payload, indent=2))
+    else:
+        for report in reports:
+            _print_report(report)
+    raise typer.Exit(0 if all(r.valid for r in reports) else 1)
+
+
+def _print_report(report: Any) -> None:
+    title = report.design + (f" · behavior {report.behavior}" if report.behavior else " · configuration")
+    verdict = "[bold green]valid[/]" if report.valid else "[bold red]not valid[/]"
+    console.print(f"[bold]{title}[/]: {verdict} ({report.modules} modules, order {report.order})")
+    if report.guarantee:
+        console.print(f"  {report.guarantee}")
+    summary = report.summary
+    margin = summary.get("stability_margin_m", summary.get("min_stability_margin_m"))
+    facts = []
+    if margin is not None:
+        facts.append(f"stability margin {margin * 1000:.1f} mm")
+    for kind in ("connector", "joint"):
+        worst = summary.get(f"worst_{kind}")
+        if worst:
+            facts.append(f"worst {kind} load {worst['fraction_of_limit'] * 100:.0f}% of its limit ({worst['name']})")
+    if facts:
+        console.print("  " + "; ".join(facts))
+    if not report.findings:
+        console.print("  no findings")
+        return
+    shown = 6
+    for check in sorted({f.check for f in report.findings}):
+        group = [f for f in report.findings if f.check == check]
+        errors = sum(f.severity == "error" for f in group)
+        warnings = len(group) - errors
+        counts = ", ".join(part for part in (f"{errors} error{'s' * (errors != 1)}" if errors else "",
+                                             f"{warnings} warning{'s' * (warnings != 1)}" if warnings else "") if part)
+        console.print(f"  [bold]{check}[/] ({counts})")
+        for finding in sorted(group, key=lambda f: (f.severity != "error", f.t_start))[:shown]:
+            colour = "red" if finding.severity == "error" else "yellow"
+            when = "" if finding.t_end == 0 and finding.t_start == 0 else f"{finding.t_start:.3f}–{finding.t_end:.3f} s  "
+            console.print(f"    [{colour}]{finding.severity}[/] {when}{finding.message}", highlight=False)
+        if len(group) > shown:
+            console.print(f"    … and {len(group) - shown} more (--json lists them all)")
+
+
 def _write(text: str, output: Path | None) -> None:
     if output is None:
         sys.stdout.write(text)

@@ -1,0 +1,82 @@
+"""Self-collision with exact shapes: touching is not a collision, overlapping is, and nothing slips
+between samples."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import modcad.loading as loading
+from modcad import Configuration, compose
+from modcad.transforms import translation
+from modcad.verify import verify
+from modcad.verify.collision import CollisionModel
+from tests.behavior.helpers import with_behaviors
+
+
+@pytest.fixture(scope="module")
+def apart(module: Configuration) -> Configuration:
+    """Modules a and b are not joined to each other (c joins them, far away)."""
+    return compose({"a": module, "c": module, "b": module}, [("a.front", "c.back", 0), ("c.front", "b.back", 0)])
+
+
+def _verdict(config: Configuration, offset: tuple[float, float, float]) -> bool:
+    """Place b at ``offset`` from a (both upright) and ask the narrow phase whether they overlap."""
+    model = CollisionModel(config)
+    local = config.kinematics.local_link_poses(np.atleast_2d(config.default_state))
+    poses = np.broadcast_to(np.eye(4), (1, 3, 4, 4)).copy()
+    poses[0, config.module_index["b"]] = translation(offset)
+    poses[0, config.module_index["c"]] = translation((5.0, 5.0, 5.0))  # out of the way
+    centres, rotations = model.table.world_frames(poses[:, :, None] @ local)
+    a, b = config.module_index["a"], config.module_index["b"]
+    hit, clearance, _ = model.evaluate(centres, rotations, np.array([0]), np.array([a]), np.array([b]))
+    return bool(hit[0])
+
+
+@pytest.mark.parametrize("axis", [(1.0, 0.0, 0.0), (0.0, 1.0, 0.0)])  # wheel to wheel; back plate to front plate
+def test_side_by_side_one_millimetre_apart_is_no_collision_and_one_overlapping_is(
+    apart: Configuration, axis: tuple[float, float, float]
+) -> None:
+    direction = np.array(axis)
+    assert not _verdict(apart, tuple(0.101 * direction))
+    assert not _verdict(apart, tuple(0.100 * direction))  # touching, one pitch apart
+    assert _verdict(apart, tuple(0.099 * direction))
+    # A sphere per module (radius ≥ half the module's diagonal) would call all three a collision.
+    assert CollisionModel(apart).module_radius[0] > 0.0505
+
+
+def test_joined_modules_are_never_reported(pair: Configuration) -> None:
+    for tilt in np.deg2rad([-90, -45, 0, 45, 90]):
+        assert verify(pair, state=pair.state({"a.tilt": tilt})).by_check("collision") == ()
+
+
+def test_fingers_closing_into_each_other() -> None:
+    grasper = loading.load("grasper")
+    report = verify(grasper, state=grasper.state({"f1.m2.tilt": np.pi / 2, "f2.m2.tilt": -np.pi / 2}))
+    (finding,) = report.by_check("collision")
+    assert finding.modules == ("f1.m3", "f2.m3") and finding.severity == "error"
+    assert "overlap" in finding.message
+
+
+def test_a_collision_between_two_samples_is_found() -> None:
+    """Fingers that touch beyond about 25° swing to 40° and back between two samples 0.5 s apart:
+    sampling alone misses it."""
+    grasper = with_behaviors(
+        loading.load("grasper"),
+        slam="series(parallel(set(f1.m2.tilt, 40deg), set(f2.m2.tilt, -40deg)), "
+        "parallel(set(f1.m2.tilt, 0deg), set(f2.m2.tilt, 0deg)))",
+    )
+    report = verify(grasper, "slam", dt=0.5, min_duration=0.01)
+    model = CollisionModel(grasper)
+    from modcad.behavior.schedule import execute
+
+    run = execute(grasper, grasper.behavior("slam"))
+    samples = np.append(np.arange(0.0, run.settled, 0.5), run.settled)
+    _, _, _, hit, _, _ = model.check_states(run.sample(samples))
+    assert not hit.any()  # plain sampling sees nothing
+    (finding,) = report.by_check("collision")
+    assert finding.modules == ("f1.m3", "f2.m3")
+    # They reach 39° (within 1° of 40°) at 39°/(138°/s) = 0.283 s: they meet before and part after.
+    assert 0.1 < finding.t_start < 0.283 < finding.t_end < 0.5
+    assert "collisions lasting ≥ 10 ms cannot be missed" in report.guarantee
+    assert report.summary["refined_samples"] > 0

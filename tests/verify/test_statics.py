@@ -1,0 +1,107 @@
+"""Stability and quasi-static loads on small hand-built designs with hand-computed answers.
+
+SMORES link masses: body 0.310 kg at the centre, wheels 0.037 kg each on the axle, U-hinge
+0.128 kg 0.030 m toward the front face, front plate 0.046 kg 0.046 m toward it: a module's
+centre of mass is 0.010674 m toward its front face (0.558 kg).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from modcad import Configuration, compose
+from modcad.verify import verify
+from modcad.verify.stability import support_margin
+
+G = 9.81
+MODULE = 0.558
+COM_OFFSET = (0.128 * 0.030 + 0.046 * 0.046) / MODULE
+
+
+def test_a_stable_tower(module: Configuration) -> None:
+    """A chain of three lying on its wheels, a fourth module standing on m3's raised front face.
+
+    Support: x ∈ [−0.05, 0.05] (the wheels' outer faces), y ∈ [−0.15, 0.10]; the centre of mass is on
+    x = 0 and well inside in y, so the margin is the distance to the side edges: 0.05 m.
+    """
+    chain = compose({"m1": module, "m2": module, "m3": module},
+                    [("m1.front", "m2.back", 0), ("m2.front", "m3.back", 0)], root="m2")
+    tower = compose({"base": chain, "top": module}, [("base.m3.front", "top.back", 0)],
+                    state={"base.m3.tilt": math.pi / 2}, root="base.m2")
+    report = verify(tower)
+    assert report.valid and report.summary["support"] == "polygon"
+    assert report.summary["stability_margin_m"] == pytest.approx(0.05, abs=1e-9)
+
+
+def test_the_tower_leaning_past_its_edge(module: Configuration) -> None:
+    """A module standing on its base module's front face, the base tilted to 80°.
+
+    The base stands on its wheels (contact at y = 0) and its back plate (y < 0): the edge is y = 0.
+    Centre of mass y: hinge and plate of the base at 0.030·cos 80° and 0.046·cos 80°, the top module's
+    centre at 0.1·cos 80° plus its own offset·cos 80°. It is outside by that much.
+    """
+    tower = compose({"base": module, "top": module}, [("base.front", "top.back", 0)],
+                    state={"base.tilt": math.radians(80)}, root="base")
+    c = math.cos(math.radians(80))
+    com_y = (0.128 * 0.030 * c + 0.046 * 0.046 * c + MODULE * (0.1 + COM_OFFSET) * c) / (2 * MODULE)
+    report = verify(tower)
+    assert not report.valid
+    (finding,) = report.by_check("stability")
+    assert report.summary["stability_margin_m"] == pytest.approx(-com_y, abs=1e-6)  # summary rounds to µm
+    assert finding.data["margin_m"] == pytest.approx(-com_y, abs=1e-9) and "outside" in finding.message
+
+
+def test_upright_on_the_edge_is_not_stable(module: Configuration) -> None:
+    tower = compose({"base": module, "top": module}, [("base.front", "top.back", 0)],
+                    state={"base.tilt": math.pi / 2}, root="base")
+    report = verify(tower)
+    assert report.summary["stability_margin_m"] == pytest.approx(0.0, abs=1e-9)
+    assert not report.valid  # strictly inside is required
+
+
+def test_degenerate_supports() -> None:
+    line = np.array([[0.0, 0.0], [0.0, 0.1], [0.0, 0.05]])
+    margin, kind, ends = support_margin(line, np.array([0.02, 0.05]))
+    assert kind == "line" and margin == pytest.approx(-0.02) and len(ends) == 2
+    margin, kind, _ = support_margin(line, np.array([0.0, 0.05]))
+    assert kind == "line" and margin == 0.0
+    margin, kind, _ = support_margin(np.array([[0.1, 0.1]] * 3), np.array([0.1, 0.13]))
+    assert kind == "point" and margin == pytest.approx(-0.03)
+    margin, kind, _ = support_margin(np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float), np.array([0.5, 0.2]))
+    assert kind == "polygon" and margin == pytest.approx(0.2)
+    margin, _, _ = support_margin(np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float), np.array([1.5, 0.5]))
+    assert margin == pytest.approx(-0.5)
+
+
+def test_two_module_cantilever_loads(pair: Configuration) -> None:
+    """a's tilt at 45° holds b up, off the ground.
+
+    Lever from the face centre to b's centre of mass: 0.05 + 0.010674 m along the tilted axis; horizontal
+    part × cos 45°. Connector: shear w·sin 45°, bending w·lever·cos 45°, no pull. The tilt joint carries
+    a's hinge, a's plate and all of b about a's axle.
+    """
+    report = verify(pair, state=pair.state({"a.tilt": math.pi / 4}))
+    w = MODULE * G
+    c = math.cos(math.pi / 4)
+    shear, bending = w * c, w * (0.05 + COM_OFFSET) * c
+    torque = G * c * (0.128 * 0.030 + 0.046 * 0.046 + MODULE * (0.1 + COM_OFFSET))
+    connector, joint = report.summary["worst_connector"], report.summary["worst_joint"]
+    assert connector["name"] == "a.front : b.back (0 deg)"
+    assert connector["fraction_of_limit"] == pytest.approx(max(shear / 40.0, bending / 3.0), abs=1e-4)
+    assert joint["name"] == "a.tilt" and joint["fraction_of_limit"] == pytest.approx(torque / 2.3, abs=1e-4)
+    assert not report.valid and report.by_check("stability")  # with nothing under b, the pair tips forward
+
+
+def test_a_long_cantilever_is_overloaded(module: Configuration) -> None:
+    import modcad.loading as loading
+    from pathlib import Path
+
+    cantilever = loading.load(Path(__file__).parents[2] / "examples" / "cantilever.yaml")
+    report = verify(cantilever, "lift")
+    force = {f.data["cut"]: f for f in report.by_check("force") if f.severity == "error"}
+    assert "base.tilt" in force and "base.front : arm1.m1.back (0 deg)" in force
+    assert force["base.tilt"].data["fraction"] > 4
+    assert "× its torque limit" in force["base.tilt"].message
