@@ -11,9 +11,10 @@ $(BIN)/.installed: pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[test,dev]"
 	touch $@
 
-## run: list the standard library and render every design into renders/
+## run: list the standard library, verify every design and behavior, render every design into renders/
 run: $(BIN)/.installed
 	$(BIN)/modcad library
+	for name in $$($(BIN)/modcad library --names); do $(BIN)/modcad verify $$name --all-behaviors || exit 1; done
 	$(BIN)/modcad render --all -o renders
 
 ## test: the whole test suite (slow tests included)

@@ -36,6 +36,7 @@ class ExportFormat(StrEnum):
     yaml = "yaml"
     json = "json"
     urdf = "urdf"
+    mjcf = "mjcf"
 
 
 def _summary(config: Configuration) -> dict[str, Any]:
@@ -50,11 +51,17 @@ def _summary(config: Configuration) -> dict[str, Any]:
 
 
 @app.command()
-def library(as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False) -> None:
+def library(
+    as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
+    names: Annotated[bool, typer.Option("--names", help="print only the names, one a line")] = False,
+) -> None:
     """List every design of the standard library."""
     from modcad.library import library_names
     from modcad.loading import load
 
+    if names:
+        print("\n".join(library_names()))
+        return
     designs = sorted((load(n) for n in library_names()), key=lambda c: (c.order, c.name))
     if as_json:
         print(json.dumps([_summary(c) for c in designs], indent=2))
@@ -134,10 +141,10 @@ def show(design: DesignArgument, as_json: Annotated[bool, typer.Option("--json",
 @app.command()
 def export(
     design: DesignArgument,
-    format: Annotated[ExportFormat, typer.Option("--format", "-f", help="yaml, json or urdf")],
+    format: Annotated[ExportFormat, typer.Option("--format", "-f", help="yaml, json, urdf or mjcf")],
     output: Annotated[Path | None, typer.Option("-o", "--output", help="file to write (default: stdout)")] = None,
 ) -> None:
-    """Write a design as a design file (yaml/json) or a URDF robot description."""
+    """Write a design as a design file (yaml/json), a URDF robot description or a MuJoCo model (mjcf)."""
     from modcad.loading import load, to_spec
 
     config = load(design)
@@ -148,6 +155,10 @@ def export(
         text = design_text(to_spec(config, relative_to))
     elif format is ExportFormat.json:
         text = to_spec(config, relative_to).model_dump_json(indent=2, exclude_defaults=True) + "\n"
+    elif format is ExportFormat.mjcf:
+        from modcad.export.mjcf import mjcf_text
+
+        text = mjcf_text(config)
     else:
         from modcad.export.urdf import urdf_text
 

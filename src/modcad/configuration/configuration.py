@@ -198,6 +198,15 @@ class Configuration:
         return out
 
     @cached_property
+    def first_use(self) -> dict[str, Connection]:
+        """Face path → the first of this configuration's own connections that uses it."""
+        out: dict[str, Connection] = {}
+        for c in self.own_connections:
+            out.setdefault(c.face_a, c)
+            out.setdefault(c.face_b, c)
+        return out
+
+    @cached_property
     def free_faces(self) -> tuple[str, ...]:
         return tuple(f for f in self.faces if f not in self.used_faces)
 
@@ -434,7 +443,7 @@ def _check_connection(config: Configuration, connection: Connection) -> None:
                 f"face '{face_path}' is already joined inside part '{part}' by {inner_used[face_path]}; "
                 f"free faces of '{part}' are {choices(free)}"
             )
-        first = next(c for c in config.own_connections if face_path in (c.face_a, c.face_b))
+        first = config.first_use[face_path]
         if first is not connection:
             raise FaceInUseError(f"face '{face_path}' is used by two connections: {first} and {connection}")
     for face_path in (connection.face_a, connection.face_b):

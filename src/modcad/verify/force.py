@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
+import networkx as nx
 import numpy as np
 from numpy.typing import NDArray
 
@@ -94,17 +95,27 @@ class LoadModel:
         self.order = np.array(order)
         self.position = np.empty(total, dtype=int)
         self.position[self.order] = np.arange(len(order))
-        loops = [
+        # A cut that is not a bridge of the whole link graph (loops included) lies on a loop.
+        graph = nx.Graph()
+        graph.add_nodes_from(range(total))
+        graph.add_edges_from((a, b) for a, neighbours in enumerate(adjacency) for b, _, _ in neighbours)
+        graph.add_edges_from(
             (int(self.offset[e.parent] + e.parent_link), int(self.offset[e.child] + e.child_link))
             for e in kinematics.loop_edges
-        ]
+        )
+        bridges = {frozenset(edge) for edge in nx.bridges(graph)} if kinematics.loop_edges else None
         cuts: list[Cut] = []
         face_index = {f: i for i, f in enumerate(config.faces)}
+        parent_of = {}
+        for node in range(total):
+            for other, _, _ in adjacency[node]:
+                if via[other] is not None and first[other] > first[node] and other not in parent_of:
+                    parent_of[other] = node
         for node in range(total):
             if via[node] is None:
                 continue
             lo, hi = int(first[node]), int(last[node])
-            if any((lo <= self.position[a] < hi) != (lo <= self.position[b] < hi) for a, b in loops):
+            if bridges is not None and frozenset((node, parent_of[node])) not in bridges:
                 continue  # inside a loop: the cut does not split the design
             kind, data = via[node]
             if kind == "connector":
@@ -155,46 +166,62 @@ class LoadModel:
         moment_sum = np.concatenate([np.zeros((1, n, 3)), np.cumsum(ordered_moment, axis=0)], axis=0)
         contact_sum = np.concatenate([np.zeros((n, 1), dtype=np.int64), np.cumsum(ordered_contact, axis=1)], axis=1)
         total_mass, total_moment = mass_sum[-1], moment_sum[-1]
-        fraction = np.zeros((n, len(self.cuts)))
-        detail = np.zeros((n, len(self.cuts), 4))
-        face_poses = solution.face_poses
+        t = self._cut_arrays
+        # All cuts at once: the side away from the root ("far") and the rest ("near").
+        far_mass = mass_sum[t["last"]] - mass_sum[t["first"]]  # (C,)
+        far_moment = (moment_sum[t["last"]] - moment_sum[t["first"]]).transpose(1, 0, 2)  # (N, C, 3)
+        far_contacts = contact_sum[:, t["last"]] - contact_sum[:, t["first"]]  # (N, C)
+        far_touch = far_contacts > 0
+        near_touch = (contact_sum[:, -1:] - far_contacts) > 0
+        hanging_far = ~far_touch & near_touch
+        hanging_near = far_touch & ~near_touch
+        mass = np.where(hanging_far, far_mass[None], np.where(hanging_near, total_mass - far_mass[None], 0.0))
+        first_moment = np.where(hanging_far[..., None], far_moment, total_moment[:, None, :] - far_moment)
+        side_com = first_moment / np.maximum(mass, 1e-12)[..., None]
+        weight = mass * GRAVITY  # (N, C)
+        # Where each cut is and which way it points: the far face's normal, or the joint's axis.
+        connector = t["connector"]
+        frames = np.where(
+            connector[None, :, None, None],
+            solution.face_poses[:, t["face"]],
+            poses[:, t["link"]],
+        )
+        origin = frames[..., :3, 3]
+        normal = np.where(connector[None, :, None], frames[..., :3, 2], np.einsum("ncij,cj->nci", frames[..., :3, :3], t["axis"]))
+        lever = side_com - origin
+        # Gravity on the hanging side, (0, 0, −w), about the cut: moment = lever × (0, 0, −w).
+        moment = np.stack([-weight * lever[..., 1], weight * lever[..., 0], np.zeros_like(weight)], axis=-1)
+        along_normal = normal[..., 2] * weight  # the support force (0, 0, w) along the normal
+        pull = np.where(hanging_far, along_normal, -along_normal)
+        shear = np.sqrt(np.maximum(weight**2 - along_normal**2, 0.0))
+        moment_along = np.einsum("nci,nci->nc", moment, normal)
+        bending = np.linalg.norm(moment - moment_along[..., None] * normal, axis=-1)
+        torque = np.abs(moment_along)
         limits = self._limits
-        for c, cut in enumerate(self.cuts):
-            far_mass = mass_sum[cut.last] - mass_sum[cut.first]
-            far_moment = moment_sum[cut.last] - moment_sum[cut.first]
-            far_contact = (contact_sum[:, cut.last] - contact_sum[:, cut.first]) > 0
-            near_contact = (contact_sum[:, -1] - (contact_sum[:, cut.last] - contact_sum[:, cut.first])) > 0
-            hanging_far = ~far_contact & near_contact
-            hanging_near = far_contact & ~near_contact
-            mass = np.where(hanging_far, far_mass, np.where(hanging_near, total_mass - far_mass, 0.0))
-            first_moment = np.where(hanging_far[:, None], far_moment, total_moment - far_moment)
-            side_com = first_moment / np.maximum(mass, 1e-12)[:, None]
-            weight = mass * GRAVITY
-            if cut.kind == "connector":
-                frame = face_poses[:, cut.face]
-                origin, normal = frame[:, :3, 3], frame[:, :3, 2]
-            else:
-                frame = poses[:, cut.link]
-                origin, normal = frame[:, :3, 3], np.einsum("nij,j->ni", frame[:, :3, :3], cut.axis)
-            # The hanging side's gravity about the cut: force (0, 0, -w) at its centre of mass.
-            moment = np.cross(side_com - origin, np.stack([np.zeros(n), np.zeros(n), -weight], axis=1))
-            if cut.kind == "connector":
-                # The cut holds the side up with +w ẑ; its component along the far side's outward normal
-                # pulls the faces apart when the far side hangs (and the near one pushes, likewise).
-                support_force = np.stack([np.zeros(n), np.zeros(n), weight], axis=1)
-                sign = np.where(hanging_far, 1.0, -1.0)  # the near side's face normal is the far one's, reversed
-                pull = sign * np.einsum("ni,ni->n", support_force, normal)
-                along = np.einsum("ni,ni->n", support_force, normal)[:, None] * normal
-                shear = np.linalg.norm(support_force - along, axis=1)
-                bend_vector = moment - np.einsum("ni,ni->n", moment, normal)[:, None] * normal
-                bending = np.linalg.norm(bend_vector, axis=1)
-                detail[:, c] = np.stack([pull, shear, bending, mass], axis=1)
-                fraction[:, c] = np.maximum.reduce([np.maximum(pull, 0.0) / limits["normal"], shear / limits["shear"], bending / limits["bending"]])
-            else:
-                torque = np.abs(np.einsum("ni,ni->n", moment, normal))
-                detail[:, c] = np.stack([torque, np.zeros(n), np.zeros(n), mass], axis=1)
-                fraction[:, c] = torque / limits[cut.joint or ""]
+        connector_fraction = np.maximum.reduce(
+            [np.maximum(pull, 0.0) / limits["normal"], shear / limits["shear"], bending / limits["bending"]]
+        )
+        fraction = np.where(connector[None], connector_fraction, torque / t["torque_limit"][None])
+        detail = np.where(
+            connector[None, :, None],
+            np.stack([pull, shear, bending, mass], axis=-1),
+            np.stack([torque, np.zeros_like(torque), np.zeros_like(torque), mass], axis=-1),
+        )
         return Loads(self.cuts, fraction, detail)
+
+    @cached_property
+    def _cut_arrays(self) -> dict[str, NDArray]:  # type: ignore[type-arg]
+        cuts = self.cuts
+        limits = self._limits
+        return {
+            "first": np.array([c.first for c in cuts], dtype=int),
+            "last": np.array([c.last for c in cuts], dtype=int),
+            "connector": np.array([c.kind == "connector" for c in cuts], dtype=bool),
+            "face": np.array([c.face if c.face is not None else 0 for c in cuts], dtype=int),
+            "link": np.array([c.link for c in cuts], dtype=int),
+            "axis": np.array([c.axis if c.axis is not None else (0.0, 0.0, 1.0) for c in cuts], dtype=float),
+            "torque_limit": np.array([limits[c.joint] if c.joint else np.inf for c in cuts], dtype=float),
+        }
 
     @cached_property
     def _limits(self) -> dict[str, float]:
