@@ -63,8 +63,14 @@ def configuration_checks(sizes: list[int]) -> dict[str, object]:
             config = make(size)
             cold = best(1, lambda config=config: verify(config))
             warm = best(3, lambda config=config: verify(config))
-            rows.append({"modules": config.module_count, "first_check_s": round(cold, 4), "check_s": round(warm, 4),
-                         "valid": verify(config).valid})
+            rows.append(
+                {
+                    "modules": config.module_count,
+                    "first_check_s": round(cold, 4),
+                    "check_s": round(warm, 4),
+                    "valid": verify(config).valid,
+                }
+            )
         modules = np.log([r["modules"] for r in rows])
         seconds = np.log([r["check_s"] for r in rows])
         exponent = float(np.polyfit(modules, seconds, 1)[0]) if len(rows) > 1 else float("nan")

@@ -55,9 +55,7 @@ def overlapping_modules(config: Configuration, state: NDArray[np.float64] | None
     for m, module_type in enumerate(config.module_types):
         body = solution.link_poses[0, m, 0]
         plate = solution.link_poses[0, m, module_type.link_names.index("front_plate")]
-        pieces.append(
-            (body[:3, 3], body[:3, :3], BODY_HALF, plate[:3, :3] @ PLATE_CENTRE + plate[:3, 3], plate[:3, :3])
-        )
+        pieces.append((body[:3, 3], body[:3, :3], BODY_HALF, plate[:3, :3] @ PLATE_CENTRE + plate[:3, 3], plate[:3, :3]))
     out = []
     for i, j in itertools.combinations(range(config.module_count), 2):
         ci, ri, hi, pci, pri = pieces[i]

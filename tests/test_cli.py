@@ -121,7 +121,7 @@ def test_show_lists_own_and_inherited_behaviors() -> None:
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (("run", "car", "--behavior", "fly"), "'car' has no behavior 'fly'; behaviors are column.drive"),
+        (("run", "car", "--behavior", "fly"), "'car' has no behavior 'fly'; its behaviors are drive, square, turn_left"),
         (("plot", "car", "-b", "drive", "-o", "x.txt"), "choose an image file ending in .png"),
         (("run", "car"), "Missing option '--behavior'"),
     ],

@@ -179,9 +179,7 @@ def schema(
 @app.command()
 def render(
     design: Annotated[str | None, typer.Argument(help="a library design name or a design file path")] = None,
-    output: Annotated[Path, typer.Option("-o", "--output", help="image file (PNG), or a folder with --all")] = Path(
-        "design.png"
-    ),
+    output: Annotated[Path, typer.Option("-o", "--output", help="image file (PNG), or a folder with --all")] = Path("design.png"),
     all_designs: Annotated[bool, typer.Option("--all", help="render every library design into the folder -o")] = False,
 ) -> None:
     """Draw a design in its default state (modules, wheels, faces, ground) to a PNG."""
@@ -280,10 +278,13 @@ def verify(
 
     with Progress(transient=True, console=Console(stderr=True), disable=as_json) as bar:
         for target in targets:
-            task = bar.add_task(f"{config.name}: {target or 'configuration'}", total=1.0)
-            reports.append(run_verify(config, target, dt=dt, t_max=t_max,
-                                      progress=lambda stage, done, task=task: bar.update(task, completed=done,
-                                                                                        description=f"{target}: {stage}")))
+            label = target or "configuration"
+            task = bar.add_task(f"{config.name}: {label}", total=1.0)
+
+            def report_progress(stage: str, done: float, task: Any = task, label: str = label) -> None:
+                bar.update(task, completed=done, description=f"{label}: {stage}")
+
+            reports.append(run_verify(config, target, dt=dt, t_max=t_max, progress=report_progress))
             bar.update(task, completed=1.0)
     if as_json:
         payload = [r.to_json() for r in reports]
@@ -319,8 +320,14 @@ def _print_report(report: Any) -> None:
         group = [f for f in report.findings if f.check == check]
         errors = sum(f.severity == "error" for f in group)
         warnings = len(group) - errors
-        counts = ", ".join(part for part in (f"{errors} error{'s' * (errors != 1)}" if errors else "",
-                                             f"{warnings} warning{'s' * (warnings != 1)}" if warnings else "") if part)
+        counts = ", ".join(
+            part
+            for part in (
+                f"{errors} error{'s' * (errors != 1)}" if errors else "",
+                f"{warnings} warning{'s' * (warnings != 1)}" if warnings else "",
+            )
+            if part
+        )
         console.print(f"  [bold]{check}[/] ({counts})")
         for finding in sorted(group, key=lambda f: (f.severity != "error", f.t_start))[:shown]:
             colour = "red" if finding.severity == "error" else "yellow"

@@ -40,8 +40,7 @@ def resolve_design(name_or_path: str | os.PathLike[str], base: Path | None = Non
         if text in library_names():
             return library_path(text)
         raise UnknownDesignError(
-            f"unknown design '{text}': not a library design and not a file; "
-            f"library designs are {choices(library_names())}"
+            f"unknown design '{text}': not a library design and not a file; library designs are {choices(library_names())}"
         )
     path = Path(text) if base is None else base / text
     if not path.is_file():

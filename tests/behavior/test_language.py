@@ -115,9 +115,7 @@ def _error(config: Configuration, text: str) -> BehaviorError:
         ("set(3deg, 3deg)", "expected a joint such as m1.tilt, found 3deg", 5),
     ],
 )
-def test_errors_say_where_what_was_found_and_expected(
-    pair: Configuration, text: str, message: str, column: int
-) -> None:
+def test_errors_say_where_what_was_found_and_expected(pair: Configuration, text: str, message: str, column: int) -> None:
     error = _error(pair, text)
     assert message in str(error), str(error)
     assert (error.line, error.column) == (1, column), (error.line, error.column)

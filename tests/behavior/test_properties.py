@@ -68,9 +68,7 @@ def test_series_is_associative_in_effect(a: Node, b: Node, c: Node) -> None:
     right = execute(PAIR, series(series(a, b), c))
     assert left.duration == pytest.approx(right.duration, abs=1e-12)
     assert [(r.node, r.reason) for r in left.records] == [(r.node, r.reason) for r in right.records]
-    np.testing.assert_allclose(
-        [(r.start, r.end) for r in left.records], [(r.start, r.end) for r in right.records], atol=1e-12
-    )
+    np.testing.assert_allclose([(r.start, r.end) for r in left.records], [(r.start, r.end) for r in right.records], atol=1e-12)
     times = np.linspace(0, max(left.settled, 1e-9), 100)
     np.testing.assert_allclose(left.sample(times), right.sample(times), atol=1e-12)
 

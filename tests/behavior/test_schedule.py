@@ -52,9 +52,7 @@ def test_speed_is_capped_at_the_maximum(module: Configuration) -> None:
 
 
 def test_parallel_ends_with_its_last_child(module: Configuration) -> None:
-    r = run(
-        module, "series(parallel(set(module.tilt, 20deg, speed=10deg/s), spin(module.left, 90deg/s, for=1s)), wait(1s))"
-    )
+    r = run(module, "series(parallel(set(module.tilt, 20deg, speed=10deg/s), spin(module.left, 90deg/s, for=1s)), wait(1s))")
     by_action = {rec.node.text(): rec for rec in r.records}
     assert by_action["set(module.tilt, 20deg, speed=10deg/s)"].end == pytest.approx(1.9)
     assert by_action["spin(module.left, 90deg/s, for=1s)"].end == pytest.approx(1.0)

@@ -29,9 +29,7 @@ def test_library_files_round_trip_exactly(name: str) -> None:
 def test_save_and_load_a_new_design(tmp_path: Path) -> None:
     (tmp_path / "sub").mkdir()
     wheel = tmp_path / "sub" / "wheel.yaml"
-    wheel.write_text(
-        "modcad: 1\nname: wheel\nparts:\n  w: module\n  h: module\nconnections:\n- [w.right, h.left, 90]\n"
-    )
+    wheel.write_text("modcad: 1\nname: wheel\nparts:\n  w: module\n  h: module\nconnections:\n- [w.right, h.left, 90]\n")
     design = tmp_path / "cart.yaml"
     design.write_text(
         "modcad: 1\nname: cart\nparts:\n  body: chain3\n  left: sub/wheel.yaml\n"
@@ -100,8 +98,7 @@ GOOD_HEAD = "modcad: 1\nname: bad\nparts:\n  a: module\n  b: module\n"
         ),
         (
             GOOD_HEAD + "connections:\n- [a.front, b.back, 0]\n- [a.top, b.front, 0]\n",
-            "bad.yaml:8: connections[1]: UnknownFaceError: module 'a' has no face 'top'; "
-            "faces are back, front, left, right",
+            "bad.yaml:8: connections[1]: UnknownFaceError: module 'a' has no face 'top'; faces are back, front, left, right",
         ),
         (GOOD_HEAD + "connections:\n- [a.front, b.back, 45]\n", "bad.yaml:7: connections[0]: OffsetError"),
         (
@@ -114,8 +111,7 @@ GOOD_HEAD = "modcad: 1\nname: bad\nparts:\n  a: module\n  b: module\n"
         ),
         (
             "modcad: 1\nname: bad\nparts:\n  a: nothing\n",
-            "bad.yaml:4: parts.a: unknown design 'nothing': not a library design and not a file; "
-            "library designs are backhoe",
+            "bad.yaml:4: parts.a: unknown design 'nothing': not a library design and not a file; library designs are backhoe",
         ),
         ("modcad: 1\nname: bad\nparts:\n  a: missing.yaml\n", "bad.yaml:4: parts.a: design file"),
         ("modcad: 1\nname: bad\nparts:\n  a: bad.yaml\n", "a design cannot contain itself"),
@@ -157,6 +153,4 @@ def test_schema_accepts_every_library_file() -> None:
     for name in library_names():
         jsonschema.validate(yaml.safe_load((LIBRARY_DIR / f"{name}.yaml").read_text()), design_schema())
     with pytest.raises(jsonschema.ValidationError):
-        jsonschema.validate(
-            {"modcad": 1, "name": "x", "parts": {"a": "module"}, "state": {"a.tilt": "fast"}}, design_schema()
-        )
+        jsonschema.validate({"modcad": 1, "name": "x", "parts": {"a": "module"}, "state": {"a.tilt": "fast"}}, design_schema())

@@ -49,9 +49,7 @@ def test_right_to_left(module: Configuration, offset: int, right: float, left: f
 
 @pytest.mark.parametrize("tilts", [(0.0, 0.0), (np.pi / 2, -np.pi / 2), (0.3, 0.5)])
 def test_chain_of_three(module: Configuration, tilts: tuple[float, float]) -> None:
-    chain = compose(
-        {"m1": module, "m2": module, "m3": module}, [("m1.front", "m2.back", 0), ("m2.front", "m3.back", 90)]
-    )
+    chain = compose({"m1": module, "m2": module, "m3": module}, [("m1.front", "m2.back", 0), ("m2.front", "m3.back", 90)])
     t1, t2 = tilts
     fk = chain.forward_kinematics(chain.state({"m1.tilt": t1, "m2.tilt": t2}), placement="root")
     m2 = rot_x(t1) @ translation((0, P, 0))

@@ -63,9 +63,7 @@ def test_compose_then_kinematics_equals_kinematics_then_join(case: tuple) -> Non
 def test_saved_and_loaded_is_the_same_design(case: tuple) -> None:
     a, b, face_a, face_b, offset, state_a, _ = case
     state = {f"p.{j}" if not a.is_module else j.replace(a.name, "p", 1): float(v) for j, v in zip(a.joints, state_a)}
-    whole = compose(
-        {"p": a, "q": b}, [(_prefixed(a, "p", face_a), _prefixed(b, "q", face_b), offset)], name="pair", state=state
-    )
+    whole = compose({"p": a, "q": b}, [(_prefixed(a, "p", face_a), _prefixed(b, "q", face_b), offset)], name="pair", state=state)
     again = loading.loads(loading.dumps(whole))
     assert again.modules == whole.modules and again.connections == whole.connections
     np.testing.assert_array_equal(again.default_state, whole.default_state)

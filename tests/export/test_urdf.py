@@ -43,9 +43,7 @@ def test_yourdfpy_kinematics_equal_modcad(name: str, tmp_path: Path) -> None:
         robot.update_cfg({joint: state[i] for i, joint in enumerate(config.joints)})
         fk = config.forward_kinematics(state, placement="root")
         for module in config.modules:
-            np.testing.assert_allclose(
-                robot.get_transform(frame_to=module, frame_from=config.root), fk[module], atol=1e-9
-            )
+            np.testing.assert_allclose(robot.get_transform(frame_to=module, frame_from=config.root), fk[module], atol=1e-9)
 
 
 def test_names_limits_and_masses(tmp_path: Path) -> None:
@@ -59,9 +57,7 @@ def test_names_limits_and_masses(tmp_path: Path) -> None:
     assert tilt.get("type") == "revolute"
     limit = tilt.find("limit")
     assert limit is not None
-    assert float(limit.get("lower")) == pytest.approx(-np.pi / 2) and float(limit.get("upper")) == pytest.approx(
-        np.pi / 2
-    )
+    assert float(limit.get("lower")) == pytest.approx(-np.pi / 2) and float(limit.get("upper")) == pytest.approx(np.pi / 2)
     assert float(limit.get("effort")) == 2.3 and float(limit.get("velocity")) == 2.41
     assert joints["fl.left"].get("type") == "continuous"
     assert joints["column.m3.left=fl.right"].get("type") == "fixed"

@@ -68,8 +68,10 @@ def test_only_the_walkbot_body_closes_loops() -> None:
         loops = [str(e.connection) for e in config.kinematics.loop_edges]
         if name in ("walkbot", "centaur"):
             prefix = "" if name == "walkbot" else "body."
-            assert loops == [f"{prefix}a.palm.m1.right : {prefix}b.palm.m3.right (0 deg)",
-                             f"{prefix}a.palm.m3.right : {prefix}b.palm.m1.right (0 deg)"]
+            assert loops == [
+                f"{prefix}a.palm.m1.right : {prefix}b.palm.m3.right (0 deg)",
+                f"{prefix}a.palm.m3.right : {prefix}b.palm.m1.right (0 deg)",
+            ]
             assert all(c.agrees()[0] for c in config.kinematics.loop_closures(np.atleast_2d(config.default_state)))
         else:
             assert loops == []

@@ -54,9 +54,12 @@ def test_loop_disagreement(ring: Configuration) -> None:
 
 
 def test_a_part_driven_into_the_ground(module: Configuration) -> None:
-    chain = compose({"m1": module, "m2": module, "m3": module},
-                    [("m1.front", "m2.back", 0), ("m2.front", "m3.back", 0)], root="m1",
-                    behaviors={"dig": "set(m1.tilt, -30deg)"})
+    chain = compose(
+        {"m1": module, "m2": module, "m3": module},
+        [("m1.front", "m2.back", 0), ("m2.front", "m3.back", 0)],
+        root="m1",
+        behaviors={"dig": "set(m1.tilt, -30deg)"},
+    )
     report = verify(chain, "dig")
     modules = {f.modules[0] for f in report.by_check("ground")}
     assert {"m2", "m3"} <= modules
@@ -88,7 +91,13 @@ def test_cli_exit_codes() -> None:
     assert bad.returncode == 1 and "unstable" in bad.stdout
     both = modcad("verify", "car", "--all-behaviors", "--json")
     reports = json.loads(both.stdout)
-    assert both.returncode == 0 and [r["behavior"] for r in reports] == [None, "drive", "turn_left", "turn_right", "square"]
+    assert both.returncode == 0 and [r["behavior"] for r in reports] == [
+        None,
+        "drive",
+        "turn_left",
+        "turn_right",
+        "square",
+    ]
 
 
 @pytest.mark.parametrize(

@@ -27,10 +27,15 @@ def test_a_stable_tower(module: Configuration) -> None:
     Support: x ∈ [−0.05, 0.05] (the wheels' outer faces), y ∈ [−0.15, 0.10]; the centre of mass is on
     x = 0 and well inside in y, so the margin is the distance to the side edges: 0.05 m.
     """
-    chain = compose({"m1": module, "m2": module, "m3": module},
-                    [("m1.front", "m2.back", 0), ("m2.front", "m3.back", 0)], root="m2")
-    tower = compose({"base": chain, "top": module}, [("base.m3.front", "top.back", 0)],
-                    state={"base.m3.tilt": math.pi / 2}, root="base.m2")
+    chain = compose(
+        {"m1": module, "m2": module, "m3": module}, [("m1.front", "m2.back", 0), ("m2.front", "m3.back", 0)], root="m2"
+    )
+    tower = compose(
+        {"base": chain, "top": module},
+        [("base.m3.front", "top.back", 0)],
+        state={"base.m3.tilt": math.pi / 2},
+        root="base.m2",
+    )
     report = verify(tower)
     assert report.valid and report.summary["support"] == "polygon"
     assert report.summary["stability_margin_m"] == pytest.approx(0.05, abs=1e-9)
@@ -43,8 +48,12 @@ def test_the_tower_leaning_past_its_edge(module: Configuration) -> None:
     Centre of mass y: hinge and plate of the base at 0.030·cos 80° and 0.046·cos 80°, the top module's
     centre at 0.1·cos 80° plus its own offset·cos 80°. It is outside by that much.
     """
-    tower = compose({"base": module, "top": module}, [("base.front", "top.back", 0)],
-                    state={"base.tilt": math.radians(80)}, root="base")
+    tower = compose(
+        {"base": module, "top": module},
+        [("base.front", "top.back", 0)],
+        state={"base.tilt": math.radians(80)},
+        root="base",
+    )
     c = math.cos(math.radians(80))
     com_y = (0.128 * 0.030 * c + 0.046 * 0.046 * c + MODULE * (0.1 + COM_OFFSET) * c) / (2 * MODULE)
     report = verify(tower)
@@ -55,8 +64,9 @@ def test_the_tower_leaning_past_its_edge(module: Configuration) -> None:
 
 
 def test_upright_on_the_edge_is_not_stable(module: Configuration) -> None:
-    tower = compose({"base": module, "top": module}, [("base.front", "top.back", 0)],
-                    state={"base.tilt": math.pi / 2}, root="base")
+    tower = compose(
+        {"base": module, "top": module}, [("base.front", "top.back", 0)], state={"base.tilt": math.pi / 2}, root="base"
+    )
     report = verify(tower)
     assert report.summary["stability_margin_m"] == pytest.approx(0.0, abs=1e-9)
     assert not report.valid  # strictly inside is required
@@ -96,8 +106,9 @@ def test_two_module_cantilever_loads(pair: Configuration) -> None:
 
 
 def test_a_long_cantilever_is_overloaded(module: Configuration) -> None:
-    import modcad.loading as loading
     from pathlib import Path
+
+    import modcad.loading as loading
 
     cantilever = loading.load(Path(__file__).parents[2] / "examples" / "cantilever.yaml")
     report = verify(cantilever, "lift")

@@ -61,7 +61,11 @@ class BehaviorCatalog:
             return self.all[name]
         close = difflib.get_close_matches(name, list(self.all), n=3)
         hint = f"; did you mean {', '.join(close)}?" if close else ""
-        inherited = f" (and {len(self.inherited)} of its parts', e.g. {', '.join(list(self.inherited)[:3])}: `modcad show` lists them)" if self.inherited else ""
+        inherited = (
+            f" (and {len(self.inherited)} of its parts', e.g. {', '.join(list(self.inherited)[:3])}: `modcad show` lists them)"
+            if self.inherited
+            else ""
+        )
         own = choices(self.own) if self.own else "none of its own"
         raise BehaviorError(f"'{self.config.name}' has no behavior '{name}'{hint}; its behaviors are {own}{inherited}")
 

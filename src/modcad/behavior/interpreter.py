@@ -76,9 +76,7 @@ class Interpreter:
             j = self._joint_of[leaf.node.joint]
             angle = self._sensed_at(j, leaf.start, self._now)  # commands start from where the joint is
             limits = self.limits
-            command = resolve(
-                leaf.node, angle, limits.lower[j], limits.upper[j], limits.max_speed[j], self._held_setpoint(j)
-            )
+            command = resolve(leaf.node, angle, limits.lower[j], limits.upper[j], limits.max_speed[j], self._held_setpoint(j))
             self._ramp_start[leaf.index] = (leaf.start, angle)
             leaf.setpoint = command.goal
             previous = self._commander.get(j)
@@ -118,9 +116,7 @@ class Interpreter:
         w = (tau - t_prev) / (t - t_prev)
         return float(prev[j] + w * (self._sensed[j] - prev[j]))
 
-    def _crossing(
-        self, margin: Callable[[float], float], j: int, since: float, start_angle: float | None, t: float
-    ) -> float:
+    def _crossing(self, margin: Callable[[float], float], j: int, since: float, start_angle: float | None, t: float) -> float:
         """When, in the last step, ``margin(angle of joint j)`` became ≥ 0 (it is ≥ 0 now)."""
         t0 = max(self._previous[0], since)
         q0 = start_angle if start_angle is not None and since > self._previous[0] else self._sensed_at(j, t0, t)
@@ -140,9 +136,7 @@ class Interpreter:
             k = self._joint_of[condition.joint]
             if condition.holds(float(self._sensed[k])):
                 sign = 1.0 if condition.op in (">=", ">") else -1.0
-                ends.append(
-                    (self._crossing(lambda q: sign * (q - condition.value), k, leaf.start, None, t), "interrupt")
-                )
+                ends.append((self._crossing(lambda q: sign * (q - condition.value), k, leaf.start, None, t), "interrupt"))
         if node.mode == "position" and command is not None:
             j = self._joint_of[node.joint]
             if abs(float(self._sensed[j]) - command.target) <= node.tolerance + EPS:

@@ -230,9 +230,7 @@ class _Builder:
             raise self._error(f"'{key}' must be at least 0 s, found {value:g} s", keywords[key])
         return value
 
-    def _position(
-        self, function: str, positional: list, keywords: dict[str, Tree[Token] | Token], tree: Tree[Token]
-    ) -> Action:  # type: ignore[type-arg]
+    def _position(self, function: str, positional: list, keywords: dict[str, Tree[Token] | Token], tree: Tree[Token]) -> Action:  # type: ignore[type-arg]
         self._count(function, positional, 2, tree, f"{function}(joint, angle, speed=, tolerance=, timeout=, until=)")
         self._options(function, keywords, ("speed", "tolerance", "timeout", "until"), tree)
         speed = self._quantity(keywords["speed"], "a speed (deg/s or rad/s)", _SPEED) if "speed" in keywords else None
@@ -264,9 +262,7 @@ class _Builder:
         timeout = self._timeout(keywords, "for") if "for" in keywords else self._timeout(keywords)
         until = self._condition(keywords["until"]) if "until" in keywords else None
         if timeout is None and until is None:
-            raise self._error(
-                "spin() never ends: give it a duration (for=3s) or an interrupt (until=m1.tilt >= 30deg)", tree
-            )
+            raise self._error("spin() never ends: give it a duration (for=3s) or an interrupt (until=m1.tilt >= 30deg)", tree)
         return Action(
             joint=self._joint(positional[0]),
             mode="velocity",

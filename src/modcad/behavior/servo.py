@@ -30,9 +30,7 @@ class JointLimits:
         from modcad.configuration.configuration import Configuration
 
         assert isinstance(config, Configuration)
-        limits = (
-            np.concatenate([t.joint_limits for t in config.module_types]) if config.module_types else np.zeros((0, 2))
-        )
+        limits = np.concatenate([t.joint_limits for t in config.module_types]) if config.module_types else np.zeros((0, 2))
         speeds = np.concatenate([t.max_speeds for t in config.module_types]) if config.module_types else np.zeros(0)
         return JointLimits(limits[:, 0].copy(), limits[:, 1].copy(), speeds)
 
@@ -51,9 +49,7 @@ class Command:
     goal: float | None = None  # a position action's set-point before clamping to the range
 
 
-def resolve(
-    action: Action, angle: float, lower: float, upper: float, max_speed: float, setpoint: float | None = None
-) -> Command:
+def resolve(action: Action, angle: float, lower: float, upper: float, max_speed: float, setpoint: float | None = None) -> Command:
     """The command of ``action`` for a joint at ``angle`` (holding ``setpoint``) with the given range and
     speed cap. A relative action's target is measured from the held set-point (from the angle when none)."""
     if action.mode == "velocity":

@@ -254,9 +254,7 @@ class Configuration:
         if module in self.module_index:
             names = self.module_type_of(module).joint_names
             raise UnknownJointError(f"module '{module}' has no joint '{name}'; joints are {choices(names)}")
-        raise UnknownModuleError(
-            f"'{self.name}' has no module '{module}' (joint '{joint}'); modules are {choices(self.modules)}"
-        )
+        raise UnknownModuleError(f"'{self.name}' has no module '{module}' (joint '{joint}'); modules are {choices(self.modules)}")
 
     def resolve_face(self, face_path: str) -> tuple[str, str]:
         """``(module path, face)`` of a face path, or a clear error."""
@@ -339,9 +337,7 @@ def rename_into(instance: str, part: Configuration, path: str) -> str:
 def module_configuration(module_type: ModuleType, name: str = "module", description: str = "") -> Configuration:
     """The order-0 configuration: a single module of ``module_type``."""
     if not IDENTIFIER.match(name):
-        raise DuplicateNameError(
-            f"'{name}' is not a valid name: use letters, digits and '_', not starting with a digit"
-        )
+        raise DuplicateNameError(f"'{name}' is not a valid name: use letters, digits and '_', not starting with a digit")
     return Configuration(name=name, description=description, module_type=module_type)
 
 
@@ -419,8 +415,7 @@ def _part_of(config: Configuration, face_path: str) -> str:
     instance = face_path.split(".", 1)[0]
     if instance not in config.part_names:
         raise UnknownPartError(
-            f"connection face '{face_path}': '{config.name}' has no part '{instance}'; "
-            f"parts are {choices(config.part_names)}"
+            f"connection face '{face_path}': '{config.name}' has no part '{instance}'; parts are {choices(config.part_names)}"
         )
     return instance
 

@@ -36,9 +36,7 @@ _ANGLE_TEXT = r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*(deg|rad)?\s*$"
 
 
 def _angle_schema(description: str) -> WithJsonSchema:
-    return WithJsonSchema(
-        {"anyOf": [{"type": "number"}, {"type": "string", "pattern": _ANGLE_TEXT}], "description": description}
-    )
+    return WithJsonSchema({"anyOf": [{"type": "number"}, {"type": "string", "pattern": _ANGLE_TEXT}], "description": description})
 
 
 AngleRad = Annotated[float, BeforeValidator(_angle_rad), _angle_schema("radians, or a string like '45deg'")]
@@ -167,9 +165,7 @@ def _validation_message(exc: ValidationError, origin: str, lines: dict[tuple[Any
     if error["type"] == "missing":
         expected = "this field is required"
     elif error["type"] == "extra_forbidden":
-        expected = (
-            "unknown field; fields are modcad, name, description, module, parts, connections, root, state, behaviors"
-        )
+        expected = "unknown field; fields are modcad, name, description, module, parts, connections, root, state, behaviors"
     elif error["type"] == "literal_error" and loc == ("modcad",):
         expected = f"format version must be {FORMAT_VERSION}, got {error['input']!r}"
     elif error["type"] == "string_pattern_mismatch":

@@ -162,9 +162,7 @@ class ShapeTable:
             centre_z = z[..., :3] @ self.centre[k] + z[..., 3]
             if self.kind[k] == 0:
                 axis_z = z[..., self.axis[k]]
-                drop = np.abs(axis_z) * self.half_length[k] + self.radius[k] * np.sqrt(
-                    np.clip(1.0 - axis_z**2, 0.0, 1.0)
-                )
+                drop = np.abs(axis_z) * self.half_length[k] + self.radius[k] * np.sqrt(np.clip(1.0 - axis_z**2, 0.0, 1.0))
             else:
                 drop = np.abs(z[..., :3]) @ self.half_extents[k]
             out[:, :, k] = centre_z - drop

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import itertools
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -56,14 +57,13 @@ def mjcf_element(config: Configuration) -> ET.Element:
     ET.SubElement(default, "equality", solref="0.005 1")
     world = ET.SubElement(root, "worldbody")
     ET.SubElement(world, "light", pos="0 0 3", dir="0 0 -1", directional="true")
-    ET.SubElement(world, "geom", name="ground", type="plane", size="0 0 0.05", friction="1 0.005 0.0001",
-                  rgba="0.85 0.85 0.85 1")
+    ET.SubElement(world, "geom", name="ground", type="plane", size="0 0 0.05", friction="1 0.005 0.0001", rgba="0.85 0.85 0.85 1")
     solution = config.kinematics.solve(np.atleast_2d(config.default_state))
     actuators = ET.SubElement(root, "actuator")
     for m, (module, module_type) in enumerate(zip(config.modules, config.module_types, strict=True)):
         tyre = set(module_type.spec.tyre_links)
         bodies: dict[str, ET.Element] = {}
-        for li, link in enumerate(module_type.spec.links):
+        for link in module_type.spec.links:
             name = module if link.parent is None else f"{module}.{link.name}"
             if link.parent is None:
                 body = ET.SubElement(world, "body", name=name)
@@ -73,21 +73,37 @@ def mjcf_element(config: Configuration) -> ET.Element:
                 body = ET.SubElement(bodies[link.parent], "body", name=name, pos=_numbers(link.origin))
                 if link.joint is not None:
                     spec = module_type.joint(link.joint)
-                    attributes = {"name": f"{module}.{link.joint}", "type": "hinge", "axis": _numbers(link.axis or (1, 0, 0))}
+                    attributes = {
+                        "name": f"{module}.{link.joint}",
+                        "type": "hinge",
+                        "axis": _numbers(link.axis or (1, 0, 0)),
+                    }
                     if spec.kind == "revolute":
                         lower, upper = spec.limits_rad
                         attributes["range"] = f"{lower:.10g} {upper:.10g}"
                     ET.SubElement(body, "joint", attributes)
                     torque = spec.max_torque.value
-                    ET.SubElement(actuators, "position", name=f"{module}.{link.joint}", joint=f"{module}.{link.joint}",
-                                  kp=str(SERVO_GAIN), forcerange=f"{-torque:g} {torque:g}")
+                    ET.SubElement(
+                        actuators,
+                        "position",
+                        name=f"{module}.{link.joint}",
+                        joint=f"{module}.{link.joint}",
+                        kp=str(SERVO_GAIN),
+                        forcerange=f"{-torque:g} {torque:g}",
+                    )
             bodies[link.name] = body
             props = link_mass_properties(link)
             values, vectors = np.linalg.eigh(props.inertia)
             if np.linalg.det(vectors) < 0:
                 vectors[:, 0] *= -1
-            ET.SubElement(body, "inertial", pos=_numbers(props.centre_of_mass), quat=_numbers(_quat(vectors)),
-                          mass=f"{props.mass:.10g}", diaginertia=_numbers(np.maximum(values, 1e-9)))
+            ET.SubElement(
+                body,
+                "inertial",
+                pos=_numbers(props.centre_of_mass),
+                quat=_numbers(_quat(vectors)),
+                mass=f"{props.mass:.10g}",
+                diaginertia=_numbers(np.maximum(values, 1e-9)),
+            )
             friction = module_type.spec.friction.tyre.value if link.name in tyre else module_type.spec.friction.body.value
             for shape in link.shapes:
                 geom = ET.SubElement(body, "geom", friction=f"{friction:g} 0.005 0.0001")
@@ -112,15 +128,20 @@ def mjcf_element(config: Configuration) -> ET.Element:
         ta, tb = config.module_type_of(ma), config.module_type_of(mb)
         face_a, face_b = ta.face(fa), tb.face(fb)
         relative = face_a.frame() @ joining_transform(np.deg2rad(c.offset_deg)) @ rigid_inverse(face_b.frame())
-        weld = ET.SubElement(equality, "weld", name=f"{c.face_a}={c.face_b}",
-                             body1=link_name(ma, face_a.link), body2=link_name(mb, face_b.link))
+        weld = ET.SubElement(
+            equality,
+            "weld",
+            name=f"{c.face_a}={c.face_b}",
+            body1=link_name(ma, face_a.link),
+            body2=link_name(mb, face_b.link),
+        )
         weld.set("relpose", _numbers(np.concatenate([relative[:3, 3], _quat(relative[:3, :3])])))
         for la, lb in itertools.product(ta.link_names, tb.link_names):
             ET.SubElement(contact, "exclude", body1=link_name(ma, la), body2=link_name(mb, lb))
     return root
 
 
-def _link_names(config: Configuration):  # noqa: ANN202
+def _link_names(config: Configuration) -> Callable[[str, str], str]:
     def name(module: str, link: str) -> str:
         module_type = config.module_type_of(module)
         return module if link == module_type.link_names[0] else f"{module}.{link}"
@@ -131,7 +152,9 @@ def _link_names(config: Configuration):  # noqa: ANN202
 def mjcf_text(config: Configuration) -> str:
     """The configuration as MJCF text, in its default state."""
     element = mjcf_element(config)
-    element.insert(0, ET.Comment(f" MJCF of modcad design '{config.name}': {config.module_count} modules, one weld a connection "))
+    element.insert(
+        0, ET.Comment(f" MJCF of modcad design '{config.name}': {config.module_count} modules, one weld a connection ")
+    )
     ET.indent(element)
     return ET.tostring(element, encoding="unicode") + "\n"
 

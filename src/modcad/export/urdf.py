@@ -53,9 +53,7 @@ def _geometry(parent: ET.Element, tag: str, shape: ShapeSpec) -> None:
     if shape.kind == "cylinder":
         ET.SubElement(element, "origin", xyz=_numbers(shape.centre), rpy=_numbers(_CYLINDER_RPY[shape.axis or "x"]))
         geometry = ET.SubElement(element, "geometry")
-        ET.SubElement(
-            geometry, "cylinder", radius=f"{shape.radius:.12g}", length=f"{2 * (shape.half_length or 0):.12g}"
-        )
+        ET.SubElement(geometry, "cylinder", radius=f"{shape.radius:.12g}", length=f"{2 * (shape.half_length or 0):.12g}")
     else:
         ET.SubElement(element, "origin", xyz=_numbers(shape.centre), rpy="0 0 0")
         geometry = ET.SubElement(element, "geometry")
@@ -140,9 +138,7 @@ def urdf_element(config: Configuration) -> tuple[ET.Element, list[str]]:
         parent_module, child_module = config.modules[edge.parent], config.modules[edge.child]
         start_link[edge.child] = child_type.link_names[edge.child_link]
         joint = ET.SubElement(robot, "joint", name=f"{edge.connection.face_a}={edge.connection.face_b}", type="fixed")
-        ET.SubElement(
-            joint, "parent", link=_link_name(parent_module, parent_type, parent_type.link_names[edge.parent_link])
-        )
+        ET.SubElement(joint, "parent", link=_link_name(parent_module, parent_type, parent_type.link_names[edge.parent_link]))
         ET.SubElement(joint, "child", link=_link_name(child_module, child_type, child_type.link_names[edge.child_link]))
         _origin(joint, edge.parent_face @ edge.joining @ edge.child_face_inverse)
     for index, (module, module_type) in enumerate(zip(config.modules, config.module_types)):

@@ -184,9 +184,7 @@ class ModuleTypeSpec(_Frozen):
                 raise ValueError(f"link '{link.name}': parent '{link.parent}' must be a link listed before it")
             if link.joint is not None:
                 if link.joint not in joint_names:
-                    raise ValueError(
-                        f"link '{link.name}': unknown joint '{link.joint}'; joints are {', '.join(joint_names)}"
-                    )
+                    raise ValueError(f"link '{link.name}': unknown joint '{link.joint}'; joints are {', '.join(joint_names)}")
                 if link.axis is None:
                     raise ValueError(f"link '{link.name}' moves with joint '{link.joint}' and needs an 'axis'")
                 # A URDF joint turns about an axis through its own frame: the

@@ -87,9 +87,7 @@ def _draw(
     colours: list[tuple[float, float, float, float]] = []
     for m, (module, module_type) in enumerate(zip(config.modules, config.module_types)):
         colour = (
-            "#D62728"
-            if highlight and module in highlight
-            else colour_of[module.split(".")[0] if config.parts else config.name]
+            "#D62728" if highlight and module in highlight else colour_of[module.split(".")[0] if config.parts else config.name]
         )
         link = {name: links[m, i] for i, name in enumerate(module_type.link_names)}
         pieces = [

@@ -105,9 +105,7 @@ def plot_timeline(run: Run, path: str | os.PathLike[str], title: str | None = No
         for axes in (top, middle, bottom):
             axes.axvline(run.duration, color="#888888", linestyle="--", linewidth=0.8)
     bottom.set_xlim(0, end)
-    figure.suptitle(
-        title or f"{getattr(run.config, 'name', '')}: {run.name} ({run.duration:.2f} s, {len(run.records)} actions)"
-    )
+    figure.suptitle(title or f"{getattr(run.config, 'name', '')}: {run.name} ({run.duration:.2f} s, {len(run.records)} actions)")
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)

@@ -12,7 +12,7 @@ from modcad.behavior.nodes import Action, Named, Node, Parallel, Repeat, Series
 from modcad.behavior.schedule import ActionRecord, Run
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import LoopClosure
-from modcad.verify.report import Finding
+from modcad.verify.report import Finding, Severity
 
 Array = NDArray[np.float64]
 LOOP_POSITION_TOLERANCE = 1e-3  # m
@@ -56,14 +56,17 @@ def static_conflicts(node: Node, name: str) -> list[Finding]:
             shared = sorted(a.joints & b.joints)
             if shared and (pa, pb) not in seen:
                 seen.add((pa, pb))
-                out.append(Finding(
-                    "conflict", "warning",
-                    f"parallel branches {pa} and {pb} can both command {', '.join(shared)}; "
-                    "give each joint to one branch, or run them in series",
-                    joints=tuple(shared),
-                    modules=tuple(sorted({j.rpartition('.')[0] for j in shared})),
-                    data={"branches": [pa, pb]},
-                ))
+                out.append(
+                    Finding(
+                        "conflict",
+                        "warning",
+                        f"parallel branches {pa} and {pb} can both command {', '.join(shared)}; "
+                        "give each joint to one branch, or run them in series",
+                        joints=tuple(shared),
+                        modules=tuple(sorted({j.rpartition(".")[0] for j in shared})),
+                        data={"branches": [pa, pb]},
+                    )
+                )
     return out
 
 
@@ -80,14 +83,19 @@ def dynamic_conflicts(run: Run) -> list[Finding]:
             overlap_start, overlap_end = b.start, min(a.end, b.end)
             preempted = a.reason == "preempted" and a.end == b.start
             if overlap_start < overlap_end - 1e-12 or preempted:
-                out.append(Finding(
-                    "conflict", "error",
-                    f"{a.node.text()} ({a.path}) and {b.node.text()} ({b.path}) both command {joint} at "
-                    f"{overlap_start:.3f} s; the later one takes over. Give the joint to one of them or put them in series",
-                    t_start=overlap_start, t_end=max(overlap_end, overlap_start),
-                    joints=(joint,), modules=(joint.rpartition(".")[0],),
-                    data={"actions": [a.path, b.path]},
-                ))
+                out.append(
+                    Finding(
+                        "conflict",
+                        "error",
+                        f"{a.node.text()} ({a.path}) and {b.node.text()} ({b.path}) both command {joint} at "
+                        f"{overlap_start:.3f} s; the later one takes over. Give the joint to one of them or put them in series",
+                        t_start=overlap_start,
+                        t_end=max(overlap_end, overlap_start),
+                        joints=(joint,),
+                        modules=(joint.rpartition(".")[0],),
+                        data={"actions": [a.path, b.path]},
+                    )
+                )
     return out
 
 
@@ -97,12 +105,16 @@ def state_limits(config: Configuration, state: Array) -> list[Finding]:
     out = []
     for j in np.flatnonzero((state < limits[:, 0] - 1e-9) | (state > limits[:, 1] + 1e-9)):
         joint = config.joints[j]
-        out.append(Finding(
-            "limits", "error",
-            f"{joint} is at {math.degrees(state[j]):.1f}°, outside its range "
-            f"[{math.degrees(limits[j, 0]):.0f}°, {math.degrees(limits[j, 1]):.0f}°]; set it inside the range",
-            joints=(joint,), modules=(joint.rpartition(".")[0],),
-        ))
+        out.append(
+            Finding(
+                "limits",
+                "error",
+                f"{joint} is at {math.degrees(state[j]):.1f}°, outside its range "
+                f"[{math.degrees(limits[j, 0]):.0f}°, {math.degrees(limits[j, 1]):.0f}°]; set it inside the range",
+                joints=(joint,),
+                modules=(joint.rpartition(".")[0],),
+            )
+        )
     return out
 
 
@@ -115,22 +127,35 @@ def behavior_limits(config: Configuration, run: Run) -> list[Finding]:
         if not isinstance(node, Action):
             continue
         j = config.joint_index[node.joint]
-        if node.mode == "position" and record.setpoint is not None:
-            if not limits[j, 0] - 1e-9 <= record.setpoint <= limits[j, 1] + 1e-9:
-                out.append(Finding(
-                    "limits", "error",
-                    f"{node.text()} asks {node.joint} for {math.degrees(record.setpoint):.1f}°, outside its range "
+        setpoint = record.setpoint
+        outside = setpoint is not None and not limits[j, 0] - 1e-9 <= setpoint <= limits[j, 1] + 1e-9
+        if node.mode == "position" and setpoint is not None and outside:
+            out.append(
+                Finding(
+                    "limits",
+                    "error",
+                    f"{node.text()} asks {node.joint} for {math.degrees(setpoint):.1f}°, outside its range "
                     f"[{math.degrees(limits[j, 0]):.0f}°, {math.degrees(limits[j, 1]):.0f}°]; it stops at the limit. "
                     "Choose a set-point inside the range",
-                    t_start=record.start, t_end=record.end, joints=(node.joint,), modules=(node.joint.rpartition(".")[0],),
-                ))
+                    t_start=record.start,
+                    t_end=record.end,
+                    joints=(node.joint,),
+                    modules=(node.joint.rpartition(".")[0],),
+                )
+            )
         if node.speed is not None and abs(node.speed) > speeds[j] + 1e-9:
-            out.append(Finding(
-                "limits", "warning",
-                f"{node.text()} asks {node.joint} for {math.degrees(abs(node.speed)):.0f}°/s, above its maximum "
-                f"{math.degrees(speeds[j]):.0f}°/s; it runs at the maximum, so the timing differs from what is written",
-                t_start=record.start, t_end=record.end, joints=(node.joint,), modules=(node.joint.rpartition(".")[0],),
-            ))
+            out.append(
+                Finding(
+                    "limits",
+                    "warning",
+                    f"{node.text()} asks {node.joint} for {math.degrees(abs(node.speed)):.0f}°/s, above its maximum "
+                    f"{math.degrees(speeds[j]):.0f}°/s; it runs at the maximum, so the timing differs from what is written",
+                    t_start=record.start,
+                    t_end=record.end,
+                    joints=(node.joint,),
+                    modules=(node.joint.rpartition(".")[0],),
+                )
+            )
     return out
 
 
@@ -140,19 +165,25 @@ def loop_findings(closures: tuple[LoopClosure, ...], times: Array | None = None)
     for closure in closures:
         bad = (closure.position_error > LOOP_POSITION_TOLERANCE) | (closure.angle_error > LOOP_ANGLE_TOLERANCE)
         for start, end in _runs(bad):
-            worst = int(np.argmax(closure.position_error[start:end + 1])) + start
+            worst = int(np.argmax(closure.position_error[start : end + 1])) + start
             connection = closure.connection
             when = "" if times is None else f" from {times[start]:.3f} s to {times[end]:.3f} s"
-            out.append(Finding(
-                "loop", "error",
-                f"connection {connection} closes a loop but its faces are {closure.position_error[worst] * 1000:.1f} mm "
-                f"and {math.degrees(closure.angle_error[worst]):.1f}° apart{when}; the joints around the loop must "
-                "move together so the faces stay joined",
-                t_start=0.0 if times is None else float(times[start]), t_end=0.0 if times is None else float(times[end]),
-                modules=(connection.face_a.rpartition(".")[0], connection.face_b.rpartition(".")[0]),
-                data={"position_error_m": float(closure.position_error[worst]),
-                      "angle_error_deg": math.degrees(float(closure.angle_error[worst]))},
-            ))
+            out.append(
+                Finding(
+                    "loop",
+                    "error",
+                    f"connection {connection} closes a loop but its faces are {closure.position_error[worst] * 1000:.1f} mm "
+                    f"and {math.degrees(closure.angle_error[worst]):.1f}° apart{when}; the joints around the loop must "
+                    "move together so the faces stay joined",
+                    t_start=0.0 if times is None else float(times[start]),
+                    t_end=0.0 if times is None else float(times[end]),
+                    modules=(connection.face_a.rpartition(".")[0], connection.face_b.rpartition(".")[0]),
+                    data={
+                        "position_error_m": float(closure.position_error[worst]),
+                        "angle_error_deg": math.degrees(float(closure.angle_error[worst])),
+                    },
+                )
+            )
     return out
 
 
@@ -173,16 +204,21 @@ def ground_findings(config: Configuration, lowest: Array, times: Array) -> list[
     below = lowest < -GROUND_TOLERANCE  # (N, S)
     for m, module in enumerate(config.modules):
         rows = np.flatnonzero(table.module == m)
-        module_below = below[:, rows].any(axis=1)
+        module_below = np.asarray(below[:, rows].any(axis=1), dtype=bool)
         for start, end in _runs(module_below):
-            depth = float(-lowest[start:end + 1, rows].min())
-            severity = "error" if depth > GROUND_ERROR else "warning"
+            depth = float(-lowest[start : end + 1, rows].min())
+            severity: Severity = "error" if depth > GROUND_ERROR else "warning"
             effect = "it would lift the robot onto itself or hit the floor" if severity == "error" else "the robot rocks on it"
-            out.append(Finding(
-                "ground", severity,
-                f"{module} goes {depth * 1000:.1f} mm below the ground from {times[start]:.3f} s to {times[end]:.3f} s "
-                f"(with the robot held at its starting height): {effect}; keep it higher",
-                t_start=float(times[start]), t_end=float(times[end]), modules=(module,),
-                data={"depth_m": depth},
-            ))
+            out.append(
+                Finding(
+                    "ground",
+                    severity,
+                    f"{module} goes {depth * 1000:.1f} mm below the ground from {times[start]:.3f} s to {times[end]:.3f} s "
+                    f"(with the robot held at its starting height): {effect}; keep it higher",
+                    t_start=float(times[start]),
+                    t_end=float(times[end]),
+                    modules=(module,),
+                    data={"depth_m": depth},
+                )
+            )
     return out

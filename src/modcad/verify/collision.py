@@ -69,9 +69,7 @@ class CollisionModel:
             link = module_type.link_names[table.link[row]]
             chain = sum(float(np.linalg.norm(spec.origin)) for spec in module_type.link_chain(link))
             reach[row] = chain + float(np.linalg.norm(table.centre[row])) + self.shape_radius[row]
-        self.module_radius = np.array(
-            [reach[self.shape_start[m] : self.shape_stop[m]].max(initial=0.0) for m in range(count)]
-        )
+        self.module_radius = np.array([reach[self.shape_start[m] : self.shape_stop[m]].max(initial=0.0) for m in range(count)])
         self.joined = {
             tuple(sorted((config.module_index[c.face_a.rpartition(".")[0]], config.module_index[c.face_b.rpartition(".")[0]])))
             for c in config.connections
@@ -106,7 +104,10 @@ class CollisionModel:
             a, b = found[:, 0], found[:, 1]
             gaps = np.linalg.norm(module_centres[s, a] - module_centres[s, b], axis=1)
             keep = gaps < self.module_radius[a] + self.module_radius[b]
-            keep &= np.array([(x, y) not in self.joined for x, y in zip(np.minimum(a, b).tolist(), np.maximum(a, b).tolist())], dtype=bool)
+            keep &= np.array(
+                [(x, y) not in self.joined for x, y in zip(np.minimum(a, b).tolist(), np.maximum(a, b).tolist())],
+                dtype=bool,
+            )
             samples.append(np.full(int(keep.sum()), s))
             first.append(np.minimum(a, b)[keep])
             second.append(np.maximum(a, b)[keep])
@@ -172,10 +173,14 @@ class CollisionModel:
 
     @staticmethod
     def _subset(shapes: Shapes, keep: NDArray[np.bool_]) -> Shapes:
-        return Shapes(*(getattr(shapes, f)[keep] for f in ("kind", "centre", "rotation", "axis", "radius", "half_length", "half_extents")))
+        return Shapes(
+            *(getattr(shapes, f)[keep] for f in ("kind", "centre", "rotation", "axis", "radius", "half_length", "half_extents"))
+        )
 
     # --- whole batches of states -----------------------------------------
-    def check_states(self, states: Array) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.bool_], Array, NDArray[np.int64]]:
+    def check_states(
+        self, states: Array
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.bool_], Array, NDArray[np.int64]]:
         """Every candidate (sample, i, j) of a batch of states with its verdict."""
         solution = self.config.kinematics.solve(states, placement="root")
         centres, rotations = self.table.world_frames(solution.link_poses)
@@ -287,12 +292,17 @@ def collision_findings_for_run(
     centres, rotations = model.table.world_frames(solution.link_poses)
     module_centres = solution.module_poses[:, :, :3, 3]
     sample, i, j = model.candidates(module_centres)
-    hit, clearance, culprit = model.evaluate(centres, rotations, sample, i, j) if len(sample) else (
-        np.zeros(0, dtype=bool), np.zeros(0), np.zeros((0, 2), dtype=np.int64))
+    hit, clearance, culprit = (
+        model.evaluate(centres, rotations, sample, i, j)
+        if len(sample)
+        else (np.zeros(0, dtype=bool), np.zeros(0), np.zeros((0, 2), dtype=np.int64))
+    )
     timelines: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int]]]] = {}
     for k in range(len(sample)):
         timelines.setdefault((int(i[k]), int(j[k])), {})[float(times[sample[k]])] = (
-            bool(hit[k]), float(clearance[k]), (int(culprit[k, 0]), int(culprit[k, 1]))
+            bool(hit[k]),
+            float(clearance[k]),
+            (int(culprit[k, 0]), int(culprit[k, 1])),
         )
     pitch = max(t.pitch for t in config.module_types)
     rates: dict[tuple[int, int], float] = {}
@@ -339,17 +349,20 @@ def collision_findings_for_run(
 
 
 def _collision_intervals(
-    config: Configuration, model: CollisionModel, events: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int]]]]
+    config: Configuration,
+    model: CollisionModel,
+    events: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int]]]],
 ) -> list[Finding]:
     labels = model.table.labels
     out = []
     for (a, b), timeline in sorted(events.items()):
         times = sorted(timeline)
-        start = None
-        for index, t in enumerate(times + [None]):  # type: ignore[list-item]
-            hit = t is not None and timeline[t][0]
+        hits = [timeline[t][0] for t in times] + [False]  # a sentinel closes a collision at the end
+        start: float | None = None
+        culprit = (-1, -1)
+        for index, hit in enumerate(hits):
             if hit and start is None:
-                start, culprit = t, timeline[t][2]
+                start, culprit = times[index], timeline[times[index]][2]
             if not hit and start is not None:
                 end = times[index - 1]
                 sa, sb = culprit

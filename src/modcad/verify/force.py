@@ -17,6 +17,7 @@ all cuts of all states at once, in time linear in the size of the design.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 from functools import cached_property
 
 import networkx as nx
@@ -60,7 +61,7 @@ class LoadModel:
         types = config.module_types
         self.offset = np.concatenate([[0], np.cumsum([len(t.link_names) for t in types])]).astype(int)
         total = int(self.offset[-1])
-        adjacency: list[list[tuple[int, str, object]]] = [[] for _ in range(total)]
+        adjacency: list[list[tuple[int, str, Any]]] = [[] for _ in range(total)]
         for m, module_type in enumerate(types):
             for li, link in enumerate(module_type.spec.links):
                 if link.parent is not None:
@@ -76,7 +77,9 @@ class LoadModel:
             adjacency[a].append((b, "connector", e))
             adjacency[b].append((a, "connector", e))
         root = int(self.offset[config.module_index[config.root]])
-        order, first, last, via = [], np.zeros(total, int), np.zeros(total, int), [None] * total
+        order: list[int] = []
+        first, last = np.zeros(total, int), np.zeros(total, int)
+        via: list[tuple[str, Any] | None] = [None] * total
         stack: list[tuple[int, int, bool]] = [(root, -1, False)]
         seen = np.zeros(total, dtype=bool)
         while stack:  # iterative DFS: first = entry position, last = exit position
@@ -100,8 +103,7 @@ class LoadModel:
         graph.add_nodes_from(range(total))
         graph.add_edges_from((a, b) for a, neighbours in enumerate(adjacency) for b, _, _ in neighbours)
         graph.add_edges_from(
-            (int(self.offset[e.parent] + e.parent_link), int(self.offset[e.child] + e.child_link))
-            for e in kinematics.loop_edges
+            (int(self.offset[e.parent] + e.parent_link), int(self.offset[e.child] + e.child_link)) for e in kinematics.loop_edges
         )
         bridges = {frozenset(edge) for edge in nx.bridges(graph)} if kinematics.loop_edges else None
         cuts: list[Cut] = []
@@ -112,29 +114,53 @@ class LoadModel:
                 if via[other] is not None and first[other] > first[node] and other not in parent_of:
                     parent_of[other] = node
         for node in range(total):
-            if via[node] is None:
+            step = via[node]
+            if step is None:
                 continue
             lo, hi = int(first[node]), int(last[node])
             if bridges is not None and frozenset((node, parent_of[node])) not in bridges:
                 continue  # inside a loop: the cut does not split the design
-            kind, data = via[node]
+            kind, data = step
             if kind == "connector":
                 e = data
                 far_module = e.child if self.offset[e.child] <= node < self.offset[e.child + 1] else e.parent
                 far_link = node - int(self.offset[far_module])
                 module_type = types[far_module]
                 face_name = next(
-                    f.name for f in module_type.spec.faces
+                    f.name
+                    for f in module_type.spec.faces
                     if module_type.link_names.index(f.link) == far_link
                     and f"{config.modules[far_module]}.{f.name}" in (e.connection.face_a, e.connection.face_b)
                 )
-                cuts.append(Cut("connector", str(e.connection), (config.modules[e.parent], config.modules[e.child]),
-                                None, lo, hi, node, face_index[f"{config.modules[far_module]}.{face_name}"], None))
+                cuts.append(
+                    Cut(
+                        "connector",
+                        str(e.connection),
+                        (config.modules[e.parent], config.modules[e.child]),
+                        None,
+                        lo,
+                        hi,
+                        node,
+                        face_index[f"{config.modules[far_module]}.{face_name}"],
+                        None,
+                    )
+                )
             else:
                 m, li, joint = data
                 spec = types[m].spec.links[li]
-                cuts.append(Cut("joint", joint or "", (config.modules[m],), joint, lo, hi,
-                                int(self.offset[m] + li), None, np.asarray(spec.axis, dtype=float)))
+                cuts.append(
+                    Cut(
+                        "joint",
+                        joint or "",
+                        (config.modules[m],),
+                        joint,
+                        lo,
+                        hi,
+                        int(self.offset[m] + li),
+                        None,
+                        np.asarray(spec.axis, dtype=float),
+                    )
+                )
         self.cuts = tuple(cuts)
 
     @cached_property
@@ -159,7 +185,9 @@ class LoadModel:
         masses, local_com = self._mass
         com = np.einsum("nlij,lj->nli", poses[..., :3, :3], local_com) + poses[..., :3, 3]
         ordered_mass = masses[self.order]
-        ordered_moment = (masses[:, None] * com.transpose(1, 0, 2).reshape(len(masses), -1)).reshape(len(masses), n, 3)[self.order]
+        ordered_moment = (masses[:, None] * com.transpose(1, 0, 2).reshape(len(masses), -1)).reshape(len(masses), n, 3)[
+            self.order
+        ]
         ordered_contact = link_contact[:, self.order].astype(np.int64)
         zero = np.zeros((1,))
         mass_sum = np.concatenate([zero, np.cumsum(ordered_mass)])
@@ -231,7 +259,7 @@ class LoadModel:
             "shear": min(t.spec.connector.shear_force.value for t in config.module_types),
             "bending": min(t.spec.connector.bending_moment.value for t in config.module_types),
         }
-        for joint, index in config.joint_index.items():
+        for joint in config.joint_index:
             module = joint.rpartition(".")[0]
             module_type = config.module_type_of(module)
             out[joint] = float(module_type.max_torques[module_type.joint_names.index(joint.rpartition(".")[2])])

@@ -19,11 +19,12 @@ from numpy.typing import NDArray
 from modcad.behavior.nodes import Named, Node
 from modcad.behavior.schedule import Run, execute
 from modcad.configuration.configuration import Configuration
+from modcad.configuration.kinematics import Solution
 from modcad.errors import ModcadError
 from modcad.verify import checks
 from modcad.verify.collision import CollisionModel, collision_findings_for_run, collision_findings_for_state
 from modcad.verify.force import LoadModel, Loads
-from modcad.verify.report import Finding, Report
+from modcad.verify.report import Finding, Report, Severity
 from modcad.verify.stability import CONTACT_TOLERANCE, contact_points, support
 
 Array = NDArray[np.float64]
@@ -93,20 +94,28 @@ def _verify_state(config: Configuration, state: Array) -> Report:
 def _stability_state(margin: float, kind: str) -> list[Finding]:
     if margin <= 0 or kind != "polygon":
         what = {"line": "balanced on a line", "point": "balanced on a point"}.get(kind, "tips over")
-        return [Finding(
-            "stability", "error",
-            f"unstable: {what}; the centre of mass is {abs(margin) * 1000:.1f} mm "
-            f"{'outside' if margin < 0 else 'on the edge of'} the support polygon. Widen the base or move mass over it",
-            data={"margin_m": margin, "support": kind},
-        )]
+        return [
+            Finding(
+                "stability",
+                "error",
+                f"unstable: {what}; the centre of mass is {abs(margin) * 1000:.1f} mm "
+                f"{'outside' if margin < 0 else 'on the edge of'} the support polygon. Widen the base or move mass over it",
+                data={"margin_m": margin, "support": kind},
+            )
+        ]
     if margin < STABILITY_WARNING:
-        return [Finding("stability", "warning",
-                        f"barely stable: the centre of mass is only {margin * 1000:.1f} mm inside the support polygon",
-                        data={"margin_m": margin})]
+        return [
+            Finding(
+                "stability",
+                "warning",
+                f"barely stable: the centre of mass is only {margin * 1000:.1f} mm inside the support polygon",
+                data={"margin_m": margin},
+            )
+        ]
     return []
 
 
-def _link_contact(config: Configuration, solution) -> NDArray[np.bool_]:  # noqa: ANN001
+def _link_contact(config: Configuration, solution: Solution) -> NDArray[np.bool_]:
     """Which links touch the ground, (N, links of the design) in modules × links order."""
     points, owners = contact_points(config, solution)
     lowest = points[..., 2].min(axis=1, keepdims=True)
@@ -126,23 +135,33 @@ def _load_findings(loads: Loads, times: Array) -> list[Finding]:
     for c, cut in enumerate(loads.cuts):
         fraction = loads.fraction[:, c]
         for start, end in checks._runs(fraction > LOAD_WARNING):
-            worst = int(np.argmax(fraction[start:end + 1])) + start
+            worst = int(np.argmax(fraction[start : end + 1])) + start
             value = float(fraction[worst])
-            severity = "error" if value > 1.0 else "warning"
+            severity: Severity = "error" if value > 1.0 else "warning"
             detail = loads.detail[worst, c]
             if cut.kind == "connector":
-                what = (f"connector {cut.name} carries {detail[3]:.2f} kg hanging from it: pull {max(detail[0], 0):.1f} N, "
-                        f"shear {detail[1]:.1f} N, bending {detail[2]:.2f} N·m, {value:.2f}× its limit")
+                what = (
+                    f"connector {cut.name} carries {detail[3]:.2f} kg hanging from it: pull {max(detail[0], 0):.1f} N, "
+                    f"shear {detail[1]:.1f} N, bending {detail[2]:.2f} N·m, {value:.2f}× its limit"
+                )
             else:
-                what = f"joint {cut.name} must hold {detail[0]:.2f} N·m ({detail[3]:.2f} kg hanging), {value:.2f}× its torque limit"
+                what = (
+                    f"joint {cut.name} must hold {detail[0]:.2f} N·m ({detail[3]:.2f} kg hanging), {value:.2f}× its torque limit"
+                )
             when = f" from {times[start]:.3f} s to {times[end]:.3f} s" if len(times) > 1 else ""
             advice = "support that side on the ground or make it shorter/lighter" if value > 1 else "close to its limit"
-            out.append(Finding(
-                "force", severity, f"{what}{when}; {advice}",
-                t_start=float(times[start]), t_end=float(times[end]),
-                modules=cut.modules, joints=(cut.joint,) if cut.joint else (),
-                data={"fraction": value, "cut": cut.name, "kind": cut.kind},
-            ))
+            out.append(
+                Finding(
+                    "force",
+                    severity,
+                    f"{what}{when}; {advice}",
+                    t_start=float(times[start]),
+                    t_end=float(times[end]),
+                    modules=cut.modules,
+                    joints=(cut.joint,) if cut.joint else (),
+                    data={"fraction": value, "cut": cut.name, "kind": cut.kind},
+                )
+            )
     return out
 
 
@@ -154,12 +173,21 @@ def _worst_loads(loads: Loads) -> dict[str, object]:
             continue
         values = loads.fraction[:, columns]
         index = np.unravel_index(int(np.argmax(values)), values.shape)
-        out[f"worst_{kind}"] = {"name": loads.cuts[columns[index[1]]].name, "fraction_of_limit": round(float(values[index]), 4)}
+        out[f"worst_{kind}"] = {
+            "name": loads.cuts[columns[index[1]]].name,
+            "fraction_of_limit": round(float(values[index]), 4),
+        }
     return out
 
 
 def _verify_run(
-    config: Configuration, node: Node, name: str, run: Run, dt: float, t_max: float, min_duration: float,
+    config: Configuration,
+    node: Node,
+    name: str,
+    run: Run,
+    dt: float,
+    t_max: float,
+    min_duration: float,
     progress: Progress | None,
 ) -> Report:
     collision_model, load_model = _models(config)
@@ -201,8 +229,11 @@ def _verify_run(
         from modcad.configuration.kinematics import LoopClosure
 
         merged = tuple(
-            LoopClosure(parts[0].connection, np.concatenate([p.position_error for p in parts]),
-                        np.concatenate([p.angle_error for p in parts]))
+            LoopClosure(
+                parts[0].connection,
+                np.concatenate([p.position_error for p in parts]),
+                np.concatenate([p.angle_error for p in parts]),
+            )
             for parts in zip(*closures)
         )
         findings += checks.loop_findings(merged, times)
@@ -230,19 +261,29 @@ def _stability_run(margins: Array, kinds: NDArray[np.str_], times: Array, t_max:
     for start, end in checks._runs(unstable):
         t0, t1 = float(times[start]), float(times[end])
         at_end = end == len(times) - 1
-        worst = float(margins[start:end + 1].min())
+        worst = float(margins[start : end + 1].min())
         if t1 - t0 > t_max or at_end:
             why = "at the end of the behavior" if at_end and t1 - t0 <= t_max else f"for {t1 - t0:.2f} s (more than {t_max:g} s)"
-            out.append(Finding(
-                "stability", "error",
-                f"unstable {why}, from {t0:.3f} s to {t1:.3f} s: the centre of mass is up to {abs(worst) * 1000:.1f} mm "
-                "outside the support polygon; keep the mass over the feet (shift it first, or move one part at a time)",
-                t_start=t0, t_end=t1, data={"margin_m": worst},
-            ))
+            out.append(
+                Finding(
+                    "stability",
+                    "error",
+                    f"unstable {why}, from {t0:.3f} s to {t1:.3f} s: the centre of mass is up to {abs(worst) * 1000:.1f} mm "
+                    "outside the support polygon; keep the mass over the feet (shift it first, or move one part at a time)",
+                    t_start=t0,
+                    t_end=t1,
+                    data={"margin_m": worst},
+                )
+            )
         else:
-            out.append(Finding(
-                "stability", "warning",
-                f"briefly unstable for {t1 - t0:.3f} s from {t0:.3f} s (allowed up to {t_max:g} s)",
-                t_start=t0, t_end=t1, data={"margin_m": worst},
-            ))
+            out.append(
+                Finding(
+                    "stability",
+                    "warning",
+                    f"briefly unstable for {t1 - t0:.3f} s from {t0:.3f} s (allowed up to {t_max:g} s)",
+                    t_start=t0,
+                    t_end=t1,
+                    data={"margin_m": worst},
+                )
+            )
     return out
