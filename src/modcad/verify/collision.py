@@ -22,7 +22,6 @@ duration, so no collision lasting at least that long can be missed.
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
@@ -31,6 +30,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from modcad.configuration.configuration import Configuration
+from modcad.configuration.shapes import ShapeTable
+from modcad.modules.module_type import ModuleType
+from modcad.transforms import rotation
 from modcad.verify.convex import Shapes, clearance_lower_bound, intersect
 from modcad.verify.report import Finding
 
@@ -61,15 +63,9 @@ class CollisionModel:
         self.shape_radius = np.where(
             table.kind == 1, np.linalg.norm(table.half_extents, axis=1), np.hypot(table.radius, table.half_length)
         )
-        # A module's bounding sphere about its body origin: the chain of link origins down to each
-        # shape, plus the shape's own reach (rigorous whatever the joint angles).
-        reach = np.zeros(table.count)
-        for row in range(table.count):
-            module_type = config.module_types[table.module[row]]
-            link = module_type.link_names[table.link[row]]
-            chain = sum(float(np.linalg.norm(spec.origin)) for spec in module_type.link_chain(link))
-            reach[row] = chain + float(np.linalg.norm(table.centre[row])) + self.shape_radius[row]
-        self.module_radius = np.array([reach[self.shape_start[m] : self.shape_stop[m]].max(initial=0.0) for m in range(count)])
+        # A module's bounding sphere about its body origin, computed once per module type.
+        radius_of = {t: _module_radius(t) for t in dict.fromkeys(config.module_types)}
+        self.module_radius = np.array([radius_of[t] for t in config.module_types])
         self.joined = {
             tuple(sorted((config.module_index[c.face_a.rpartition(".")[0]], config.module_index[c.face_b.rpartition(".")[0]])))
             for c in config.connections
@@ -246,6 +242,55 @@ def _module_name(config: Configuration, index: int) -> str:
     return config.modules[index]
 
 
+def _module_radius(module_type: ModuleType) -> float:
+    """How far any point of a module's shapes can be from its body origin, at any joint angles.
+
+    Points: box corners and points around cylinder rims, over a grid of the angles of the (at most
+    two) joints on the way to each shape; the grid's step and the rim's chord add their worst case
+    (step × lever per joint, radius × (1 − cos half-step)), so the result is an upper bound. Joints
+    that only turn a shape about its own axis were already folded away (see ShapeTable).
+    """
+    table = ShapeTable.build((module_type,))
+    links = module_type.link_names
+    step = np.deg2rad(2.0)
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+    rim = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    best = 0.0
+    for row in range(table.count):
+        chain = [spec for spec in module_type.link_chain(links[table.link[row]])]
+        if table.kind[row] == 1:
+            points = table.centre[row] + corners * table.half_extents[row]
+            slack = 0.0
+        else:
+            a = np.zeros(3)
+            a[table.axis[row]] = 1.0
+            u, v = np.roll(a, 1), np.roll(a, 2)
+            ring = table.radius[row] * (np.cos(rim)[:, None] * u + np.sin(rim)[:, None] * v)
+            points = np.concatenate([ring + table.half_length[row] * a, ring - table.half_length[row] * a]) + table.centre[row]
+            slack = float(table.radius[row] * (1 - np.cos(np.pi / 24)))
+        moving = [spec for spec in chain if spec.joint is not None]
+        if len(moving) > 2:  # too many joints for a grid: the triangle inequality along the chain
+            reach = sum(float(np.linalg.norm(spec.origin)) for spec in chain)
+            best = max(best, reach + float(np.max(np.linalg.norm(points, axis=1))) + slack)
+            continue
+        grid = np.meshgrid(*[np.arange(-np.pi, np.pi, step)] * len(moving), indexing="ij")
+        angles = np.stack([g.ravel() for g in grid], axis=1) if moving else np.zeros((1, 0))
+        poses = np.broadcast_to(np.eye(4), (len(angles), 4, 4)).copy()
+        k = 0
+        for spec in chain:
+            if spec.joint is not None:
+                local = rotation(spec.axis or (1.0, 0.0, 0.0), angles[:, k])
+                k += 1
+            else:
+                local = np.broadcast_to(np.eye(4), (len(angles), 4, 4)).copy()
+            local[:, :3, 3] = spec.origin
+            poses = poses @ local
+        world = np.einsum("nij,pj->npi", poses[:, :3, :3], points) + poses[:, None, :3, 3]
+        lever = float(np.max(np.linalg.norm(world, axis=2)))
+        best = max(best, lever * (1 + step * len(moving)) + slack)
+    return best
+
+
 def collision_findings_for_state(model: CollisionModel, state: Array) -> list[Finding]:
     """Self-collisions of one state."""
     sample, i, j, hit, _, culprit = model.check_states(np.atleast_2d(state))
@@ -288,64 +333,120 @@ def collision_findings_for_run(
     pair cannot clear and solves the kinematics once for all the new times.
     """
     config = model.config
-    solution = config.kinematics.solve(sample_states(times), placement="root")
+    states = sample_states(times)
+    solution = config.kinematics.solve(states, placement="root")  # one solve for all samples
     centres, rotations = model.table.world_frames(solution.link_poses)
     module_centres = solution.module_poses[:, :, :3, 3]
     sample, i, j = model.candidates(module_centres)
-    hit, clearance, culprit = (
-        model.evaluate(centres, rotations, sample, i, j)
-        if len(sample)
-        else (np.zeros(0, dtype=bool), np.zeros(0), np.zeros((0, 2), dtype=np.int64))
-    )
-    timelines: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int]]]] = {}
-    for k in range(len(sample)):
-        timelines.setdefault((int(i[k]), int(j[k])), {})[float(times[sample[k]])] = (
-            bool(hit[k]),
-            float(clearance[k]),
-            (int(culprit[k, 0]), int(culprit[k, 1])),
-        )
+    hit, clearance, culprit = _evaluate_distinct(model, centres, rotations, states, sample, i, j)
     pitch = max(t.pitch for t in config.module_types)
+    timelines: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int]]]] = {}
+    pending: dict[tuple[int, int], list[tuple[float, float]]] = {}
     rates: dict[tuple[int, int], float] = {}
-    for (a, b), timeline in timelines.items():
+    pair_key = i.astype(np.int64) * config.module_count + j
+    order = np.argsort(pair_key, kind="stable")
+    groups = (
+        {int(pair_key[rows[0]]): rows for rows in np.split(order, np.flatnonzero(np.diff(pair_key[order])) + 1)}
+        if len(order)
+        else {}
+    )
+    # Every unjoined pair, not only those that were candidates at a sample: a pair whose bounding
+    # spheres are apart at both ends of an interval may still meet inside it.
+    no_rows = np.zeros(0, dtype=np.int64)
+    for a, b in model.pairs.tolist():
+        rows = groups.get(a * config.module_count + b, no_rows)
         joints, hops = model.path(a, b)
         reach = pitch * (hops + 1) + float(model.module_radius[[a, b]].max())
-        rates[(a, b)] = float(joint_speeds[joints].sum()) * reach if joints else 0.0
+        rate = float(joint_speeds[joints].sum()) * reach if joints else 0.0
         # Where the pair was not a candidate, its bounding spheres were apart: that gap is a clearance.
         gap = np.linalg.norm(module_centres[:, a] - module_centres[:, b], axis=1) - model.module_radius[[a, b]].sum()
-        for index, t in enumerate(times.tolist()):
-            if t not in timeline:
-                timeline[t] = (False, max(float(gap[index]), 0.0), (-1, -1))
-    pending = {pair: list(itertools.pairwise(sorted(timeline))) for pair, timeline in timelines.items() if rates[pair] > 0}
+        pair_hit = np.zeros(len(times), dtype=bool)
+        pair_clear = np.maximum(gap, 0.0)
+        pair_culprit = np.full((len(times), 2), -1, dtype=np.int64)
+        if rows.size == 0 and not (pair_clear[:-1] + pair_clear[1:] - rate * np.diff(times) <= 0.0).any():
+            continue  # apart throughout, by the motion bound
+        pair_hit[sample[rows]] = hit[rows]
+        pair_clear[sample[rows]] = clearance[rows]
+        pair_culprit[sample[rows]] = culprit[rows]
+        timeline = {}
+        if pair_hit.any():
+            timeline = {
+                float(t): (bool(h), float(c), (int(x), int(y)))
+                for t, h, c, (x, y) in zip(times.tolist(), pair_hit, pair_clear, pair_culprit, strict=True)
+            }
+        # Intervals the motion bound cannot clear (or where a collision starts or ends) need refinement.
+        long_enough = np.diff(times) > min_duration * (1 + 1e-9)
+        unclear = (pair_clear[:-1] + pair_clear[1:] - rate * np.diff(times) <= 0.0) | (pair_hit[:-1] != pair_hit[1:])
+        todo = np.flatnonzero(long_enough & unclear & ~(pair_hit[:-1] & pair_hit[1:]))
+        if todo.size:
+            if not timeline:
+                timeline = {
+                    float(t): (bool(h), float(c), (int(x), int(y)))
+                    for t, h, c, (x, y) in zip(times.tolist(), pair_hit, pair_clear, pair_culprit, strict=True)
+                }
+            pending[(a, b)] = [(float(times[k]), float(times[k + 1])) for k in todo]
+        if timeline:
+            timelines[(a, b)] = timeline
+        rates[(a, b)] = rate
     refined = 0
     while pending:
-        todo: dict[tuple[int, int], list[tuple[float, float]]] = {}
-        for pair, intervals in pending.items():
-            timeline, rate = timelines[pair], rates[pair]
-            for t0, t1 in intervals:
-                s0, s1 = timeline[t0], timeline[t1]
-                if t1 - t0 <= min_duration or (s0[0] and s1[0]):
-                    continue
-                if s0[0] or s1[0] or s0[1] + s1[1] - rate * (t1 - t0) <= 0.0:
-                    todo.setdefault(pair, []).append((t0, t1))
-        if not todo:
-            break
-        mids = sorted({(t0 + t1) / 2 for intervals in todo.values() for t0, t1 in intervals})
+        mids = sorted({(t0 + t1) / 2 for intervals in pending.values() for t0, t1 in intervals})
         refined += len(mids)
         index_of = {t: k for k, t in enumerate(mids)}
         mid_solution = config.kinematics.solve(sample_states(np.array(mids)), placement="root")
         mid_centres, mid_rotations = model.table.world_frames(mid_solution.link_poses)
-        requests = [(pair, (t0 + t1) / 2) for pair, intervals in todo.items() for t0, t1 in intervals]
-        r_sample = np.array([index_of[t] for _, t in requests])
-        r_i = np.array([pair[0] for pair, _ in requests])
-        r_j = np.array([pair[1] for pair, _ in requests])
+        requests = [(pair, t0, t1) for pair, intervals in pending.items() for t0, t1 in intervals]
+        r_sample = np.array([index_of[(t0 + t1) / 2] for _, t0, t1 in requests])
+        r_i = np.array([pair[0] for pair, _, _ in requests])
+        r_j = np.array([pair[1] for pair, _, _ in requests])
         r_hit, r_clearance, r_culprit = model.evaluate(mid_centres, mid_rotations, r_sample, r_i, r_j)
-        for k, (pair, t) in enumerate(requests):
-            timelines[pair][t] = (bool(r_hit[k]), float(r_clearance[k]), (int(r_culprit[k, 0]), int(r_culprit[k, 1])))
-        pending = {
-            pair: [(t0, (t0 + t1) / 2) for t0, t1 in intervals] + [((t0 + t1) / 2, t1) for t0, t1 in intervals]
-            for pair, intervals in todo.items()
-        }
+        next_round: dict[tuple[int, int], list[tuple[float, float]]] = {}
+        for k, (pair, t0, t1) in enumerate(requests):
+            timeline, rate, t = timelines[pair], rates[pair], (t0 + t1) / 2
+            timeline[t] = (bool(r_hit[k]), float(r_clearance[k]), (int(r_culprit[k, 0]), int(r_culprit[k, 1])))
+            for u0, u1 in ((t0, t), (t, t1)):
+                s0, s1 = timeline[u0], timeline[u1]
+                if u1 - u0 <= min_duration * (1 + 1e-9) or (s0[0] and s1[0]):
+                    continue
+                if s0[0] or s1[0] or s0[1] + s1[1] - rate * (u1 - u0) <= 0.0:
+                    next_round.setdefault(pair, []).append((u0, u1))
+        pending = next_round
     return SweepResult(_collision_intervals(config, model, timelines), len(times), refined, min_duration)
+
+
+def _evaluate_distinct(
+    model: CollisionModel,
+    centres: Array,
+    rotations: Array,
+    states: Array,
+    sample: NDArray[np.int64],
+    i: NDArray[np.int64],
+    j: NDArray[np.int64],
+) -> tuple[NDArray[np.bool_], Array, NDArray[np.int64]]:
+    """:meth:`CollisionModel.evaluate`, once per distinct relative pose of each module pair.
+
+    Two modules' shapes move relative to each other only through the joints on the kinematic path
+    between them; samples where those joints have the same angles give the same answer, so most of
+    a behavior (a leg stepping while the body and the torso stay put) is evaluated once.
+    """
+    count = len(sample)
+    if count == 0:
+        return np.zeros(0, dtype=bool), np.zeros(0), np.zeros((0, 2), dtype=np.int64)
+    pair_key = i.astype(np.int64) * model.config.module_count + j
+    order = np.argsort(pair_key, kind="stable")
+    owner = np.empty(count, dtype=np.int64)  # the row whose answer each row takes
+    for rows in np.split(order, np.flatnonzero(np.diff(pair_key[order])) + 1):
+        joints, _ = model.path(int(i[rows[0]]), int(j[rows[0]]))
+        keys = np.round(states[sample[rows]][:, joints], 12) if joints else np.zeros((len(rows), 1))
+        _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+        owner[rows] = rows[first][inverse.reshape(-1)]
+    representative = np.unique(owner)
+    r_hit, r_clearance, r_culprit = model.evaluate(
+        centres, rotations, sample[representative], i[representative], j[representative]
+    )
+    position = np.empty(count, dtype=np.int64)
+    position[representative] = np.arange(len(representative))
+    return r_hit[position[owner]], r_clearance[position[owner]], r_culprit[position[owner]]
 
 
 def _collision_intervals(

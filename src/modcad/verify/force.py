@@ -17,8 +17,8 @@ all cuts of all states at once, in time linear in the size of the design.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 from functools import cached_property
+from typing import Any
 
 import networkx as nx
 import numpy as np

@@ -61,30 +61,37 @@ def _mass_table(config: Configuration) -> tuple[list[Array], list[Array]]:
     return masses, coms
 
 
-def contact_points(config: Configuration, solution: Solution) -> tuple[Array, NDArray[np.int64]]:
-    """Candidate contact points of every shape, (N, C, 3), and the shape row of each."""
+def contact_points(
+    config: Configuration, solution: Solution, rows: NDArray[np.int64] | None = None
+) -> tuple[Array, NDArray[np.int64]]:
+    """Candidate contact points of the shapes ``rows`` (default all), (N, C, 3), and the shape row of each."""
     table = config.kinematics.shapes
-    centres, rotations = table.world_frames(solution.link_poses)
+    rows = np.arange(table.count) if rows is None else rows
+    poses = solution.link_poses[:, table.module[rows], table.link[rows]]
+    rotations = poses[..., :3, :3]
+    centres = np.einsum("nsij,sj->nsi", rotations, table.centre[rows]) + poses[..., :3, 3]
     n = centres.shape[0]
     corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
     angles = np.linspace(0, 2 * np.pi, RIM_POINTS, endpoint=False)
     points, owners = [], []
-    boxes = np.flatnonzero(table.kind == 1)
+    kind = table.kind[rows]
+    boxes = np.flatnonzero(kind == 1)
     if boxes.size:
-        local = corners[None, :, :] * table.half_extents[boxes][:, None, :]  # (B, 8, 3)
+        local = corners[None, :, :] * table.half_extents[rows[boxes]][:, None, :]  # (B, 8, 3)
         world = np.einsum("nbij,bkj->nbki", rotations[:, boxes], local) + centres[:, boxes, None, :]
         points.append(world.reshape(n, -1, 3))
-        owners.append(np.repeat(boxes, 8))
-    cylinders = np.flatnonzero(table.kind == 0)
+        owners.append(np.repeat(rows[boxes], 8))
+    cylinders = np.flatnonzero(kind == 0)
     if cylinders.size:
+        shape = rows[cylinders]
         count = len(cylinders)
-        rows = np.arange(count)
+        index = np.arange(count)
         axis, across_u, across_v = np.zeros((count, 3)), np.zeros((count, 3)), np.zeros((count, 3))
-        axis[rows, table.axis[cylinders]] = 1.0
-        across_u[rows, (table.axis[cylinders] + 1) % 3] = 1.0
-        across_v[rows, (table.axis[cylinders] + 2) % 3] = 1.0
-        radius = table.radius[cylinders][:, None, None]
-        half = table.half_length[cylinders][:, None, None]
+        axis[index, table.axis[shape]] = 1.0
+        across_u[index, (table.axis[shape] + 1) % 3] = 1.0
+        across_v[index, (table.axis[shape] + 2) % 3] = 1.0
+        radius = table.radius[shape][:, None, None]
+        half = table.half_length[shape][:, None, None]
         ring = radius * (np.cos(angles)[None, :, None] * across_u[:, None] + np.sin(angles)[None, :, None] * across_v[:, None])
         rims = np.concatenate([ring + half * axis[:, None], ring - half * axis[:, None]], axis=1)  # (C, 2R, 3)
         world = np.einsum("ncij,ckj->ncki", rotations[:, cylinders], rims) + centres[:, cylinders, None, :]
@@ -96,16 +103,35 @@ def contact_points(config: Configuration, solution: Solution) -> tuple[Array, ND
         exact = np.stack([low + half[None, :, :, 0] * axis[None], low - half[None, :, :, 0] * axis[None]], axis=2)
         exact_world = np.einsum("ncij,nckj->ncki", rotations[:, cylinders], exact) + centres[:, cylinders, None, :]
         points.append(np.concatenate([world, exact_world], axis=2).reshape(n, -1, 3))
-        owners.append(np.repeat(cylinders, 2 * RIM_POINTS + 2))
+        owners.append(np.repeat(shape, 2 * RIM_POINTS + 2))
     return np.concatenate(points, axis=1), np.concatenate(owners)
 
 
-def support(config: Configuration, solution: Solution, tolerance: float = CONTACT_TOLERANCE) -> Support:
+@dataclass(frozen=True)
+class Contacts:
+    """The ground contacts of N ground-placed states: candidate points, their shapes, which touch."""
+
+    points: Array  # (N, C, 3)
+    owners: NDArray[np.int64]  # (C,) shape rows
+    touching: NDArray[np.bool_]  # (N, C)
+
+
+def contacts(config: Configuration, solution: Solution, tolerance: float = CONTACT_TOLERANCE) -> Contacts:
+    """Contact points, computed only for shapes whose lowest point comes near the ground in some state."""
+    lowest = config.kinematics.shapes.lowest_z(solution.module_poses, solution.local)  # (N, S)
+    near = np.flatnonzero((lowest <= lowest.min(axis=1, keepdims=True) + tolerance + 1e-9).any(axis=0))
+    points, owners = contact_points(config, solution, near)
+    low = points[..., 2].min(axis=1, keepdims=True)
+    return Contacts(points, owners, points[..., 2] <= low + tolerance)
+
+
+def support(
+    config: Configuration, solution: Solution, tolerance: float = CONTACT_TOLERANCE, found: Contacts | None = None
+) -> Support:
     """Support polygons and stability margins of a batch of (ground-placed) states."""
-    points, _ = contact_points(config, solution)
+    found = contacts(config, solution, tolerance) if found is None else found
+    points, touching = found.points, found.touching
     com = centre_of_mass(config, solution)
-    lowest = points[..., 2].min(axis=1, keepdims=True)
-    touching = points[..., 2] <= lowest + tolerance
     margins = np.empty(len(points))
     kinds = np.empty(len(points), dtype="<U7")
     polygons: list[Array] = []

@@ -19,13 +19,12 @@ from numpy.typing import NDArray
 from modcad.behavior.nodes import Named, Node
 from modcad.behavior.schedule import Run, execute
 from modcad.configuration.configuration import Configuration
-from modcad.configuration.kinematics import Solution
 from modcad.errors import ModcadError
 from modcad.verify import checks
 from modcad.verify.collision import CollisionModel, collision_findings_for_run, collision_findings_for_state
 from modcad.verify.force import LoadModel, Loads
 from modcad.verify.report import Finding, Report, Severity
-from modcad.verify.stability import CONTACT_TOLERANCE, contact_points, support
+from modcad.verify.stability import Contacts, contacts, support
 
 Array = NDArray[np.float64]
 Progress = Callable[[str, float], None]
@@ -60,7 +59,7 @@ def verify(
 
     ``dt``: sampling time (s); ``t_max``: how long a behavior may be unstable (s);
     ``min_duration``: the shortest self-collision the between-sample check must not miss
-    (default ``dt / 10``).
+    (default: :func:`default_min_duration`).
     """
     if not (dt > 0 and math.isfinite(dt)):
         raise ModcadError(f"dt must be a positive number of seconds, got {dt}")
@@ -71,7 +70,12 @@ def verify(
     node = config.behavior(behavior) if isinstance(behavior, str) else behavior
     name = behavior if isinstance(behavior, str) else (node.name if isinstance(node, Named) else "behavior")
     run = execute(config, node, state, name=name)
-    return _verify_run(config, node, name, run, dt, t_max, min_duration or dt / 10, progress)
+    return _verify_run(config, node, name, run, dt, t_max, min_duration or default_min_duration(dt), progress)
+
+
+def default_min_duration(dt: float) -> float:
+    """The shortest collision the check promises to find: ``dt / 10``, but at least 1 ms and at most ``dt``."""
+    return min(dt, max(dt / 10, 0.001))
 
 
 def _verify_state(config: Configuration, state: Array) -> Report:
@@ -82,10 +86,11 @@ def _verify_state(config: Configuration, state: Array) -> Report:
     solution = config.kinematics.solve(states)
     findings += checks.loop_findings(solution.loop_closures)
     findings += collision_findings_for_state(collision_model, state)
-    stable = support(config, solution)
+    found = contacts(config, solution)
+    stable = support(config, solution, found=found)
     margin, kind = float(stable.margin[0]), str(stable.kind[0])
     findings += _stability_state(margin, kind)
-    loads = load_model.loads(solution, _link_contact(config, solution))
+    loads = load_model.loads(solution, _link_contact(config, found))
     findings += _load_findings(loads, np.zeros(1))
     summary = {"stability_margin_m": round(margin, 6), "support": kind} | _worst_loads(loads)
     return Report(config.name, config.module_count, config.order, None, tuple(findings), "", summary)
@@ -115,11 +120,9 @@ def _stability_state(margin: float, kind: str) -> list[Finding]:
     return []
 
 
-def _link_contact(config: Configuration, solution: Solution) -> NDArray[np.bool_]:
+def _link_contact(config: Configuration, found: Contacts) -> NDArray[np.bool_]:
     """Which links touch the ground, (N, links of the design) in modules × links order."""
-    points, owners = contact_points(config, solution)
-    lowest = points[..., 2].min(axis=1, keepdims=True)
-    touching = points[..., 2] <= lowest + CONTACT_TOLERANCE
+    points, owners, touching = found.points, found.owners, found.touching
     table = config.kinematics.shapes
     offsets = np.concatenate([[0], np.cumsum([len(t.link_names) for t in config.module_types])])
     owner_link = table.owner_link if table.owner_link is not None else table.link
@@ -209,9 +212,10 @@ def _verify_run(
     for chunk in _chunks(len(times)):
         states = run.sample(times[chunk])
         solution = config.kinematics.solve(states)
-        stable = support(config, solution)
+        found = contacts(config, solution)
+        stable = support(config, solution, found=found)
         margins[chunk], kinds[chunk] = stable.margin, stable.kind
-        loads = load_model.loads(solution, _link_contact(config, solution))
+        loads = load_model.loads(solution, _link_contact(config, found))
         fractions.append(loads.fraction)
         details.append(loads.detail)
         rooted = config.kinematics.solve(states, placement="root")
