@@ -337,6 +337,46 @@ def _print_report(report: Any) -> None:
             console.print(f"    … and {len(group) - shown} more (--json lists them all)")
 
 
+@app.command("import")
+def import_command(
+    file: Annotated[Path, typer.Argument(help="a .conf, .struct, .gait or .control file of the original SMORES tool")],
+    output: Annotated[Path | None, typer.Option("-o", "--output", help="design file to write (default: stdout)")] = None,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="replace existing files")] = False,
+) -> None:
+    """Import a design or gait from the SMORES lab's original design tool as a modcad design file."""
+    from modcad.importer import import_file
+    from modcad.loading import dumps, save
+
+    result = import_file(file)
+    err = Console(stderr=True, soft_wrap=True)
+    err.print(
+        f"imported {file}: {result.config.module_count} modules, order {result.config.order}"
+        + (f", behavior {result.behavior}" if result.behavior else "")
+        + f"; largest deviation from the recorded positions {result.deviation * 1000:.3f} mm",
+        highlight=False,
+    )
+    for warning in result.warnings:
+        err.print(f"[yellow]warning:[/] {warning}", highlight=False)
+    if output is None:
+        if result.parts:
+            raise ModcadError(
+                f"{file} is composed of {len(result.parts)} part designs; give -o DESIGN.yaml to write them beside it"
+            )
+        sys.stdout.write(dumps(result.config, relative_to=Path.cwd()))
+        return
+    targets = [output] + [output.parent / name for name in result.parts]
+    if not overwrite:
+        for target in targets:
+            if target.exists():
+                raise ModcadError(f"'{target}' already exists; choose another name or pass --overwrite")
+    if not output.parent.is_dir():
+        raise ModcadError(f"cannot write '{output}': folder '{output.parent}' does not exist")
+    for name, part in result.parts.items():  # parts first, then the design that names them
+        save(part, output.parent / name, overwrite=True)
+    save(result.config, output, overwrite=True)
+    err.print(f"wrote {', '.join(str(t) for t in targets)}", highlight=False)
+
+
 def _write(text: str, output: Path | None) -> None:
     if output is None:
         sys.stdout.write(text)

@@ -30,7 +30,7 @@ _cache: dict[tuple[Path, int], Configuration] = {}
 
 
 def is_path_like(name: str) -> bool:
-    return name.endswith((".yaml", ".yml")) or "/" in name or os.sep in name
+    return name.endswith((".yaml", ".yml", ".conf", ".struct", ".gait", ".control")) or "/" in name or os.sep in name
 
 
 def resolve_design(name_or_path: str | os.PathLike[str], base: Path | None = None) -> Path:
@@ -48,8 +48,17 @@ def resolve_design(name_or_path: str | os.PathLike[str], base: Path | None = Non
     return path.resolve()
 
 
+LEGACY_SUFFIXES = (".conf", ".struct", ".gait", ".control")
+
+
 def load(name_or_path: str | os.PathLike[str]) -> Configuration:
-    """A configuration from a library name or a design file path."""
+    """A configuration from a library name, a design file path, or a file of the original SMORES
+    design tool (``.conf``, ``.struct``, ``.gait``, ``.control``: imported on the fly)."""
+    text = os.fspath(name_or_path)
+    if text.endswith(LEGACY_SUFFIXES):
+        from modcad.importer import import_file
+
+        return import_file(Path(text)).config
     return _load_file(resolve_design(name_or_path), ())
 
 
@@ -165,7 +174,7 @@ def to_spec(config: Configuration, relative_to: Path | None = None) -> DesignSpe
     parts = {}
     for instance, part in config.parts:
         reference = part.source or part.name
-        if is_path_like(reference) and relative_to is not None:
+        if is_path_like(reference) and relative_to is not None and os.path.isabs(reference):
             reference = os.path.relpath(reference, relative_to)
         parts[instance] = reference
     return DesignSpec(
