@@ -17,7 +17,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import TYPE_CHECKING
 
@@ -279,6 +279,10 @@ class Configuration:
         from modcad.behavior.catalog import BehaviorCatalog
 
         return BehaviorCatalog(self)
+
+    def with_behaviors(self, behaviors: Mapping[str, str]) -> Configuration:
+        """The same design with these own behaviors (text) instead; parsed when first used."""
+        return replace(self, behaviors=dict(behaviors))
 
     def behavior(self, name: str) -> Named:
         """A behavior by name (own, or a part's as ``<instance>.<name>``)."""

@@ -171,19 +171,6 @@ def _single(folder: Path, suffix: str, for_file: Path) -> Path:
     return found[0]
 
 
-def _with_behavior(config: Configuration, name: str, text: str) -> Configuration:
-    return compose(
-        config.parts,
-        config.own_connections,
-        name=config.name,
-        description=config.description,
-        root=config.root_module,
-        state=config.own_state,
-        behaviors={**config.behaviors, name: text},
-        source=config.source,
-    )
-
-
 def import_file(path: Path) -> Imported:
     """Import one file of the original tool; raises one clear error naming the file and the element."""
     path = Path(path)
@@ -211,7 +198,7 @@ def import_file(path: Path) -> Imported:
 
 def _finish(design: Imported, name: str, text: str) -> Imported:
     try:
-        config = _with_behavior(design.config, name, text)
+        config = design.config.with_behaviors({**design.config.behaviors, name: text})
         config.behavior_catalog.own  # noqa: B018 - parse now: a bad gait is reported here
     except ModcadError as exc:
         raise LegacyFormatError(f"behavior {name}: {exc}") from None
