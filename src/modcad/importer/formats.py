@@ -178,8 +178,7 @@ def read_struct(path: Path) -> Struct:
             identifier = (found or "").strip()
             if identifier not in components:
                 raise LegacyFormatError(
-                    f"{path}: {where}: <{tag}> names unknown component {found!r}; "
-                    f"components are {', '.join(sorted(components))}"
+                    f"{path}: {where}: <{tag}> names unknown component {found!r}; components are {', '.join(sorted(components))}"
                 )
             ids.append(identifier)
         links.append(StructLink(ids[0], ids[1], _connection(link, path, where)))

@@ -66,6 +66,7 @@ class CollisionModel:
         # A module's bounding sphere about its body origin, computed once per module type.
         radius_of = {t: _module_radius(t) for t in dict.fromkeys(config.module_types)}
         self.module_radius = np.array([radius_of[t] for t in config.module_types])
+        self._paths: dict[tuple[int, int], tuple[list[int], int]] = {}
         self.joined = {
             tuple(sorted((config.module_index[c.face_a.rpartition(".")[0]], config.module_index[c.face_b.rpartition(".")[0]])))
             for c in config.connections
@@ -129,7 +130,6 @@ class CollisionModel:
     ) -> tuple[NDArray[np.bool_], Array, NDArray[np.int64]]:
         """For candidate module pairs: overlap, clearance lower bound, and an overlapping shape pair."""
         owner, s, a, b = self.shape_pairs(sample, i, j)
-        table = self.table
         gap = np.linalg.norm(centres[s, a] - centres[s, b], axis=1) - (self.shape_radius[a] + self.shape_radius[b])
         clearance = np.maximum(gap + 2 * TOUCH, 0.0)
         hit = np.zeros(len(owner), dtype=bool)
@@ -152,7 +152,6 @@ class CollisionModel:
         culprit = np.full((len(i), 2), -1, dtype=np.int64)
         hits = np.flatnonzero(hit)
         culprit[owner[hits[::-1]]] = np.stack([a[hits[::-1]], b[hits[::-1]]], axis=1)
-        del table
         return any_hit, best_clearance, culprit
 
     def _shapes(self, centres: Array, rotations: Array, s: NDArray[np.int64], rows: NDArray[np.int64]) -> Shapes:
@@ -204,6 +203,12 @@ class CollisionModel:
 
     def path(self, i: int, j: int) -> tuple[list[int], int]:
         """Joint indices (state vector) that can move module j's shapes relative to module i's, and hops."""
+        key = (i, j)
+        if key not in self._paths:
+            self._paths[key] = self._path(i, j)
+        return self._paths[key]
+
+    def _path(self, i: int, j: int) -> tuple[list[int], int]:
         parent, links, depth = self._tree
         ports: dict[int, set[int]] = {}
         a, b, hops = i, j, 0
@@ -236,10 +241,6 @@ class CollisionModel:
         moving = union - common  # links between the ports: each turns with its joint
         offset = self.config.joint_slices[module].start
         return [offset + module_type.joint_names.index(spec.joint) for spec in moving if spec.joint is not None]
-
-
-def _module_name(config: Configuration, index: int) -> str:
-    return config.modules[index]
 
 
 def _module_radius(module_type: ModuleType) -> float:
