@@ -26,7 +26,7 @@ from modcad.modules.inertia import link_mass_properties
 from modcad.transforms import joining_transform, rigid_inverse
 
 TIMESTEP = 0.002  # s
-SERVO_GAIN = 20.0  # N·m/rad: position servo stiffness (the torque limit caps it)
+SERVO_GAIN = 100.0  # N·m/rad: a stiff geared servo (1.7 N·m per degree of error); the torque limit caps it
 JOINT_DAMPING = 0.05  # N·m·s/rad
 ARMATURE = 0.002  # kg·m²: the gearbox's reflected inertia, estimated
 
@@ -123,6 +123,10 @@ def mjcf_element(config: Configuration) -> ET.Element:
     equality = ET.SubElement(root, "equality")
     contact = ET.SubElement(root, "contact")
     link_name = _link_names(config)
+    for module, module_type in zip(config.modules, config.module_types, strict=True):
+        # A module's own parts are built not to hit each other (the plate turns about the round body).
+        for la, lb in itertools.combinations(module_type.link_names, 2):
+            ET.SubElement(contact, "exclude", body1=link_name(module, la), body2=link_name(module, lb))
     for c in config.connections:
         (ma, fa), (mb, fb) = (c.face_a.rpartition(".")[::2]), (c.face_b.rpartition(".")[::2])
         ta, tb = config.module_type_of(ma), config.module_type_of(mb)
