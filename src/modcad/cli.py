@@ -337,6 +337,45 @@ def _print_report(report: Any) -> None:
             console.print(f"    … and {len(group) - shown} more (--json lists them all)")
 
 
+@app.command()
+def simulate(
+    design: DesignArgument,
+    behavior: Annotated[str | None, typer.Option("--behavior", "-b", help="run this behavior")] = None,
+    duration: Annotated[float | None, typer.Option("--duration", help="seconds (default: the behavior + 1 s)")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
+) -> None:
+    """Simulate a design (and a behavior) in MuJoCo: exit 0 when no error event, 1 otherwise."""
+    from modcad.loading import load
+    from modcad.sim import simulate as run_simulation
+
+    if duration is not None and not (0 < duration <= 3600):
+        raise ModcadError(f"--duration must be a number of seconds between 0 and 3600, got {duration}")
+    config = load(design)
+    if behavior is not None:
+        config.behavior(behavior)
+    elif duration is None:
+        duration = 2.0
+    from rich.progress import Progress
+
+    with Progress(transient=True, console=Console(stderr=True), disable=as_json) as bar:
+        task = bar.add_task(f"simulating {config.name}", total=1.0)
+        result = run_simulation(config, behavior, duration=duration, progress=lambda done: bar.update(task, completed=done))
+    if as_json:
+        print(json.dumps(result.to_json(), indent=2))
+    else:
+        verdict = "[bold green]valid[/]" if result.report.valid else "[bold red]not valid[/]"
+        console.print(
+            f"[bold]{config.name}[/]{' · ' + behavior if behavior else ''}: {verdict} — simulated "
+            f"{result.duration:g} s at {result.real_time_factor:.1f}× real time; travelled "
+            f"{result.travelled:.3f} m, turned {np.rad2deg(result.heading_change):.1f}°"
+        )
+        for event in result.events:
+            console.print(f"  {event.time:7.3f} s  {event.kind:<13} {event.message}", highlight=False)
+        if not result.events:
+            console.print("  no events")
+    raise typer.Exit(0 if result.report.valid else 1)
+
+
 @app.command("import")
 def import_command(
     file: Annotated[Path, typer.Argument(help="a .conf, .struct, .gait or .control file of the original SMORES tool")],

@@ -1,0 +1,303 @@
+"""Run a design (and a behavior) in MuJoCo and report what happened as events.
+
+The behavior is driven by the step-by-step SPAG interpreter (``B(t, X) -> X_set``), whose
+interrupts read the simulated joint angles; its set-points go to the position actuators.
+
+Events:
+- *disconnection*: a connector (weld) whose load passes a limit of the module type: pull-off force
+  along the face normal, shear across it, bending moment across it. Loads are the weld's
+  constraint force and torque, smoothed over :data:`LOAD_SMOOTHING` so that a single contact impulse
+  does not count; a broken weld is switched off and the parts really separate.
+- *tracking*: a joint whose actuator is saturated while it is more than :data:`TRACKING_ERROR`
+  from its set-point for longer than :data:`TRACKING_TIME`.
+- *fall*: the root module tips more than :data:`FALL_ANGLE` from upright.
+- *collision*: two modules that are not joined touch with more than 1 mm penetration.
+"""
+
+from __future__ import annotations
+
+import math
+import time as wallclock
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from modcad.behavior.interpreter import Interpreter
+from modcad.behavior.nodes import Named, Node
+from modcad.configuration.configuration import Configuration
+from modcad.export.mjcf import mjcf_text, qpos_of
+from modcad.verify.report import Finding, Report
+
+Array = NDArray[np.float64]
+LOAD_SMOOTHING = 0.02  # s: time constant of the low-pass filter on connector loads
+TRACKING_ERROR = math.radians(5.0)
+TRACKING_TIME = 0.3  # s
+FALL_ANGLE = math.radians(60.0)
+PENETRATION = 1e-3  # m
+
+
+@dataclass(frozen=True)
+class Event:
+    kind: str  # disconnection, tracking, fall, collision
+    time: float
+    message: str
+    modules: tuple[str, ...] = ()
+    joints: tuple[str, ...] = ()
+    data: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "kind": self.kind,
+            "time": round(self.time, 4),
+            "message": self.message,
+            "modules": list(self.modules),
+            "joints": list(self.joints),
+            "data": self.data,
+        }
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    design: str
+    behavior: str | None
+    duration: float
+    events: tuple[Event, ...]
+    travelled: float  # m, how far the root module's centre moved on the ground plane
+    heading_change: float  # rad, how much the root module turned about the vertical
+    real_time_factor: float
+    report: Report
+
+    def to_json(self) -> dict[str, Any]:
+        return self.report.to_json() | {
+            "events": [e.to_json() for e in self.events],
+            "duration": round(self.duration, 4),
+            "travelled_m": round(self.travelled, 4),
+            "heading_change_deg": round(math.degrees(self.heading_change), 2),
+            "real_time_factor": round(self.real_time_factor, 2),
+        }
+
+
+class Simulation:
+    """One MuJoCo model of a configuration, ready to run from its default state."""
+
+    def __init__(self, config: Configuration) -> None:
+        self.config = config
+        self.model = mujoco.MjModel.from_xml_string(mjcf_text(config))
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        name2id = mujoco.mj_name2id
+        self.joint_qpos = np.array([m.jnt_qposadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in config.joints])
+        self.actuators = np.array([name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, j) for j in config.joints])
+        self.root_body = name2id(m, mujoco.mjtObj.mjOBJ_BODY, config.root)
+        self.force_limit = np.abs(m.actuator_forcerange[self.actuators, 1])
+        # Each weld: its connection, the body carrying face A, and face A's normal in that body.
+        self.welds = []
+        for e in range(m.neq):
+            connection = config.connections[e]
+            module, face = connection.face_a.rpartition(".")[::2]
+            module_type = config.module_type_of(module)
+            spec = module_type.face(face)
+            self.welds.append(
+                (
+                    connection,
+                    int(m.eq_obj1id[e]),
+                    np.asarray(spec.normal, dtype=float),
+                    min(t.spec.connector.normal_force.value for t in config.module_types),
+                    min(t.spec.connector.shear_force.value for t in config.module_types),
+                    min(t.spec.connector.bending_moment.value for t in config.module_types),
+                )
+            )
+        self.geom_module = np.array([self._module_of_body(int(b)) for b in m.geom_bodyid])
+        self.joined = {frozenset((c.face_a.rpartition(".")[0], c.face_b.rpartition(".")[0])) for c in config.connections}
+
+    def _module_of_body(self, body: int) -> str:
+        name = self.model.body(body).name
+        if name in self.config.module_index:
+            return name
+        module = name.rpartition(".")[0]
+        return module if module in self.config.module_index else ""
+
+    def reset(self, state: Array | None = None) -> None:
+        mujoco.mj_resetData(self.model, self.data)
+        state = self.config.default_state if state is None else state
+        self.data.qpos[:] = qpos_of(self.config, self.model, state)
+        self.data.ctrl[self.actuators] = state
+        mujoco.mj_forward(self.model, self.data)
+
+    def joint_angles(self) -> Array:
+        return np.array(self.data.qpos[self.joint_qpos])
+
+    def weld_loads(self) -> Array:
+        """(welds, 3): pull along face A's normal, shear, bending, from the constraint wrench now."""
+        d, m = self.data, self.model
+        out = np.zeros((m.neq, 3))
+        rows = np.flatnonzero(d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+        for e, (_, body, normal, *_limits) in enumerate(self.welds):
+            mine = rows[d.efc_id[rows] == e]
+            if len(mine) < 6:
+                continue
+            wrench = d.efc_force[mine[:6]]
+            force, torque = wrench[:3], wrench[3:6]
+            n = d.xmat[body].reshape(3, 3) @ normal
+            along = float(force @ n)
+            out[e] = (along, float(np.linalg.norm(force - along * n)), float(np.linalg.norm(torque - (torque @ n) * n)))
+        return out
+
+    def run(
+        self,
+        behavior: Node | None = None,
+        *,
+        name: str | None = None,
+        duration: float | None = None,
+        progress: Callable[[float], None] | None = None,
+        on_step: Callable[[Simulation], None] | None = None,
+    ) -> SimulationResult:
+        """Simulate for ``duration`` seconds (default: the behavior's length plus 1 s to settle)."""
+        config, m, d = self.config, self.model, self.data
+        self.reset()
+        interpreter = Interpreter(config, behavior, name=name or "behavior") if behavior is not None else None
+        if duration is None:
+            from modcad.behavior.schedule import execute
+
+            duration = (execute(config, behavior).settled if behavior is not None else 0.0) + 1.0
+        events: list[Event] = []
+        smoothed = np.zeros((m.neq, 3))
+        broken: set[int] = set()
+        struggling = np.zeros(config.joint_count)  # how long each joint has been saturated and off
+        reported_tracking: set[int] = set()
+        touching: set[frozenset[str]] = set()
+        fallen = False
+        start_pose = d.xpos[self.root_body].copy(), d.xmat[self.root_body].reshape(3, 3).copy()
+        steps = int(math.ceil(duration / m.opt.timestep))
+        alpha = m.opt.timestep / (LOAD_SMOOTHING + m.opt.timestep)
+        started = wallclock.perf_counter()
+        for step in range(steps):
+            t = d.time
+            if interpreter is not None and not interpreter.done:
+                d.ctrl[self.actuators] = interpreter.setpoints(t, self.joint_angles())
+            mujoco.mj_step(m, d)
+            # Connectors.
+            smoothed += alpha * (self.weld_loads() - smoothed)
+            for e, (connection, _, _, pull_limit, shear_limit, bend_limit) in enumerate(self.welds):
+                if e in broken:
+                    continue
+                pull, shear, bend = smoothed[e]
+                ratios = {"pull": max(pull, 0.0) / pull_limit, "shear": shear / shear_limit, "bending": bend / bend_limit}
+                worst = max(ratios, key=ratios.__getitem__)
+                if ratios[worst] > 1.0:
+                    broken.add(e)
+                    d.eq_active[e] = 0
+                    events.append(
+                        Event(
+                            "disconnection",
+                            d.time,
+                            f"connector {connection} broke at {d.time:.3f} s: {worst} {smoothed[e][list(ratios).index(worst)]:.2f} "
+                            f"({'N·m' if worst == 'bending' else 'N'}), {ratios[worst]:.2f}× its limit",
+                            modules=(connection.face_a.rpartition(".")[0], connection.face_b.rpartition(".")[0]),
+                            data={
+                                "load": float(smoothed[e][list(ratios).index(worst)]),
+                                "kind": worst,
+                                "limit": [pull_limit, shear_limit, bend_limit][list(ratios).index(worst)],
+                            },
+                        )
+                    )
+            # Actuators.
+            force = np.abs(d.actuator_force[self.actuators])
+            error = np.abs(self.joint_angles() - d.ctrl[self.actuators])
+            bad = (force >= 0.98 * self.force_limit) & (error > TRACKING_ERROR)
+            struggling = np.where(bad, struggling + m.opt.timestep, 0.0)
+            for j in np.flatnonzero(struggling > TRACKING_TIME):
+                if j not in reported_tracking:
+                    reported_tracking.add(int(j))
+                    joint = config.joints[j]
+                    events.append(
+                        Event(
+                            "tracking",
+                            d.time - TRACKING_TIME,
+                            f"{joint} cannot reach its set-point: {math.degrees(error[j]):.1f}° off with its actuator at its "
+                            f"{self.force_limit[j]:g} N·m limit",
+                            modules=(joint.rpartition(".")[0],),
+                            joints=(joint,),
+                            data={"error_deg": math.degrees(float(error[j])), "torque": float(force[j])},
+                        )
+                    )
+            # Falling over.
+            up = d.xmat[self.root_body].reshape(3, 3)[:, 2]
+            if not fallen and math.acos(min(1.0, max(-1.0, float(up[2])))) > FALL_ANGLE:
+                fallen = True
+                events.append(
+                    Event(
+                        "fall",
+                        d.time,
+                        f"the design fell: its root {config.root} tipped past {math.degrees(FALL_ANGLE):.0f}° at {d.time:.3f} s",
+                        modules=(config.root,),
+                    )
+                )
+            # Parts that should not touch.
+            for k in range(d.ncon):
+                contact = d.contact[k]
+                if contact.dist > -PENETRATION:
+                    continue
+                a, b = self.geom_module[contact.geom1], self.geom_module[contact.geom2]
+                pair = frozenset((a, b))
+                if a and b and a != b and pair not in self.joined and pair not in touching:
+                    touching.add(pair)
+                    events.append(
+                        Event("collision", d.time, f"modules {a} and {b} collide at {d.time:.3f} s", modules=tuple(sorted(pair)))
+                    )
+            if on_step is not None:
+                on_step(self)
+            if progress is not None and step % 250 == 0:
+                progress(step / steps)
+        wall = wallclock.perf_counter() - started
+        end_position, end_rotation = d.xpos[self.root_body], d.xmat[self.root_body].reshape(3, 3)
+        travelled = float(np.linalg.norm((end_position - start_pose[0])[:2]))
+        heading = _heading(end_rotation) - _heading(start_pose[1])
+        heading = (heading + math.pi) % (2 * math.pi) - math.pi
+        findings = tuple(
+            Finding(
+                e.kind if e.kind != "disconnection" else "force",
+                "error" if e.kind != "collision" else "error",
+                e.message,
+                t_start=e.time,
+                t_end=e.time,
+                modules=e.modules,
+                joints=e.joints,
+                data=e.data,
+            )
+            for e in events
+        )
+        report = Report(
+            config.name,
+            config.module_count,
+            config.order,
+            name,
+            findings,
+            f"simulated {duration:g} s in MuJoCo at {m.opt.timestep * 1000:g} ms steps",
+        )
+        return SimulationResult(
+            config.name, name, duration, tuple(events), travelled, heading, duration / max(wall, 1e-9), report
+        )
+
+
+def _heading(rotation: Array) -> float:
+    """The yaw of a frame's y axis (the SMORES front direction) on the ground plane."""
+    forward = rotation[:, 1]
+    return math.atan2(forward[1], forward[0])
+
+
+def simulate(
+    config: Configuration,
+    behavior: str | Node | None = None,
+    *,
+    duration: float | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> SimulationResult:
+    """Simulate ``config`` (running ``behavior`` if given) and report its events."""
+    node = config.behavior(behavior) if isinstance(behavior, str) else behavior
+    name = behavior if isinstance(behavior, str) else (node.name if isinstance(node, Named) else None)
+    return Simulation(config).run(node, name=name, duration=duration, progress=progress)

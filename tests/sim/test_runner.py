@@ -1,0 +1,79 @@
+"""The MuJoCo runner: connectors that hold and break, a car that drives and turns, a walkbot that falls."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import mujoco
+import pytest
+
+import modcad.loading as loading
+from modcad import Configuration
+from modcad.sim import Simulation, simulate
+
+EXAMPLES = Path(__file__).parents[2] / "examples"
+
+
+@pytest.mark.parametrize(("pull", "breaks"), [(60.0, False), (120.0, True)])
+def test_a_connector_pulled_by_hand_holds_below_its_limit_and_breaks_above(
+    pair: Configuration, pull: float, breaks: bool
+) -> None:
+    """Pull the two modules of a pair apart along their joined faces; the EP-face holds 89 N."""
+    simulation = Simulation(pair)
+    a = mujoco.mj_name2id(simulation.model, mujoco.mjtObj.mjOBJ_BODY, "a")
+    b = mujoco.mj_name2id(simulation.model, mujoco.mjtObj.mjOBJ_BODY, "b")
+
+    def apply(s: Simulation) -> None:
+        s.data.xfrc_applied[a, :3] = (0.0, -pull, 0.0)
+        s.data.xfrc_applied[b, :3] = (0.0, pull, 0.0)
+
+    result = simulation.run(duration=0.3, on_step=apply)
+    disconnections = [e for e in result.events if e.kind == "disconnection"]
+    if breaks:
+        (event,) = disconnections
+        assert event.data["kind"] == "pull" and event.data["load"] > 89.0 and event.data["limit"] == 89.0
+        assert not simulation.data.eq_active[0]  # the weld is off: the parts separate
+    else:
+        assert disconnections == []
+        assert simulation.weld_loads()[0, 0] == pytest.approx(pull, rel=0.05)
+
+
+def test_the_car_drives_forward() -> None:
+    """Wheels at full speed for 3 s allow about 0.33 m."""
+    result = simulate(loading.load("car"), "drive")
+    assert result.travelled >= 0.2
+    assert [e for e in result.events if e.kind in ("disconnection", "fall")] == []
+
+
+def test_the_car_turns() -> None:
+    result = simulate(loading.load("car"), "turn_left")
+    assert math.degrees(result.heading_change) > 10
+    assert [e for e in result.events if e.kind in ("disconnection", "fall")] == []
+
+
+def test_the_flipped_walkbot_falls() -> None:
+    result = simulate(loading.load(EXAMPLES / "walkbot_flipped_legs.yaml"), duration=1.5)
+    assert any(e.kind == "fall" for e in result.events)
+    assert not result.report.valid
+
+
+def test_cli_simulate() -> None:
+    import json
+    import subprocess
+    import sys
+
+    result = subprocess.run(
+        [sys.executable, "-m", "modcad", "simulate", "car", "--behavior", "drive", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["valid"] is True and data["travelled_m"] >= 0.2 and data["real_time_factor"] > 0
+    assert {"design", "modules", "order", "behavior", "findings", "events"} <= set(data)
+    bad = subprocess.run(
+        [sys.executable, "-m", "modcad", "simulate", "car", "--duration", "-1"], capture_output=True, text=True, timeout=300
+    )
+    assert bad.returncode == 2 and "--duration must be" in bad.stderr and "Traceback" not in bad.stderr
