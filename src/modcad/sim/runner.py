@@ -195,7 +195,8 @@ class Simulation:
                         Event(
                             "disconnection",
                             d.time,
-                            f"connector {connection} broke at {d.time:.3f} s: {worst} {smoothed[e][list(ratios).index(worst)]:.2f} "
+                            f"connector {connection} broke at {d.time:.3f} s: {worst} "
+                            f"{smoothed[e][list(ratios).index(worst)]:.2f} "
                             f"({'N·m' if worst == 'bending' else 'N'}), {ratios[worst]:.2f}× its limit",
                             modules=(connection.face_a.rpartition(".")[0], connection.face_b.rpartition(".")[0]),
                             data={
@@ -260,8 +261,8 @@ class Simulation:
         heading = (heading + math.pi) % (2 * math.pi) - math.pi
         findings = tuple(
             Finding(
-                e.kind if e.kind != "disconnection" else "force",
-                "error" if e.kind != "collision" else "error",
+                e.kind,
+                "error",
                 e.message,
                 t_start=e.time,
                 t_end=e.time,
