@@ -9,6 +9,7 @@ Reading files and resolving part references lives in :mod:`modcad.loading`.
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Any, Literal
 
 import yaml
@@ -27,8 +28,6 @@ def _angle_rad(value: object) -> float:
 
 
 def _offset_deg(value: object) -> float:
-    import math
-
     return math.degrees(parse_angle(value, default_unit="deg"))
 
 

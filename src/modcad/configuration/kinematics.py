@@ -96,8 +96,6 @@ class Kinematics:
             self._edge(tree.edges[parent, child]["connection"], parent) for parent, child in nx.bfs_edges(tree, root)
         )
         self.loop_edges = tuple(self._edge(c, self._module(c.face_a)) for c in closing)
-        tree_edges = self.tree_edges
-        self.reached = {root} | {e.child for e in tree_edges}
         self.shapes = ShapeTable.build(types)
         self._type_groups: list[tuple[int, list[int]]] = []
         for t in dict.fromkeys(types):

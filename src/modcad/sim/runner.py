@@ -38,6 +38,7 @@ TRACKING_ERROR = math.radians(5.0)
 TRACKING_TIME = 0.3  # s
 FALL_ANGLE = math.radians(60.0)
 PENETRATION = 1e-3  # m
+CONTROL_PERIOD = 0.01  # s: set-points, connector loads and events are updated every 10 ms (a module's control loop)
 
 
 @dataclass(frozen=True)
@@ -173,13 +174,20 @@ class Simulation:
         fallen = False
         start_pose = d.xpos[self.root_body].copy(), d.xmat[self.root_body].reshape(3, 3).copy()
         steps = int(math.ceil(duration / m.opt.timestep))
-        alpha = m.opt.timestep / (LOAD_SMOOTHING + m.opt.timestep)
+        every = max(1, round(CONTROL_PERIOD / m.opt.timestep))
+        period = every * m.opt.timestep
+        alpha = period / (LOAD_SMOOTHING + period)
         started = wallclock.perf_counter()
         for step in range(steps):
             t = d.time
-            if interpreter is not None and not interpreter.done:
+            control_step = step % every == 0
+            if control_step and interpreter is not None and not interpreter.done:
                 d.ctrl[self.actuators] = interpreter.setpoints(t, self.joint_angles())
             mujoco.mj_step(m, d)
+            if not control_step:
+                if on_step is not None:
+                    on_step(self)
+                continue
             # Connectors.
             smoothed += alpha * (self.weld_loads() - smoothed)
             for e, (connection, _, _, pull_limit, shear_limit, bend_limit) in enumerate(self.welds):
@@ -210,7 +218,7 @@ class Simulation:
             force = np.abs(d.actuator_force[self.actuators])
             error = np.abs(self.joint_angles() - d.ctrl[self.actuators])
             bad = (force >= 0.98 * self.force_limit) & (error > TRACKING_ERROR)
-            struggling = np.where(bad, struggling + m.opt.timestep, 0.0)
+            struggling = np.where(bad, struggling + period, 0.0)
             for j in np.flatnonzero(struggling > TRACKING_TIME):
                 if j not in reported_tracking:
                     reported_tracking.add(int(j))
@@ -252,7 +260,7 @@ class Simulation:
                     )
             if on_step is not None:
                 on_step(self)
-            if progress is not None and step % 250 == 0:
+            if progress is not None and step % (50 * every) == 0:
                 progress(step / steps)
         wall = wallclock.perf_counter() - started
         end_position, end_rotation = d.xpos[self.root_body], d.xmat[self.root_body].reshape(3, 3)
