@@ -95,7 +95,10 @@ class Interpreter:
 
     def preview(self, t: float) -> NDArray[np.float64]:
         """The set-points the running actions will ask for at ``t``, before anything new is sensed."""
-        return np.array([self._setpoint_now(j, t) for j in range(len(self._hold))])
+        out = np.array(self._hold)
+        for j in self._commander:  # only the joints an action commands now ramp
+            out[j] = self._setpoint_now(j, t)
+        return out
 
     def _setpoint_now(self, j: int, t: float) -> float:
         """The set-point of joint ``j`` at ``t`` (its ramp if commanded, else its hold value)."""

@@ -8,8 +8,9 @@ collision shapes (wheels with tyre friction, the rest with body friction), and e
 position actuator whose force range is the joint's torque limit. Contacts between two joined
 modules are excluded (they meet at the shared face). A ground plane is added.
 
-Settings (documented where they are chosen): timestep 2 ms with the implicit-fast integrator, which
-keeps the stiff position servos stable at this step; welds soften over ``solref`` 5 ms.
+Settings (documented where they are chosen): timestep 3 ms with the implicit-fast integrator, which
+keeps the stiff position servos stable at this step (9 steps per servo period), 10 solver
+iterations; welds soften over ``solref`` 6 ms (two steps, MuJoCo's lower bound).
 """
 
 from __future__ import annotations
@@ -25,7 +26,8 @@ from modcad.configuration.configuration import Configuration
 from modcad.modules.inertia import link_mass_properties
 from modcad.transforms import joining_transform, rigid_inverse
 
-TIMESTEP = 0.002  # s
+TIMESTEP = 0.003  # s: 9 steps per period of the stiffest servo (100 N·m/rad on 0.002 kg·m² of armature: 28 ms)
+SOLVER_ITERATIONS = 10  # Newton iterations a step; the servos and welds converge in a few
 SERVO_GAIN = 100.0  # N·m/rad: a stiff geared servo (1.7 N·m per degree of error); the torque limit caps it
 JOINT_DAMPING = 0.05  # N·m·s/rad
 ARMATURE = 0.002  # kg·m²: the gearbox's reflected inertia, estimated
@@ -51,10 +53,18 @@ def _pose(element: ET.Element, transform: NDArray[np.float64]) -> None:
 def mjcf_element(config: Configuration) -> ET.Element:
     root = ET.Element("mujoco", model=config.name)
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
-    ET.SubElement(root, "option", timestep=str(TIMESTEP), integrator="implicitfast", gravity="0 0 -9.81")
+    ET.SubElement(
+        root,
+        "option",
+        timestep=str(TIMESTEP),
+        integrator="implicitfast",
+        gravity="0 0 -9.81",
+        iterations=str(SOLVER_ITERATIONS),
+        ls_iterations="5",
+    )
     default = ET.SubElement(root, "default")
     ET.SubElement(default, "joint", damping=str(JOINT_DAMPING), armature=str(ARMATURE))
-    ET.SubElement(default, "equality", solref="0.005 1")
+    ET.SubElement(default, "equality", solref="0.006 1")  # a weld's time constant: at least 2 steps
     world = ET.SubElement(root, "worldbody")
     ET.SubElement(world, "light", pos="0 0 3", dir="0 0 -1", directional="true")
     ET.SubElement(world, "geom", name="ground", type="plane", size="0 0 0.05", friction="1 0.005 0.0001", rgba="0.85 0.85 0.85 1")

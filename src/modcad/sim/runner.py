@@ -112,6 +112,8 @@ class Simulation:
                     min(t.spec.connector.bending_moment.value for t in config.module_types),
                 )
             )
+        self._weld_bodies = np.array([w[1] for w in self.welds], dtype=int)
+        self._weld_normals = np.array([w[2] for w in self.welds]).reshape(-1, 3)
         self.geom_module = np.array([self._module_of_body(int(b)) for b in m.geom_bodyid])
         self.joined = {frozenset((c.face_a.rpartition(".")[0], c.face_b.rpartition(".")[0])) for c in config.connections}
 
@@ -133,19 +135,25 @@ class Simulation:
         return np.array(self.data.qpos[self.joint_qpos])
 
     def weld_loads(self) -> Array:
-        """(welds, 3): pull along face A's normal, shear, bending, from the constraint wrench now."""
+        """(welds, 3): pull along face A's normal, shear, bending, from the constraint wrench now.
+
+        MuJoCo lays out each active weld's six constraint rows together (force, then torque, in the
+        world frame), welds in order; a switched-off weld has none and reads as unloaded.
+        """
         d, m = self.data, self.model
         out = np.zeros((m.neq, 3))
         rows = np.flatnonzero(d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-        for e, (_, body, normal, *_limits) in enumerate(self.welds):
-            mine = rows[d.efc_id[rows] == e]
-            if len(mine) < 6:
-                continue
-            wrench = d.efc_force[mine[:6]]
-            force, torque = wrench[:3], wrench[3:6]
-            n = d.xmat[body].reshape(3, 3) @ normal
-            along = float(force @ n)
-            out[e] = (along, float(np.linalg.norm(force - along * n)), float(np.linalg.norm(torque - (torque @ n) * n)))
+        if rows.size == 0:
+            return out
+        welds = d.efc_id[rows][::6]
+        wrench = d.efc_force[rows].reshape(-1, 6)
+        normals = np.einsum("kij,kj->ki", d.xmat[self._weld_bodies[welds]].reshape(-1, 3, 3), self._weld_normals[welds])
+        force, torque = wrench[:, :3], wrench[:, 3:]
+        along = np.einsum("ki,ki->k", force, normals)
+        twist = np.einsum("ki,ki->k", torque, normals)
+        out[welds, 0] = along
+        out[welds, 1] = np.linalg.norm(force - along[:, None] * normals, axis=1)
+        out[welds, 2] = np.linalg.norm(torque - twist[:, None] * normals, axis=1)
         return out
 
     def run(
@@ -247,11 +255,9 @@ class Simulation:
                     )
                 )
             # Parts that should not touch.
-            for k in range(d.ncon):
-                contact = d.contact[k]
-                if contact.dist > -PENETRATION:
-                    continue
-                a, b = self.geom_module[contact.geom1], self.geom_module[contact.geom2]
+            deep = np.flatnonzero(d.contact.dist[: d.ncon] < -PENETRATION) if d.ncon else ()
+            for k in deep:
+                a, b = self.geom_module[d.contact.geom1[k]], self.geom_module[d.contact.geom2[k]]
                 pair = frozenset((a, b))
                 if a and b and a != b and pair not in self.joined and pair not in touching:
                     touching.add(pair)
