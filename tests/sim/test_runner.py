@@ -52,6 +52,12 @@ def test_the_car_turns() -> None:
     assert [e for e in result.events if e.kind in ("disconnection", "fall")] == []
 
 
+def test_the_lifted_cantilever_disconnects_or_cannot_lift() -> None:
+    result = simulate(loading.load(EXAMPLES / "cantilever.yaml"), "lift")
+    assert {e.kind for e in result.events} & {"disconnection", "tracking"}
+    assert not result.report.valid
+
+
 def test_the_flipped_walkbot_falls() -> None:
     result = simulate(loading.load(EXAMPLES / "walkbot_flipped_legs.yaml"), duration=1.5)
     assert any(e.kind == "fall" for e in result.events)

@@ -113,6 +113,6 @@ def test_a_long_cantilever_is_overloaded(module: Configuration) -> None:
     cantilever = loading.load(Path(__file__).parents[2] / "examples" / "cantilever.yaml")
     report = verify(cantilever, "lift")
     force = {f.data["cut"]: f for f in report.by_check("force") if f.severity == "error"}
-    assert "base.tilt" in force and "base.front : arm1.m1.back (0 deg)" in force
-    assert force["base.tilt"].data["fraction"] > 4
-    assert "× its torque limit" in force["base.tilt"].message
+    assert "base.column.m3.tilt" in force and "base.column.m3.front : arm1.m1.back (0 deg)" in force
+    assert force["base.column.m3.tilt"].data["fraction"] > 4
+    assert "× its torque limit" in force["base.column.m3.tilt"].message
