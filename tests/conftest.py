@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
-import pytest
+import os
 
-from modcad import Configuration, compose, module_configuration
-from modcad.modules import ModuleType, load_module_type
+os.environ.setdefault("MUJOCO_GL", "egl")  # off-screen rendering for the video tests; set before MuJoCo loads
+
+import pytest  # noqa: E402
+
+from modcad import Configuration, compose, module_configuration  # noqa: E402
+from modcad.modules import ModuleType, load_module_type  # noqa: E402
 
 
 @pytest.fixture(scope="session")

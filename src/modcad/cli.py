@@ -342,12 +342,16 @@ def simulate(
     design: DesignArgument,
     behavior: Annotated[str | None, typer.Option("--behavior", "-b", help="run this behavior")] = None,
     duration: Annotated[float | None, typer.Option("--duration", help="seconds (default: the behavior + 1 s)")] = None,
+    video: Annotated[Path | None, typer.Option("--video", help="film it: FILE.mp4 or FILE.gif")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
 ) -> None:
     """Simulate a design (and a behavior) in MuJoCo: exit 0 when no error event, 1 otherwise."""
     from modcad.loading import load
     from modcad.sim import simulate as run_simulation
+    from modcad.sim.video import check_video_path
 
+    if video is not None:
+        check_video_path(video)
     if duration is not None and not (0 < duration <= 3600):
         raise ModcadError(f"--duration must be a number of seconds between 0 and 3600, got {duration}")
     config = load(design)
@@ -359,7 +363,9 @@ def simulate(
 
     with Progress(transient=True, console=Console(stderr=True), disable=as_json) as bar:
         task = bar.add_task(f"simulating {config.name}", total=1.0)
-        result = run_simulation(config, behavior, duration=duration, progress=lambda done: bar.update(task, completed=done))
+        result = run_simulation(
+            config, behavior, duration=duration, video=video, progress=lambda done: bar.update(task, completed=done)
+        )
     if as_json:
         print(json.dumps(result.to_json(), indent=2))
     else:

@@ -83,3 +83,20 @@ def test_cli_simulate() -> None:
         [sys.executable, "-m", "modcad", "simulate", "car", "--duration", "-1"], capture_output=True, text=True, timeout=300
     )
     assert bad.returncode == 2 and "--duration must be" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_a_video_is_filmed(tmp_path: Path) -> None:
+    from PIL import Image
+
+    out = tmp_path / "car.gif"
+    simulate(loading.load("car"), "drive", duration=0.5, video=out)
+    with Image.open(out) as image:
+        assert image.n_frames == 16 and image.size == (640, 480)  # 30 frames a second, from 0 s to 0.5 s
+
+
+def test_a_bad_video_name_is_refused_before_any_work() -> None:
+    from modcad.errors import ModcadError
+    from modcad.sim.video import check_video_path
+
+    with pytest.raises(ModcadError, match="choose a file ending in .mp4 or .gif"):
+        check_video_path(Path("car.avi"))

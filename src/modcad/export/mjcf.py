@@ -65,9 +65,23 @@ def mjcf_element(config: Configuration) -> ET.Element:
     default = ET.SubElement(root, "default")
     ET.SubElement(default, "joint", damping=str(JOINT_DAMPING), armature=str(ARMATURE))
     ET.SubElement(default, "equality", solref="0.006 1")  # a weld's time constant: at least 2 steps
+    asset = ET.SubElement(root, "asset")
+    ET.SubElement(
+        asset,
+        "texture",
+        name="grid",
+        type="2d",
+        builtin="checker",
+        rgb1="0.82 0.82 0.82",
+        rgb2="0.68 0.68 0.68",
+        width="200",
+        height="200",
+    )
+    ET.SubElement(asset, "material", name="grid", texture="grid", texrepeat="10 10", texuniform="true", reflectance="0")
     world = ET.SubElement(root, "worldbody")
     ET.SubElement(world, "light", pos="0 0 3", dir="0 0 -1", directional="true")
-    ET.SubElement(world, "geom", name="ground", type="plane", size="0 0 0.05", friction="1 0.005 0.0001", rgba="0.85 0.85 0.85 1")
+    # The ground: a checker of 0.1 m squares (one module pitch), so motion shows in videos.
+    ET.SubElement(world, "geom", name="ground", type="plane", size="0 0 0.05", friction="1 0.005 0.0001", material="grid")
     solution = config.kinematics.solve(np.atleast_2d(config.default_state))
     actuators = ET.SubElement(root, "actuator")
     for m, (module, module_type) in enumerate(zip(config.modules, config.module_types, strict=True)):

@@ -4,6 +4,12 @@ This is a shell around the core (it imports the physics engine); nothing in ``co
 ``behavior/`` or ``verify/`` imports it.
 """
 
-from modcad.sim.runner import Event, Simulation, SimulationResult, simulate
+import os
+
+# Off-screen rendering (videos) needs a GL platform chosen before MuJoCo is imported; EGL works with
+# software Mesa on machines without a display. A value set by the user wins.
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from modcad.sim.runner import Event, Simulation, SimulationResult, simulate  # noqa: E402
 
 __all__ = ["Event", "Simulation", "SimulationResult", "simulate"]

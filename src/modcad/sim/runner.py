@@ -20,6 +20,7 @@ import math
 import time as wallclock
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import mujoco
@@ -311,8 +312,17 @@ def simulate(
     *,
     duration: float | None = None,
     progress: Callable[[float], None] | None = None,
+    video: Path | None = None,
 ) -> SimulationResult:
-    """Simulate ``config`` (running ``behavior`` if given) and report its events."""
+    """Simulate ``config`` (running ``behavior`` if given) and report its events; optionally film it."""
     node = config.behavior(behavior) if isinstance(behavior, str) else behavior
     name = behavior if isinstance(behavior, str) else (node.name if isinstance(node, Named) else None)
-    return Simulation(config).run(node, name=name, duration=duration, progress=progress)
+    simulation = Simulation(config)
+    if video is None:
+        return simulation.run(node, name=name, duration=duration, progress=progress)
+    from modcad.sim.video import VideoRecorder
+
+    recorder = VideoRecorder(simulation, video)
+    result = simulation.run(node, name=name, duration=duration, progress=progress, on_step=recorder)
+    recorder.write()
+    return result

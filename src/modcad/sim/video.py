@@ -1,0 +1,76 @@
+"""Off-screen video of a simulation, with a camera that follows the design.
+
+Rendering uses MuJoCo's renderer; on a machine without a display set ``MUJOCO_GL=egl`` (software
+Mesa works). Frames are taken at :data:`FPS`; ``.gif`` is written with Pillow, ``.mp4`` with
+imageio's bundled ffmpeg.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from modcad.errors import ModcadError
+
+FPS = 30
+SIZE = (480, 640)  # height, width
+VIDEO_SUFFIXES = (".mp4", ".gif")
+
+
+def check_video_path(path: Path) -> None:
+    """Refuse, before any work, a video file we could not write."""
+    if path.suffix.lower() not in VIDEO_SUFFIXES:
+        raise ModcadError(f"video '{path}': choose a file ending in {' or '.join(VIDEO_SUFFIXES)}")
+    if not path.resolve().parent.is_dir():
+        raise ModcadError(f"video '{path}': folder '{path.resolve().parent}' does not exist")
+
+
+class VideoRecorder:
+    """Collects frames from a running :class:`~modcad.sim.runner.Simulation` (use as its ``on_step``)."""
+
+    def __init__(self, simulation: object, path: Path) -> None:
+        from modcad.sim.runner import Simulation
+
+        assert isinstance(simulation, Simulation)
+        check_video_path(path)
+        self.simulation = simulation
+        self.path = path
+        self.frames: list[NDArray[np.uint8]] = []
+        model = simulation.model
+        self.renderer = mujoco.Renderer(model, *SIZE)
+        self.camera = mujoco.MjvCamera()
+        self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+        extent = float(np.ptp(simulation.data.xpos[1:], axis=0).max()) if model.nbody > 2 else 0.3
+        self.camera.distance = max(0.8, 3.0 * extent)
+        self.camera.elevation = -25.0
+        self.camera.azimuth = 135.0
+        self.next_time = 0.0
+
+    def __call__(self, simulation: object) -> None:
+        data = self.simulation.data
+        if data.time + 1e-9 < self.next_time:
+            return
+        self.next_time += 1.0 / FPS
+        self.camera.lookat[:] = data.xpos[self.simulation.root_body]
+        self.renderer.update_scene(data, self.camera)
+        self.frames.append(self.renderer.render().copy())
+
+    def write(self) -> Path:
+        if not self.frames:
+            raise ModcadError("no frames were recorded")
+        if self.path.suffix.lower() == ".gif":
+            from PIL import Image
+
+            images = [Image.fromarray(f) for f in self.frames]
+            images[0].save(self.path, save_all=True, append_images=images[1:], duration=int(1000 / FPS), loop=0)
+        else:
+            import imageio.v2 as imageio
+
+            with imageio.get_writer(self.path, fps=FPS, codec="libx264", quality=7, macro_block_size=16) as writer:
+                for frame in self.frames:
+                    writer.append_data(frame)  # type: ignore[attr-defined]
+        self.renderer.close()
+        return self.path
