@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -26,21 +27,21 @@ from modcad.behavior.nodes import Action, Node, Wait
 from modcad.behavior.schedule import EPS, ActionRecord
 from modcad.behavior.servo import Command, JointLimits, resolve
 
+if TYPE_CHECKING:
+    from modcad.configuration.configuration import Configuration
+
 
 class Interpreter:
     """Runs one behavior step by step against sensed joint angles."""
 
     def __init__(
         self,
-        config: object,
+        config: Configuration,
         behavior: Node,
         start_state: NDArray[np.float64] | None = None,
         *,
         name: str = "behavior",
     ) -> None:
-        from modcad.configuration.configuration import Configuration
-
-        assert isinstance(config, Configuration)
         self.config = config
         self.name = name
         self.limits = JointLimits.of(config)
@@ -189,7 +190,7 @@ class Interpreter:
 
 
 def run_stepped(
-    config: object,
+    config: Configuration,
     behavior: Node,
     dt: float,
     *,
@@ -204,9 +205,6 @@ def run_stepped(
     This is the kinematic model run step by step: the exact schedule must agree with it.
     """
     interpreter = Interpreter(config, behavior, start_state, name=name)
-    from modcad.configuration.configuration import Configuration
-
-    assert isinstance(config, Configuration)
     state = np.array(config.default_state if start_state is None else start_state, dtype=float)
     speeds = interpreter.limits.max_speed
     times, states = [0.0], [state.copy()]

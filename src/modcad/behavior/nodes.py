@@ -78,9 +78,13 @@ class Node:
         """Actions and waits the node runs (a repeat counts each iteration)."""
         return sum(c.action_count for c in self.children())
 
+    def with_children(self, children: tuple[Node, ...]) -> Node:
+        """The same node over other children (a leaf has none and returns itself)."""
+        return self
+
     def rename(self, joint_name: Callable[[str], str]) -> Node:
         """The same graph with every joint name mapped (used when a configuration is composed)."""
-        raise NotImplementedError
+        return self.with_children(tuple(c.rename(joint_name) for c in self.children()))
 
     def walk(self) -> Iterator[Node]:
         """This node and all below it, depth first."""
@@ -158,39 +162,35 @@ class Wait(Node):
     def action_count(self) -> int:
         return 1
 
-    def rename(self, joint_name: Callable[[str], str]) -> Wait:
-        return self
-
     def text(self) -> str:
         return f"wait({self.duration:g}s)"
 
 
 @dataclass(frozen=True)
-class Series(Node):
+class _Group(Node):
+    """A series or a parallel: the same data, a different way of running the children."""
+
     items: tuple[Node, ...]
+    word = ""
 
     def children(self) -> tuple[Node, ...]:
         return self.items
 
-    def rename(self, joint_name: Callable[[str], str]) -> Series:
-        return Series(tuple(c.rename(joint_name) for c in self.items))
+    def with_children(self, children: tuple[Node, ...]) -> Node:
+        return type(self)(children)
 
     def text(self) -> str:
-        return f"series({', '.join(_ref(c) for c in self.items)})"
+        return f"{self.word}({', '.join(_ref(c) for c in self.items)})"
 
 
 @dataclass(frozen=True)
-class Parallel(Node):
-    items: tuple[Node, ...]
+class Series(_Group):
+    word = "series"
 
-    def children(self) -> tuple[Node, ...]:
-        return self.items
 
-    def rename(self, joint_name: Callable[[str], str]) -> Parallel:
-        return Parallel(tuple(c.rename(joint_name) for c in self.items))
-
-    def text(self) -> str:
-        return f"parallel({', '.join(_ref(c) for c in self.items)})"
+@dataclass(frozen=True)
+class Parallel(_Group):
+    word = "parallel"
 
 
 @dataclass(frozen=True)
@@ -205,8 +205,8 @@ class Repeat(Node):
     def action_count(self) -> int:
         return self.count * self.body.action_count
 
-    def rename(self, joint_name: Callable[[str], str]) -> Repeat:
-        return Repeat(self.count, self.body.rename(joint_name))
+    def with_children(self, children: tuple[Node, ...]) -> Node:
+        return Repeat(self.count, children[0])
 
     def text(self) -> str:
         return f"repeat({self.count}, {_ref(self.body)})"
@@ -226,27 +226,25 @@ class Named(Node):
     def depth(self) -> int:
         return self.body.depth
 
-    def rename(self, joint_name: Callable[[str], str]) -> Named:
-        return Named(self.name, self.body.rename(joint_name))
+    def with_children(self, children: tuple[Node, ...]) -> Node:
+        return Named(self.name, children[0])
 
     def prefixed(self, instance: str, joint_name: Callable[[str], str]) -> Named:
         """Seen from a configuration that holds this one's owner as part ``instance``."""
-        return Named(f"{instance}.{self.name}", _prefix_names(self.body, instance).rename(joint_name))
+        renamed = _prefix_names(self, instance).rename(joint_name)
+        assert isinstance(renamed, Named)
+        return renamed
 
     def text(self) -> str:
         return self.body.text()
 
 
 def _prefix_names(node: Node, instance: str) -> Node:
+    """Every behavior name in ``node`` seen from the configuration that holds it as ``instance``."""
+    children = tuple(_prefix_names(c, instance) for c in node.children())
     if isinstance(node, Named):
-        return Named(f"{instance}.{node.name}", _prefix_names(node.body, instance))
-    if isinstance(node, Series):
-        return Series(tuple(_prefix_names(c, instance) for c in node.items))
-    if isinstance(node, Parallel):
-        return Parallel(tuple(_prefix_names(c, instance) for c in node.items))
-    if isinstance(node, Repeat):
-        return Repeat(node.count, _prefix_names(node.body, instance))
-    return node
+        return Named(f"{instance}.{node.name}", children[0])
+    return node.with_children(children)
 
 
 def _ref(node: Node) -> str:

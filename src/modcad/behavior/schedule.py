@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,6 +28,9 @@ from modcad.errors import ModcadError
 
 EPS = 1e-12
 MAX_EVENTS = 1_000_000
+
+if TYPE_CHECKING:
+    from modcad.configuration.configuration import Configuration
 
 
 @dataclass(frozen=True)
@@ -99,7 +103,7 @@ class Run:
 
     def __init__(
         self,
-        config: object,
+        config: Configuration,
         behavior: Node,
         name: str,
         start_state: NDArray[np.float64],
@@ -155,7 +159,7 @@ class Run:
         return out
 
     def to_json(self) -> dict[str, object]:
-        joints = getattr(self.config, "joints", ())
+        joints = self.config.joints
         final = self.final_state
         return {
             "behavior": self.name,
@@ -180,16 +184,13 @@ def _crossing(condition: Condition, motion: _JointMotion, now: float) -> float:
 
 
 def execute(
-    config: object,
+    config: Configuration,
     behavior: Node,
     start_state: NDArray[np.float64] | None = None,
     *,
     name: str = "behavior",
 ) -> Run:
     """Run ``behavior`` on ``config`` under the servo model, exactly; returns a :class:`Run`."""
-    from modcad.configuration.configuration import Configuration
-
-    assert isinstance(config, Configuration)
     state = np.array(config.default_state if start_state is None else start_state, dtype=float)
     limits = JointLimits.of(config)
     motions = [_JointMotion(float(q)) for q in state]

@@ -10,11 +10,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from modcad.behavior.nodes import Action
+
+if TYPE_CHECKING:
+    from modcad.configuration.configuration import Configuration
 
 
 @dataclass(frozen=True)
@@ -26,10 +30,7 @@ class JointLimits:
     max_speed: NDArray[np.float64]
 
     @staticmethod
-    def of(config: object) -> JointLimits:
-        from modcad.configuration.configuration import Configuration
-
-        assert isinstance(config, Configuration)
+    def of(config: Configuration) -> JointLimits:
         limits = np.concatenate([t.joint_limits for t in config.module_types]) if config.module_types else np.zeros((0, 2))
         speeds = np.concatenate([t.max_speeds for t in config.module_types]) if config.module_types else np.zeros(0)
         return JointLimits(limits[:, 0].copy(), limits[:, 1].copy(), speeds)

@@ -32,7 +32,7 @@ def _owner(path: str) -> str:
 
 def plot_timeline(run: Run, path: str | os.PathLike[str], title: str | None = None) -> None:
     """Draw ``run`` to an image file."""
-    joints = list(getattr(run.config, "joints", ()))
+    joints = list(run.config.joints)
     used = sorted({r.joint for r in run.records if r.joint is not None}, key=joints.index)
     depth = max((s.depth for s in run.spans), default=0) + 1
     heights = [max(1.2, 0.35 * depth), max(1.5, 0.32 * len(used)), 2.4]
@@ -105,7 +105,7 @@ def plot_timeline(run: Run, path: str | os.PathLike[str], title: str | None = No
         for axes in (top, middle, bottom):
             axes.axvline(run.duration, color="#888888", linestyle="--", linewidth=0.8)
     bottom.set_xlim(0, end)
-    figure.suptitle(title or f"{getattr(run.config, 'name', '')}: {run.name} ({run.duration:.2f} s, {len(run.records)} actions)")
+    figure.suptitle(title or f"{run.config.name}: {run.name} ({run.duration:.2f} s, {len(run.records)} actions)")
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)
