@@ -139,3 +139,17 @@ def test_a_bad_behavior_in_a_design_file_names_file_line_and_column(tmp_path: Pa
     assert result.returncode == 2
     message = " ".join(result.stderr.split())
     assert f"{bad}:6:23: behaviors.go: unknown behavior 'c.fly'; behaviors are c.column.drive" in message, message
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("render", "car", "-o", "nodir/car.png"),
+        ("plot", "car", "-b", "drive", "-o", "nodir/t.png"),
+        ("render", "--all", "-o", "/proc/modcad-cannot-be-here"),
+    ],
+)
+def test_an_output_that_cannot_be_written(args: tuple[str, ...], tmp_path: Path) -> None:
+    result = modcad(*args, cwd=tmp_path)
+    assert result.returncode == 2 and "error: cannot use" in result.stderr and "Traceback" not in result.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -439,6 +439,12 @@ def main() -> None:
     except ModcadError as exc:
         Console(stderr=True, soft_wrap=True).print(f"[bold red]error:[/] {exc}", highlight=False, markup=True)
         sys.exit(2)
+    except OSError as exc:  # a file or folder named on the command line that cannot be read or written
+        where = f"'{exc.filename}'" if exc.filename else "a file"
+        Console(stderr=True, soft_wrap=True).print(
+            f"[bold red]error:[/] cannot use {where}: {exc.strerror or exc}", highlight=False, markup=True
+        )
+        sys.exit(2)
 
 
 if __name__ == "__main__":

@@ -192,3 +192,10 @@ def test_imported_positions_match_to_a_rigid_transform() -> None:
     result = import_file(DATA / "walkbot" / "walkbot.conf")
     _, _, distances = position_deviation(result.config, conf)
     assert np.all(distances < 1e-9)
+
+
+def test_a_gait_that_is_not_text(tmp_path: Path) -> None:
+    _copy(tmp_path, "smallSnake", "smallSnake.conf")
+    (tmp_path / "binary.gait").write_bytes(b"\xff\xfe\x00bad")
+    with pytest.raises(LegacyFormatError, match="binary.gait: not a gait table"):
+        import_file(tmp_path / "binary.gait")

@@ -177,27 +177,18 @@ class Kinematics:
             child_face_inverse=np.array([e.child_face_inverse for e in edges]),
         )
 
-    def placement(self, rooted: Array, local: Array, placement: str) -> Array:
-        """The world transform of the rooted design, ``(N, 4, 4)``."""
-        n = rooted.shape[0]
-        if placement == "root":
-            return np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
-        if placement != "ground":
-            raise ValueError(f"placement must be 'ground' or 'root', not {placement!r}")
-        lowest = self.shapes.lowest_z(rooted, local).min(axis=1)
-        out = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
-        out[:, 2, 3] = -lowest
-        return out
-
     def solve(self, states: Array, placement: str = "ground") -> Solution:
-        """Everything about the given states at once: module, link and face poses in the world."""
+        """Everything about the given states at once: module, link and face poses in the world.
+
+        ``placement="root"`` keeps the root's body frame at the origin; ``"ground"`` then lifts the
+        design so its lowest point is at z = 0 (:meth:`Solution.on_ground`).
+        """
+        if placement not in ("ground", "root"):
+            raise ValueError(f"placement must be 'ground' or 'root', not {placement!r}")
         states = np.atleast_2d(np.asarray(states, dtype=float))
         local = self.local_link_poses(states)
-        rooted = self.rooted_module_poses(states, local)
-        world = rooted.copy()
-        if placement != "root":
-            world[..., 2, 3] += self.placement(rooted, local, placement)[:, None, 2, 3]
-        return Solution(self, states, local, world)
+        rooted = Solution(self, states, local, self.rooted_module_poses(states, local))
+        return rooted.on_ground() if placement == "ground" else rooted
 
     def module_poses(self, states: Array, placement: str = "ground") -> Array:
         return self.solve(states, placement).module_poses
@@ -228,6 +219,18 @@ class Solution:
         self.states = states
         self.local = local
         self.module_poses = module_poses
+
+    def on_ground(self, shape_lowest: Array | None = None) -> Solution:
+        """The same states, the design lifted so that its lowest point is at z = 0 (root upright).
+
+        ``shape_lowest``: each shape's lowest z in these poses, when the caller has it already.
+        """
+        if shape_lowest is None:
+            shape_lowest = self.kinematics.shapes.lowest_z(self.module_poses, self.local)
+        lowest = shape_lowest.min(axis=1)
+        lifted = self.module_poses.copy()
+        lifted[..., 2, 3] -= lowest[:, None]
+        return Solution(self.kinematics, self.states, self.local, lifted)
 
     @cached_property
     def link_poses(self) -> Array:

@@ -195,9 +195,11 @@ _GAIT_LINE = re.compile(
 
 def read_gait(path: Path) -> tuple[GaitCommand, ...]:
     try:
-        lines = path.read_text().splitlines()
+        lines = path.read_text(encoding="utf-8").splitlines()
     except FileNotFoundError:
         raise LegacyFormatError(f"{path}: no such file") from None
+    except UnicodeDecodeError as exc:
+        raise LegacyFormatError(f"{path}: not a gait table (not text: byte {exc.start} cannot be decoded)") from None
     commands = []
     for number, line in enumerate(lines, start=1):
         if not line.strip():

@@ -369,25 +369,17 @@ def collision_findings_for_run(
         pair_hit[sample[rows]] = hit[rows]
         pair_clear[sample[rows]] = clearance[rows]
         pair_culprit[sample[rows]] = culprit[rows]
-        timeline = {}
-        if pair_hit.any():
-            timeline = {
-                float(t): (bool(h), float(c), (int(x), int(y)))
-                for t, h, c, (x, y) in zip(times.tolist(), pair_hit, pair_clear, pair_culprit, strict=True)
-            }
         # Intervals the motion bound cannot clear (or where a collision starts or ends) need refinement.
         long_enough = np.diff(times) > min_duration * (1 + 1e-9)
         unclear = (pair_clear[:-1] + pair_clear[1:] - rate * np.diff(times) <= 0.0) | (pair_hit[:-1] != pair_hit[1:])
         todo = np.flatnonzero(long_enough & unclear & ~(pair_hit[:-1] & pair_hit[1:]))
         if todo.size:
-            if not timeline:
-                timeline = {
-                    float(t): (bool(h), float(c), (int(x), int(y)))
-                    for t, h, c, (x, y) in zip(times.tolist(), pair_hit, pair_clear, pair_culprit, strict=True)
-                }
             pending[(a, b)] = [(float(times[k]), float(times[k + 1])) for k in todo]
-        if timeline:
-            timelines[(a, b)] = timeline
+        if todo.size or pair_hit.any():  # the pair's timeline is needed: to refine, or to report
+            timelines[(a, b)] = {
+                float(t): (bool(h), float(c), (int(x), int(y)))
+                for t, h, c, (x, y) in zip(times.tolist(), pair_hit, pair_clear, pair_culprit, strict=True)
+            }
         rates[(a, b)] = rate
     refined = 0
     while pending:

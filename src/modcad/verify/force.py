@@ -82,12 +82,14 @@ class LoadModel:
         via: list[tuple[str, Any] | None] = [None] * total
         stack: list[tuple[int, int, bool]] = [(root, -1, False)]
         seen = np.zeros(total, dtype=bool)
+        parent_of = np.full(total, -1)
         while stack:  # iterative DFS: first = entry position, last = exit position
             node, parent, leaving = stack.pop()
             if leaving:
                 last[node] = len(order)
                 continue
             seen[node] = True
+            parent_of[node] = parent
             first[node] = len(order)
             order.append(node)
             stack.append((node, parent, True))
@@ -108,17 +110,12 @@ class LoadModel:
         bridges = {frozenset(edge) for edge in nx.bridges(graph)} if kinematics.loop_edges else None
         cuts: list[Cut] = []
         face_index = {f: i for i, f in enumerate(config.faces)}
-        parent_of = {}
-        for node in range(total):
-            for other, _, _ in adjacency[node]:
-                if via[other] is not None and first[other] > first[node] and other not in parent_of:
-                    parent_of[other] = node
         for node in range(total):
             step = via[node]
             if step is None:
                 continue
             lo, hi = int(first[node]), int(last[node])
-            if bridges is not None and frozenset((node, parent_of[node])) not in bridges:
+            if bridges is not None and frozenset((node, int(parent_of[node]))) not in bridges:
                 continue  # inside a loop: the cut does not split the design
             kind, data = step
             if kind == "connector":

@@ -11,6 +11,7 @@ between samples as :mod:`~modcad.verify.collision` explains.
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Callable, Iterator
 
 import numpy as np
@@ -38,11 +39,14 @@ def _chunks(count: int, size: int = CHUNK) -> Iterator[slice]:
         yield slice(start, min(start + size, count))
 
 
+_MODELS: weakref.WeakKeyDictionary[Configuration, tuple[CollisionModel, LoadModel]] = weakref.WeakKeyDictionary()
+
+
 def _models(config: Configuration) -> tuple[CollisionModel, LoadModel]:
-    cache = config.__dict__.setdefault("_verify_models", {})
-    if "models" not in cache:
-        cache["models"] = (CollisionModel(config), LoadModel(config))
-    return cache["models"]
+    """The collision and load models of a configuration, built once (configurations are immutable)."""
+    if config not in _MODELS:
+        _MODELS[config] = (CollisionModel(config), LoadModel(config))
+    return _MODELS[config]
 
 
 def verify(
@@ -211,15 +215,15 @@ def _verify_run(
     start_offset = None
     for chunk in _chunks(len(times)):
         states = run.sample(times[chunk])
-        solution = config.kinematics.solve(states)
+        rooted = config.kinematics.solve(states, placement="root")
+        lowest = config.kinematics.shapes.lowest_z(rooted.module_poses, rooted.local)
+        solution = rooted.on_ground(lowest)  # the same kinematics, lifted onto the ground
         found = contacts(config, solution)
         stable = support(config, solution, found=found)
         margins[chunk], kinds[chunk] = stable.margin, stable.kind
         loads = load_model.loads(solution, _link_contact(config, found))
         fractions.append(loads.fraction)
         details.append(loads.detail)
-        rooted = config.kinematics.solve(states, placement="root")
-        lowest = config.kinematics.shapes.lowest_z(rooted.module_poses, rooted.local)
         if start_offset is None:
             start_offset = -float(lowest[0].min())  # the height the start state puts the root at
         lowest_parts.append(lowest + start_offset)
