@@ -22,6 +22,8 @@ from modcad.verify import verify
 
 EXAMPLES = Path(__file__).parents[1] / "examples"
 QUESTIONS = ("unstable", "collision", "overload")
+# Inherited behaviors worth a row of their own: the centaur on the walkbot's gait is too heavy.
+EXTRA = [("centaur", "body.walk")]
 
 
 def _verify_answers(report) -> dict[str, bool]:  # noqa: ANN001
@@ -43,6 +45,7 @@ def cases() -> list[tuple[str, str | None]]:
     for name in library_names():
         out.append((name, None))
         out += [(name, b) for b in loading.load(name).behaviors]
+    out += EXTRA
     for path in sorted(EXAMPLES.glob("*.yaml")):
         config = loading.load(path)
         out.append((str(path), None))

@@ -1,6 +1,8 @@
 """Simulation speed: real-time factors of library behaviors in MuJoCo, printed as JSON.
 
-The issue's goal: the centaur's walk at least 10× faster than real time on one core. Each figure
+The issue's goal: the centaur's walk at least 10× faster than real time on one core. The centaur
+(24 modules) is too heavy for the walkbot's gait, so its walk (``body.walk``, inherited) breaks hip
+connectors early on; its own ``pick_and_carry`` is timed too. Each figure
 includes modcad's own work per 10 ms control step (the interpreter, connector loads, events);
 the raw MuJoCo stepping rate of the same model is printed beside it as the reference.
 
@@ -30,7 +32,14 @@ def raw_rate(name: str, seconds: float = 2.0) -> float:
 
 def main() -> None:
     rows = []
-    for design, behavior in (("car", "drive"), ("walkbot", "walk"), ("centaur", "walk"), ("backhoe", "patrol")):
+    cases = (
+        ("car", "drive"),
+        ("walkbot", "walk"),
+        ("centaur", "body.walk"),
+        ("centaur", "pick_and_carry"),
+        ("backhoe", "patrol"),
+    )
+    for design, behavior in cases:
         result = simulate(loading.load(design), behavior)
         rows.append(
             {

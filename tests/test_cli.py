@@ -18,7 +18,7 @@ def test_library_json() -> None:
     result = modcad("library", "--json")
     assert result.returncode == 0, result.stderr
     rows = {row["name"]: row for row in json.loads(result.stdout)}
-    assert rows["centaur"]["modules"] == 29 and rows["centaur"]["order"] == 4
+    assert rows["centaur"]["modules"] == 24 and rows["centaur"]["order"] == 4
     assert rows["module"]["joints"] == 4
 
 
@@ -100,7 +100,7 @@ def test_run_json_lists_events_and_the_final_state() -> None:
 
 
 def test_run_text() -> None:
-    result = modcad("run", "walkbot", "-b", "step")
+    result = modcad("run", "walkbot", "-b", "stride")
     assert result.returncode == 0 and "reached" in result.stdout and "final state" in result.stdout
 
 

@@ -15,6 +15,7 @@ from typing import Annotated, Any
 import numpy as np
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 from rich.tree import Tree
 
@@ -332,7 +333,7 @@ def _print_report(report: Any) -> None:
         for finding in sorted(group, key=lambda f: (f.severity != "error", f.t_start))[:shown]:
             colour = "red" if finding.severity == "error" else "yellow"
             when = "" if finding.t_end == 0 and finding.t_start == 0 else f"{finding.t_start:.3f}–{finding.t_end:.3f} s  "
-            console.print(f"    [{colour}]{finding.severity}[/] {when}{finding.message}", highlight=False)
+            console.print(f"    [{colour}]{finding.severity}[/] {when}{escape(finding.message)}", highlight=False)
         if len(group) > shown:
             console.print(f"    … and {len(group) - shown} more (--json lists them all)")
 
@@ -343,15 +344,18 @@ def simulate(
     behavior: Annotated[str | None, typer.Option("--behavior", "-b", help="run this behavior")] = None,
     duration: Annotated[float | None, typer.Option("--duration", help="seconds (default: the behavior + 1 s)")] = None,
     video: Annotated[Path | None, typer.Option("--video", help="film it: FILE.mp4 or FILE.gif")] = None,
+    scene: Annotated[Path | None, typer.Option("--scene", help="objects around the design: a scene file (YAML)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
 ) -> None:
     """Simulate a design (and a behavior) in MuJoCo: exit 0 when no error event, 1 otherwise."""
     from modcad.loading import load
     from modcad.sim import simulate as run_simulation
+    from modcad.sim.scene import load_scene
     from modcad.sim.video import check_video_path
 
     if video is not None:
         check_video_path(video)
+    props = load_scene(scene) if scene is not None else ()
     if duration is not None and not (0 < duration <= 3600):
         raise ModcadError(f"--duration must be a number of seconds between 0 and 3600, got {duration}")
     config = load(design)
@@ -364,7 +368,12 @@ def simulate(
     with Progress(transient=True, console=Console(stderr=True), disable=as_json) as bar:
         task = bar.add_task(f"simulating {config.name}", total=1.0)
         result = run_simulation(
-            config, behavior, duration=duration, video=video, progress=lambda done: bar.update(task, completed=done)
+            config,
+            behavior,
+            duration=duration,
+            video=video,
+            props=props,
+            progress=lambda done: bar.update(task, completed=done),
         )
     if as_json:
         print(json.dumps(result.to_json(), indent=2))
@@ -372,11 +381,16 @@ def simulate(
         verdict = "[bold green]valid[/]" if result.report.valid else "[bold red]not valid[/]"
         console.print(
             f"[bold]{config.name}[/]{' · ' + behavior if behavior else ''}: {verdict} — simulated "
-            f"{result.duration:g} s at {result.real_time_factor:.1f}× real time; travelled "
+            f"{result.duration:.2f} s at {result.real_time_factor:.1f}× real time; travelled "
             f"{result.travelled:.3f} m, turned {np.rad2deg(result.heading_change):.1f}°"
         )
+        for name, (start, end) in result.props.items():
+            console.print(
+                f"  {name} moved from ({', '.join(f'{v:.3f}' for v in start)}) to ({', '.join(f'{v:.3f}' for v in end)}) m",
+                highlight=False,
+            )
         for event in result.events:
-            console.print(f"  {event.time:7.3f} s  {event.kind:<13} {event.message}", highlight=False)
+            console.print(f"  {event.time:7.3f} s  {event.kind:<13} {escape(event.message)}", highlight=False)
         if not result.events:
             console.print("  no events")
     raise typer.Exit(0 if result.report.valid else 1)
@@ -437,12 +451,12 @@ def main() -> None:
     try:
         app()
     except ModcadError as exc:
-        Console(stderr=True, soft_wrap=True).print(f"[bold red]error:[/] {exc}", highlight=False, markup=True)
+        Console(stderr=True, soft_wrap=True).print(f"[bold red]error:[/] {escape(str(exc))}", highlight=False, markup=True)
         sys.exit(2)
     except OSError as exc:  # a file or folder named on the command line that cannot be read or written
         where = f"'{exc.filename}'" if exc.filename else "a file"
         Console(stderr=True, soft_wrap=True).print(
-            f"[bold red]error:[/] cannot use {where}: {exc.strerror or exc}", highlight=False, markup=True
+            f"[bold red]error:[/] cannot use {escape(where)}: {escape(str(exc.strerror or exc))}", highlight=False, markup=True
         )
         sys.exit(2)
 

@@ -142,3 +142,8 @@ def test_the_grammar_never_evaluates_python(pair: Configuration) -> None:
     error = _error(pair, "__import__('os').system('true')")
     assert "syntax error" in str(error)
     assert parse("series(a, b)").data == "call"
+
+
+def test_a_behavior_that_is_not_text_is_refused() -> None:
+    with pytest.raises(BehaviorError, match="a behavior is text in the behavior language, got NoneType"):
+        parse(None)  # type: ignore[arg-type]

@@ -9,7 +9,6 @@ import pytest
 import modcad.loading as loading
 from modcad.export.mjcf import mjcf_text, qpos_of
 from modcad.library import library_names
-from modcad.transforms import rigid_inverse
 
 
 @pytest.mark.parametrize("name", library_names())
@@ -28,14 +27,20 @@ def test_bodies_follow_modcads_kinematics(name: str) -> None:
             body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, module if li == 0 else f"{module}.{link}")
             np.testing.assert_allclose(data.xpos[body], links[m, li, :3, 3], atol=1e-9)
             np.testing.assert_allclose(data.xmat[body].reshape(3, 3), links[m, li, :3, :3], atol=1e-9)
-    for e in range(model.neq):  # each weld's relative pose is what the two bodies have in the default state
+    data.qpos[:] = qpos_of(config, model, config.default_state)
+    mujoco.mj_kinematics(model, data)
+    for e in range(model.neq):  # each weld holds in the default state: its two points meet, its rotation is theirs
         b1, b2 = model.eq_obj1id[e], model.eq_obj2id[e]
-        data.qpos[:] = qpos_of(config, model, config.default_state)
-        mujoco.mj_kinematics(model, data)
-        pose1, pose2 = np.eye(4), np.eye(4)
-        pose1[:3, :3], pose1[:3, 3] = data.xmat[b1].reshape(3, 3), data.xpos[b1]
-        pose2[:3, :3], pose2[:3, 3] = data.xmat[b2].reshape(3, 3), data.xpos[b2]
-        np.testing.assert_allclose((rigid_inverse(pose1) @ pose2)[:3, 3], model.eq_data[e, 3:6], atol=1e-9)
+        anchor, point, quat = model.eq_data[e, :3], model.eq_data[e, 3:6], model.eq_data[e, 6:10]
+        rotation1, rotation2 = data.xmat[b1].reshape(3, 3), data.xmat[b2].reshape(3, 3)
+        np.testing.assert_allclose(data.xpos[b1] + rotation1 @ point, data.xpos[b2] + rotation2 @ anchor, atol=1e-9)
+        relative = np.zeros(9)
+        mujoco.mju_quat2Mat(relative, quat)
+        np.testing.assert_allclose(rotation1.T @ rotation2, relative.reshape(3, 3), atol=1e-9)
+        # The weld point is the centre of face B, where the connector's load is read.
+        face = next(c for c in config.connections if model.eq(e).name == f"{c.face_a}={c.face_b}").face_b
+        module, face_name = face.rpartition(".")[::2]
+        np.testing.assert_allclose(anchor, config.module_type_of(module).face(face_name).position, atol=1e-12)
 
 
 def test_names_actuators_and_limits() -> None:

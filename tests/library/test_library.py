@@ -15,19 +15,27 @@ EXPECTED = {  # name: (order, modules)
     "chain3": (1, 3),
     "car": (2, 7),
     "grasper": (2, 9),
-    "puma": (2, 4),
+    "puma": (2, 5),
     "walkbot": (3, 18),
-    "backhoe": (3, 18),
-    "centaur": (4, 29),
+    "backhoe": (3, 19),
+    "centaur": (4, 24),
 }
 PARTS = {
     "chain3": {"m1": "module", "m2": "module", "m3": "module"},
     "car": {"column": "chain3", "fl": "module", "fr": "module", "rl": "module", "rr": "module"},
     "grasper": {"palm": "chain3", "f1": "chain3", "f2": "chain3"},
-    "puma": {"base": "module", "arm": "chain3"},
+    "puma": {"base": "module", "foot": "module", "arm": "chain3"},
     "walkbot": {"a": "grasper", "b": "grasper"},
     "backhoe": {"c1": "car", "c2": "car", "arm": "puma"},
-    "centaur": {"body": "walkbot", "t1": "module", "t2": "module", "g": "grasper"},
+    "centaur": {
+        "body": "walkbot",
+        "waist": "module",
+        "chest": "module",
+        "upper_left": "module",
+        "fore_left": "module",
+        "upper_right": "module",
+        "fore_right": "module",
+    },
 }
 
 
@@ -100,18 +108,19 @@ BEHAVIORS = {
     "puma": {"reach", "lift", "sweep"},
     "walkbot": {
         "stand",
-        "ready",
         "feet_level",
-        "step",
-        "walk",
-        "push",
-        "step_front_left",
-        "step_front_right",
+        "shift_forward",
         "step_rear_left",
+        "step_front_left",
+        "push",
         "step_rear_right",
+        "step_front_right",
+        "home",
+        "stride",
+        "walk",
     },
     "backhoe": {"drive", "turn", "scan", "patrol", "corner_scan", "square"},
-    "centaur": {"walk", "reach", "hold", "grasp", "lift", "release", "pick_and_carry"},
+    "centaur": {"hold", "lift", "turn_back", "turn_front", "lower", "release", "grasp", "pick_and_carry", "put_back"},
 }
 
 
@@ -145,5 +154,9 @@ def test_composed_behaviors_are_the_papers() -> None:
         loading.load("car").behaviors["square"]
         == "series(drive, turn_left, drive, turn_left, drive, turn_left, drive, turn_left)"
     )
-    walk = loading.load("centaur").behavior("walk")
-    assert walk.joints == {f"body.{leg}.m{i}.tilt" for leg in ("a.f1", "a.f2", "b.f1", "b.f2") for i in (1, 2, 3)}
+    # A composed design has the behaviors of its parts under their instance paths.
+    walk = loading.load("walkbot").behavior("walk")
+    assert loading.load("centaur").behavior("body.walk").joints == {f"body.{j}" for j in walk.joints}
+    legs = ("a.f1", "a.f2", "b.f1", "b.f2")
+    swings = {f"{palm}.left" for palm in ("a.palm.m1", "a.palm.m3", "b.palm.m1", "b.palm.m3")}
+    assert {f"{leg}.m{i}.tilt" for leg in legs for i in (1, 2, 3)} | swings == walk.joints  # hips, knees, ankles

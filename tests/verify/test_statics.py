@@ -116,3 +116,43 @@ def test_a_long_cantilever_is_overloaded(module: Configuration) -> None:
     assert "base.column.m3.tilt" in force and "base.column.m3.front : arm1.m1.back (0 deg)" in force
     assert force["base.column.m3.tilt"].data["fraction"] > 4
     assert "× its torque limit" in force["base.column.m3.tilt"].message
+
+
+def test_the_ground_shares_the_weight_like_a_body_on_springs() -> None:
+    """Four equal supports at (±1, ±1) and the centre of mass at (0.5, 0): the support is linear in
+    position, a + b·x, with 4a = W and 4b·1 = 0.5·W: 3W/8 under x = 1, W/8 under x = -1."""
+    from modcad.verify.force import ground_support
+
+    points = np.array([[[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]]])
+    touching = np.ones((1, 4), dtype=bool)
+    support = ground_support(points, touching, 8.0, np.array([[0.5, 0.0]]))
+    np.testing.assert_allclose(support, [[3.0, 3.0, 1.0, 1.0]])
+    # Over one end of a line of two supports, all on that one; a link the balance would pull down
+    # carries nothing and the rest balance alone.
+    line = np.array([[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]])
+    np.testing.assert_allclose(
+        ground_support(line[:, :2], np.ones((1, 2), dtype=bool), 6.0, np.array([[0.0, 0.0]])), [[6.0, 0.0]], atol=1e-9
+    )
+    np.testing.assert_allclose(ground_support(line, np.ones((1, 3), dtype=bool), 6.0, np.array([[0.1, 0.0]])).sum(), 6.0)
+    assert (ground_support(line, np.ones((1, 3), dtype=bool), 6.0, np.array([[0.1, 0.0]])) >= 0).all()
+    # Stiffness cannot change what the balance alone decides: two supports at x = ±1 under the centre
+    # of mass share equally, however soft one of them is. It decides only among more supports than the
+    # balance needs.
+    halves = ground_support(
+        np.array([[[1.0, 0.0], [-1.0, 0.0]]]), np.ones((1, 2), dtype=bool), 4.0, np.array([[0.0, 0.0]]), np.array([[1.0, 0.5]])
+    )
+    np.testing.assert_allclose(halves, [[2.0, 2.0]])
+    # Three in a row under the middle: the soft end carries less than the firm one.
+    soft = ground_support(line, np.ones((1, 3), dtype=bool), 6.0, np.array([[1.0, 0.0]]), np.array([[1.0, 1.0, 0.25]]))
+    assert soft[0, 2] < soft[0, 0] and soft.sum() == pytest.approx(6.0)
+
+
+def test_a_leg_standing_on_the_ground_loads_its_hip_with_its_share_of_the_weight() -> None:
+    """A walkbot standing: each foot carries a quarter of 18 modules; the hip connector holds that less
+    the leg's three modules, in shear: 18·w/4 - 3·w = 1.5·w = 8.21 N. Loads were once counted only on
+    sides that hang; a standing leg is loaded too."""
+    import modcad.loading as loading
+
+    report = verify(loading.load("walkbot"))
+    assert report.summary["worst_connector"]["name"].endswith(".m1.back (0 deg)")
+    assert report.summary["worst_connector"]["fraction_of_limit"] == pytest.approx(1.5 * MODULE * G / 40.0, abs=0.01)

@@ -50,6 +50,9 @@ class Interpreter:
         self._hold = state.copy()  # each joint's set-point when no action commands it
         self._ramp_start: dict[int, tuple[float, float]] = {}  # leaf index -> (time, angle) at start
         self._commander: dict[int, int] = {}  # joint -> leaf index
+        # joint -> (time, angle, rate, target): a position action that ended before its target goes on
+        # ramping there at its speed, as in the exact schedule
+        self._settling: dict[int, tuple[float, float, float, float]] = {}
         self._running: dict[int, tuple[Leaf, Command | None]] = {}
         self._sensed = state.copy()
         self._control = Control(behavior, name, self._on_start)
@@ -84,6 +87,7 @@ class Interpreter:
             if previous is not None and previous in self._running:
                 self._preempted.append((self._running[previous][0], leaf.start))
             self._commander[j] = leaf.index
+            self._settling.pop(j, None)
         self._running[leaf.index] = (leaf, command)
 
     def _held_setpoint(self, j: int) -> float | None:
@@ -97,20 +101,33 @@ class Interpreter:
     def preview(self, t: float) -> NDArray[np.float64]:
         """The set-points the running actions will ask for at ``t``, before anything new is sensed."""
         out = np.array(self._hold)
-        for j in self._commander:  # only the joints an action commands now ramp
+        for j in self._commander:  # the joints an action commands now ramp
             out[j] = self._setpoint_now(j, t)
+        for j in self._settling:  # and those whose action ended short of its target go on to it
+            out[j] = self._settling_setpoint(j, t)
         return out
+
+    def _settling_setpoint(self, j: int, t: float) -> float:
+        t0, q0, rate, target = self._settling[j]
+        q = q0 + rate * max(t - t0, 0.0)
+        return min(q, target) if rate > 0 else max(q, target)
 
     def _setpoint_now(self, j: int, t: float) -> float:
         """The set-point of joint ``j`` at ``t`` (its ramp if commanded, else its hold value)."""
         leaf_index = self._commander.get(j)
         if leaf_index is None or leaf_index not in self._running:
-            return float(self._hold[j])
+            return self._settling_setpoint(j, t) if j in self._settling else float(self._hold[j])
         leaf, command = self._running[leaf_index]
         assert command is not None
         t0, q0 = self._ramp_start[leaf_index]
         q = q0 + command.rate * max(t - t0, 0.0)
         return min(q, command.target) if command.rate > 0 else max(q, command.target)
+
+    @staticmethod
+    def _settling_ramp(t0: float, q0: float, rate: float, target: float, t: float) -> bool:
+        """Whether a ramp from ``q0`` at ``t0`` is still short of ``target`` at ``t``."""
+        q = q0 + rate * max(t - t0, 0.0)
+        return q < target if rate > 0 else q > target
 
     def _sensed_at(self, j: int, tau: float, t: float) -> float:
         """Joint ``j``'s sensed angle at ``tau`` in the last step, by linear interpolation."""
@@ -180,6 +197,9 @@ class Interpreter:
                         # Hold the last set-point; a velocity action stops where its joint is.
                         if leaf.node.mode == "position" and command is not None:
                             self._hold[j] = command.target
+                            t0, q0 = self._ramp_start[leaf.index]
+                            if command.rate != 0.0 and self._settling_ramp(t0, q0, command.rate, command.target, t):
+                                self._settling[j] = (t0, q0, command.rate, command.target)
                         else:
                             self._hold[j] = self._sensed_at(j, when, t)
                         del self._commander[j]

@@ -76,6 +76,8 @@ class Resolver(Protocol):
 
 def parse(text: str) -> Tree[Token]:
     """The syntax tree of a behavior text; a :class:`BehaviorError` says where and what was expected."""
+    if not isinstance(text, str):
+        raise BehaviorError(f"a behavior is text in the behavior language, got {type(text).__name__}", 1, 1)
     try:
         return _PARSER.parse(text)
     except UnexpectedInput as exc:

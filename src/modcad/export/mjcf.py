@@ -8,16 +8,35 @@ collision shapes (wheels with tyre friction, the rest with body friction), and e
 position actuator whose force range is the joint's torque limit. Contacts between two joined
 modules are excluded (they meet at the shared face). A ground plane is added.
 
-Settings (documented where they are chosen): timestep 3 ms with the implicit-fast integrator, which
-keeps the stiff position servos stable at this step (9 steps per servo period), 10 solver
-iterations; welds soften over ``solref`` 6 ms (two steps, MuJoCo's lower bound).
+Each weld holds body 1's point ``relpose[:3]`` on body 2's point ``anchor``, both the centre of the
+joined faces, so its constraint wrench is the connector's load at the face (see
+:meth:`modcad.sim.runner.Simulation.weld_loads`). Scene objects (:mod:`modcad.sim.scene`) are
+added as boxes, fixed or free.
+
+Settings, and why:
+
+- Timestep 3 ms with the implicit-fast integrator: 9 steps per period of the stiffest servo
+  (100 N·m/rad on 0.002 kg·m² of armature, 28 ms). Measured against 2 ms and 4 ms steps the runs
+  agree (the walkbot's walk ends 9.0 / 9.0 / 9.2 cm ahead, the car's drive 32.7 / 32.5 / 32.6 cm,
+  the centaur's box at the same place to 1 mm), and 2 ms costs twice the time (the centaur's
+  pick_and_carry at 6× real time instead of 13×).
+- Newton solver, 10 iterations (5 line-search): a step converges in one or two iterations when
+  nothing hits; the cap only matters in collisions.
+- Welds: ``solref`` 6 ms (two steps, MuJoCo's lower bound) and ``solimp`` 0.99–0.999. MuJoCo's soft
+  constraints are as stiff as the bodies they join are heavy, and a module's parts are light: with
+  the default impedance (0.9–0.95) a weld bent 2–3° under the centaur's torso (about 40 N·m/rad)
+  and the torso fell over on servos that could hold it. At 0.999 a weld bends 0.1°.
+- Position servos without damping gain: the joints' own damping and armature are enough at these
+  steps, and a derivative gain costs torque whenever a joint moves (a car's wheels then reach only
+  60% of their speed).
 """
 
 from __future__ import annotations
 
 import itertools
 import xml.etree.ElementTree as ET
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,6 +44,9 @@ from numpy.typing import NDArray
 from modcad.configuration.configuration import Configuration
 from modcad.modules.inertia import link_mass_properties
 from modcad.transforms import joining_transform, rigid_inverse
+
+if TYPE_CHECKING:
+    from modcad.sim.scene import Prop
 
 TIMESTEP = 0.003  # s: 9 steps per period of the stiffest servo (100 N·m/rad on 0.002 kg·m² of armature: 28 ms)
 SOLVER_ITERATIONS = 10  # Newton iterations a step; the servos and welds converge in a few
@@ -50,7 +72,7 @@ def _pose(element: ET.Element, transform: NDArray[np.float64]) -> None:
     element.set("quat", _numbers(_quat(transform[:3, :3])))
 
 
-def mjcf_element(config: Configuration) -> ET.Element:
+def mjcf_element(config: Configuration, props: Sequence[Prop] = ()) -> ET.Element:
     root = ET.Element("mujoco", model=config.name)
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
     ET.SubElement(
@@ -64,7 +86,7 @@ def mjcf_element(config: Configuration) -> ET.Element:
     )
     default = ET.SubElement(root, "default")
     ET.SubElement(default, "joint", damping=str(JOINT_DAMPING), armature=str(ARMATURE))
-    ET.SubElement(default, "equality", solref="0.006 1")  # a weld's time constant: at least 2 steps
+    ET.SubElement(default, "equality", solref="0.006 1", solimp="0.99 0.999 0.001 0.5 2")  # stiff welds: see above
     asset = ET.SubElement(root, "asset")
     ET.SubElement(
         asset,
@@ -82,6 +104,19 @@ def mjcf_element(config: Configuration) -> ET.Element:
     ET.SubElement(world, "light", pos="0 0 3", dir="0 0 -1", directional="true")
     # The ground: a checker of 0.1 m squares (one module pitch), so motion shows in videos.
     ET.SubElement(world, "geom", name="ground", type="plane", size="0 0 0.05", friction="1 0.005 0.0001", material="grid")
+    for prop in props:  # objects of a scene: fixed ones belong to the world, the rest move freely
+        geom_attributes = {
+            "type": "box",
+            "size": _numbers(np.asarray(prop.size) / 2),
+            "friction": f"{prop.friction:g} 0.005 0.0001",
+            "rgba": _numbers(prop.rgba),
+        }
+        if prop.fixed:
+            ET.SubElement(world, "geom", attrib={"name": f"prop:{prop.name}", "pos": _numbers(prop.position)} | geom_attributes)
+        else:
+            body = ET.SubElement(world, "body", name=f"prop:{prop.name}", pos=_numbers(prop.position))
+            ET.SubElement(body, "freejoint", name=f"prop:{prop.name}.free")
+            ET.SubElement(body, "geom", attrib={"name": f"prop:{prop.name}", "mass": f"{prop.mass:g}"} | geom_attributes)
     solution = config.kinematics.solve(np.atleast_2d(config.default_state))
     actuators = ET.SubElement(root, "actuator")
     for m, (module, module_type) in enumerate(zip(config.modules, config.module_types, strict=True)):
@@ -116,16 +151,16 @@ def mjcf_element(config: Configuration) -> ET.Element:
                         forcerange=f"{-torque:g} {torque:g}",
                     )
             bodies[link.name] = body
-            props = link_mass_properties(link)
-            values, vectors = np.linalg.eigh(props.inertia)
+            mass_props = link_mass_properties(link)
+            values, vectors = np.linalg.eigh(mass_props.inertia)
             if np.linalg.det(vectors) < 0:
                 vectors[:, 0] *= -1
             ET.SubElement(
                 body,
                 "inertial",
-                pos=_numbers(props.centre_of_mass),
+                pos=_numbers(mass_props.centre_of_mass),
                 quat=_numbers(_quat(vectors)),
-                mass=f"{props.mass:.10g}",
+                mass=f"{mass_props.mass:.10g}",
                 diaginertia=_numbers(np.maximum(values, 1e-9)),
             )
             friction = module_type.spec.friction.tyre.value if link.name in tyre else module_type.spec.friction.body.value
@@ -163,7 +198,13 @@ def mjcf_element(config: Configuration) -> ET.Element:
             body1=link_name(ma, face_a.link),
             body2=link_name(mb, face_b.link),
         )
-        weld.set("relpose", _numbers(np.concatenate([relative[:3, 3], _quat(relative[:3, :3])])))
+        # The weld point is the faces' common centre, so the constraint wrench is the connector's
+        # load. MuJoCo holds body 1's point ``relpose[:3]`` on body 2's point ``anchor`` and the two
+        # bodies at the relative rotation ``relpose[3:]``.
+        anchor = np.asarray(face_b.position, dtype=float)
+        weld.set("anchor", _numbers(anchor))
+        point = relative[:3, :3] @ anchor + relative[:3, 3]
+        weld.set("relpose", _numbers(np.concatenate([point, _quat(relative[:3, :3])])))
         for la, lb in itertools.product(ta.link_names, tb.link_names):
             ET.SubElement(contact, "exclude", body1=link_name(ma, la), body2=link_name(mb, lb))
     return root
@@ -177,9 +218,9 @@ def _link_names(config: Configuration) -> Callable[[str, str], str]:
     return name
 
 
-def mjcf_text(config: Configuration) -> str:
-    """The configuration as MJCF text, in its default state."""
-    element = mjcf_element(config)
+def mjcf_text(config: Configuration, props: Sequence[Prop] = ()) -> str:
+    """The configuration as MJCF text, in its default state (with the objects of a scene, if any)."""
+    element = mjcf_element(config, props)
     element.insert(
         0, ET.Comment(f" MJCF of modcad design '{config.name}': {config.module_count} modules, one weld a connection ")
     )

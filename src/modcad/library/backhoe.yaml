@@ -7,7 +7,7 @@ parts:
   arm: puma
 connections:
 - [c1.column.m3.front, c2.column.m1.back, 0]
-- [c2.column.m3.front, arm.base.back, 0]
+- [c2.column.m3.front, arm.foot.back, 0]
 root: c1.column.m2
 behaviors:
   drive: parallel(c1.drive, c2.drive)

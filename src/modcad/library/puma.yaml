@@ -1,11 +1,13 @@
 modcad: 1
 name: puma
-description: An arm in the manner of the PUMA robot, a base module that turns the waist and a chain3 of shoulder, elbow and wrist, leaning back over its base.
+description: An arm in the manner of the PUMA robot, a base module that turns the waist and a chain3 of shoulder, elbow and wrist, leaning back over a foot module behind the base (a single module would stand on its two wheels, a line, and roll over).
 parts:
   base: module
+  foot: module
   arm: chain3
 connections:
 - [base.front, arm.m1.back, 0]
+- [base.back, foot.front, 0]
 root: base
 state:
   base.tilt: 90deg

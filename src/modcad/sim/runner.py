@@ -10,18 +10,21 @@ Events:
   does not count; a broken weld is switched off and the parts really separate.
 - *tracking*: a joint whose actuator is saturated while it is more than :data:`TRACKING_ERROR`
   from its set-point for longer than :data:`TRACKING_TIME`.
-- *fall*: the root module tips more than :data:`FALL_ANGLE` from upright.
-- *collision*: two modules that are not joined touch with more than 1 mm penetration.
+- *fall*: the root module tips more than :data:`FALL_ANGLE` from its starting attitude (the design has
+  left its stance and come to rest on other parts, or not at all).
+- *collision*: two modules that are not joined are in contact in MuJoCo while the behavior drives
+  them into each other: their shapes overlap at the set-points (modcad's exact check, the one
+  ``verify`` uses). Modules built face to face that press a little under load are not a collision.
 """
 
 from __future__ import annotations
 
 import math
 import time as wallclock
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import mujoco
 import numpy as np
@@ -31,14 +34,21 @@ from modcad.behavior.interpreter import Interpreter
 from modcad.behavior.nodes import Named, Node
 from modcad.configuration.configuration import Configuration
 from modcad.export.mjcf import mjcf_text, qpos_of
+from modcad.sim.scene import Prop
 from modcad.verify.report import Finding, Report
+
+if TYPE_CHECKING:
+    from modcad.verify.collision import CollisionModel
 
 Array = NDArray[np.float64]
 LOAD_SMOOTHING = 0.02  # s: time constant of the low-pass filter on connector loads
 TRACKING_ERROR = math.radians(5.0)
 TRACKING_TIME = 0.3  # s
-FALL_ANGLE = math.radians(60.0)
-PENETRATION = 1e-3  # m
+FALL_ANGLE = math.radians(30.0)  # from the root's starting attitude: a walking gait rocks by a few degrees
+PENETRATION = 3e-4  # m: MuJoCo contact this deep between two modules is checked against the set-points
+OVERLAP_CHECK_PERIOD = 0.05  # s: at most this often
+SETTLE_TIME = 0.2  # s: gravity ramps up over the first three quarters of it before the run starts
+_EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)  # a plain int: comparing arrays with the enum is slow
 CONTROL_PERIOD = 0.01  # s: set-points, connector loads and events are updated every 10 ms (a module's control loop)
 
 
@@ -69,15 +79,22 @@ class SimulationResult:
     duration: float
     events: tuple[Event, ...]
     travelled: float  # m, how far the root module's centre moved on the ground plane
+    displacement: Array  # m, where the root's centre ended, in the root's starting frame (+y: the SMORES front)
     heading_change: float  # rad, how much the root module turned about the vertical
     real_time_factor: float
     report: Report
+    props: dict[str, tuple[Array, Array]] = field(default_factory=dict)  # each moving prop's start and end centre
 
     def to_json(self) -> dict[str, Any]:
         return self.report.to_json() | {
             "events": [e.to_json() for e in self.events],
+            "props": {
+                name: {"start_m": np.round(start, 4).tolist(), "end_m": np.round(end, 4).tolist()}
+                for name, (start, end) in self.props.items()
+            },
             "duration": round(self.duration, 4),
             "travelled_m": round(self.travelled, 4),
+            "displacement_m": np.round(self.displacement, 4).tolist(),
             "heading_change_deg": round(math.degrees(self.heading_change), 2),
             "real_time_factor": round(self.real_time_factor, 2),
         }
@@ -86,9 +103,10 @@ class SimulationResult:
 class Simulation:
     """One MuJoCo model of a configuration, ready to run from its default state."""
 
-    def __init__(self, config: Configuration) -> None:
+    def __init__(self, config: Configuration, props: Sequence[Prop] = ()) -> None:
         self.config = config
-        self.model = mujoco.MjModel.from_xml_string(mjcf_text(config))
+        self.props = tuple(props)
+        self.model = mujoco.MjModel.from_xml_string(mjcf_text(config, self.props))
         self.data = mujoco.MjData(self.model)
         m = self.model
         name2id = mujoco.mj_name2id
@@ -117,6 +135,22 @@ class Simulation:
         self._weld_normals = np.array([w[2] for w in self.welds]).reshape(-1, 3)
         self.geom_module = np.array([self._module_of_body(int(b)) for b in m.geom_bodyid])
         self.joined = {frozenset((c.face_a.rpartition(".")[0], c.face_b.rpartition(".")[0])) for c in config.connections}
+        self._collision_model: CollisionModel | None = None
+        self.prop_bodies = {p.name: name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"prop:{p.name}") for p in self.props if not p.fixed}
+
+    def overlapping(self, state: Array) -> set[frozenset[str]]:
+        """The module pairs whose shapes overlap (beyond touching) in ``state``, by modcad's exact check."""
+        if self._collision_model is None:
+            from modcad.verify.collision import CollisionModel
+
+            self._collision_model = CollisionModel(self.config)
+        _, i, j, hit, _, _ = self._collision_model.check_states(np.atleast_2d(state))
+        modules = self.config.modules
+        return {frozenset((modules[a], modules[b])) for a, b in zip(i[hit], j[hit])}
+
+    def prop_positions(self) -> dict[str, Array]:
+        """Where each moving prop's centre is now."""
+        return {name: np.array(self.data.xpos[body]) for name, body in self.prop_bodies.items()}
 
     def _module_of_body(self, body: int) -> str:
         name = self.model.body(body).name
@@ -132,6 +166,21 @@ class Simulation:
         self.data.ctrl[self.actuators] = state
         mujoco.mj_forward(self.model, self.data)
 
+    def settle(self) -> None:
+        """Set the design down gently: gravity ramps up over :data:`SETTLE_TIME`, then the clock restarts at 0.
+
+        A design placed exactly on the ground and let go at once under full gravity rings on its soft
+        contacts and welds; a real robot is put down by hand. Nothing is recorded while it settles.
+        """
+        m, d = self.model, self.data
+        gravity = np.array(m.opt.gravity)
+        steps = int(round(SETTLE_TIME / m.opt.timestep))
+        for step in range(steps):
+            m.opt.gravity[:] = gravity * min(1.0, (step + 1) / (0.75 * steps))
+            mujoco.mj_step(m, d)
+        m.opt.gravity[:] = gravity
+        d.time = 0.0
+
     def joint_angles(self) -> Array:
         return np.array(self.data.qpos[self.joint_qpos])
 
@@ -139,17 +188,20 @@ class Simulation:
         """(welds, 3): pull along face A's normal, shear, bending, from the constraint wrench now.
 
         MuJoCo lays out each active weld's six constraint rows together (force, then torque, in the
-        world frame), welds in order; a switched-off weld has none and reads as unloaded.
+        world frame, at the weld's anchor: the centre of face B), welds in order; a switched-off weld
+        has none and reads as unloaded.
         """
         d, m = self.data, self.model
         out = np.zeros((m.neq, 3))
-        rows = np.flatnonzero(d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+        rows = np.flatnonzero(d.efc_type[: d.nefc] == _EQUALITY)
         if rows.size == 0:
             return out
         welds = d.efc_id[rows][::6]
         wrench = d.efc_force[rows].reshape(-1, 6)
         normals = np.einsum("kij,kj->ki", d.xmat[self._weld_bodies[welds]].reshape(-1, 3, 3), self._weld_normals[welds])
-        force, torque = wrench[:, :3], wrench[:, 3:]
+        # The rotational rows act on half the relative rotation vector (a quaternion's vector
+        # part), so their force is twice the torque (torquescale 1).
+        force, torque = wrench[:, :3], 0.5 * wrench[:, 3:]
         along = np.einsum("ki,ki->k", force, normals)
         twist = np.einsum("ki,ki->k", torque, normals)
         out[welds, 0] = along
@@ -169,6 +221,7 @@ class Simulation:
         """Simulate for ``duration`` seconds (default: the behavior's length plus 1 s to settle)."""
         config, m, d = self.config, self.model, self.data
         self.reset()
+        self.settle()
         interpreter = Interpreter(config, behavior, name=name or "behavior") if behavior is not None else None
         if duration is None:
             from modcad.behavior.schedule import execute
@@ -176,56 +229,50 @@ class Simulation:
             duration = (execute(config, behavior).settled if behavior is not None else 0.0) + 1.0
         events: list[Event] = []
         smoothed = np.zeros((m.neq, 3))
-        broken: set[int] = set()
         struggling = np.zeros(config.joint_count)  # how long each joint has been saturated and off
         reported_tracking: set[int] = set()
         touching: set[frozenset[str]] = set()
+        next_overlap_check = 0.0
         fallen = False
         start_pose = d.xpos[self.root_body].copy(), d.xmat[self.root_body].reshape(3, 3).copy()
+        props_start = self.prop_positions()
         steps = int(math.ceil(duration / m.opt.timestep))
         every = max(1, round(CONTROL_PERIOD / m.opt.timestep))
         period = every * m.opt.timestep
         alpha = period / (LOAD_SMOOTHING + period)
+        target = np.array(d.ctrl[self.actuators])
         started = wallclock.perf_counter()
-        for step in range(steps):
+        limits = np.array([w[3:] for w in self.welds]).reshape(-1, 3)
+        kinds = ("pull", "shear", "bending")
+        intact = np.ones(m.neq, dtype=bool)
+        periods = int(math.ceil(steps / every))
+        for period_index in range(periods):
             t = d.time
-            control_step = step % every == 0
-            if control_step and interpreter is not None and not interpreter.done:
-                d.ctrl[self.actuators] = interpreter.setpoints(t, self.joint_angles())
-            mujoco.mj_step(m, d)
-            if not control_step:
-                if on_step is not None:
-                    on_step(self)
-                continue
+            if interpreter is not None and not interpreter.done:
+                d.ctrl[self.actuators] = target = interpreter.setpoints(t, self.joint_angles())
+            mujoco.mj_step(m, d, nstep=min(every, steps - period_index * every))
             # Connectors.
             smoothed += alpha * (self.weld_loads() - smoothed)
-            for e, (connection, _, _, pull_limit, shear_limit, bend_limit) in enumerate(self.welds):
-                if e in broken:
-                    continue
-                pull, shear, bend = smoothed[e]
-                ratios = {"pull": max(pull, 0.0) / pull_limit, "shear": shear / shear_limit, "bending": bend / bend_limit}
-                worst = max(ratios, key=ratios.__getitem__)
-                if ratios[worst] > 1.0:
-                    broken.add(e)
-                    d.eq_active[e] = 0
-                    events.append(
-                        Event(
-                            "disconnection",
-                            d.time,
-                            f"connector {connection} broke at {d.time:.3f} s: {worst} "
-                            f"{smoothed[e][list(ratios).index(worst)]:.2f} "
-                            f"({'N·m' if worst == 'bending' else 'N'}), {ratios[worst]:.2f}× its limit",
-                            modules=(connection.face_a.rpartition(".")[0], connection.face_b.rpartition(".")[0]),
-                            data={
-                                "load": float(smoothed[e][list(ratios).index(worst)]),
-                                "kind": worst,
-                                "limit": [pull_limit, shear_limit, bend_limit][list(ratios).index(worst)],
-                            },
-                        )
+            ratios = np.maximum(smoothed, [0.0, -np.inf, -np.inf]) / limits
+            for e in np.flatnonzero(intact & (ratios.max(axis=1, initial=0.0) > 1.0)):
+                connection = self.welds[e][0]
+                k = int(np.argmax(ratios[e]))
+                intact[e] = False
+                d.eq_active[e] = 0
+                unit = "N·m" if kinds[k] == "bending" else "N"
+                events.append(
+                    Event(
+                        "disconnection",
+                        d.time,
+                        f"connector {connection} broke at {d.time:.3f} s: {kinds[k]} {smoothed[e, k]:.2f} ({unit}), "
+                        f"{ratios[e, k]:.2f}× its limit",
+                        modules=(connection.face_a.rpartition(".")[0], connection.face_b.rpartition(".")[0]),
+                        data={"load": float(smoothed[e, k]), "kind": kinds[k], "limit": float(limits[e, k])},
                     )
+                )
             # Actuators.
             force = np.abs(d.actuator_force[self.actuators])
-            error = np.abs(self.joint_angles() - d.ctrl[self.actuators])
+            error = np.abs(self.joint_angles() - target)
             bad = (force >= 0.98 * self.force_limit) & (error > TRACKING_ERROR)
             struggling = np.where(bad, struggling + period, 0.0)
             for j in np.flatnonzero(struggling > TRACKING_TIME):
@@ -245,33 +292,47 @@ class Simulation:
                     )
             # Falling over.
             up = d.xmat[self.root_body].reshape(3, 3)[:, 2]
-            if not fallen and math.acos(min(1.0, max(-1.0, float(up[2])))) > FALL_ANGLE:
+            if not fallen and math.acos(min(1.0, max(-1.0, float(up @ start_pose[1][:, 2])))) > FALL_ANGLE:
                 fallen = True
                 events.append(
                     Event(
                         "fall",
                         d.time,
-                        f"the design fell: its root {config.root} tipped past {math.degrees(FALL_ANGLE):.0f}° at {d.time:.3f} s",
+                        f"the design fell: its root {config.root} tipped more than {math.degrees(FALL_ANGLE):.0f}° "
+                        f"from its start at {d.time:.3f} s",
                         modules=(config.root,),
                     )
                 )
-            # Parts that should not touch.
+            # Parts that should not touch: in contact in MuJoCo while the behavior drives them into each
+            # other (their shapes overlap at the set-points, by modcad's exact check). Neighbours built
+            # face to face press a little where a loaded servo sags; that is contact, not a collision.
             deep = np.flatnonzero(d.contact.dist[: d.ncon] < -PENETRATION) if d.ncon else ()
-            for k in deep:
-                a, b = self.geom_module[d.contact.geom1[k]], self.geom_module[d.contact.geom2[k]]
+            pressed = set()
+            for contact in deep:
+                a, b = self.geom_module[d.contact.geom1[contact]], self.geom_module[d.contact.geom2[contact]]
                 pair = frozenset((a, b))
                 if a and b and a != b and pair not in self.joined and pair not in touching:
+                    pressed.add(pair)
+            if pressed and d.time >= next_overlap_check:
+                next_overlap_check = d.time + OVERLAP_CHECK_PERIOD
+                for pair in sorted(pressed & self.overlapping(target), key=sorted):
                     touching.add(pair)
                     events.append(
-                        Event("collision", d.time, f"modules {a} and {b} collide at {d.time:.3f} s", modules=tuple(sorted(pair)))
+                        Event(
+                            "collision",
+                            d.time,
+                            f"modules {' and '.join(sorted(pair))} collide at {d.time:.3f} s",
+                            modules=tuple(sorted(pair)),
+                        )
                     )
             if on_step is not None:
                 on_step(self)
-            if progress is not None and step % (50 * every) == 0:
-                progress(step / steps)
+            if progress is not None and period_index % 50 == 0:
+                progress(period_index / periods)
         wall = wallclock.perf_counter() - started
         end_position, end_rotation = d.xpos[self.root_body], d.xmat[self.root_body].reshape(3, 3)
         travelled = float(np.linalg.norm((end_position - start_pose[0])[:2]))
+        displacement = start_pose[1].T @ (end_position - start_pose[0])
         heading = _heading(end_rotation) - _heading(start_pose[1])
         heading = (heading + math.pi) % (2 * math.pi) - math.pi
         findings = tuple(
@@ -295,8 +356,18 @@ class Simulation:
             findings,
             f"simulated {duration:g} s in MuJoCo at {m.opt.timestep * 1000:g} ms steps",
         )
+        end_props = self.prop_positions()
         return SimulationResult(
-            config.name, name, duration, tuple(events), travelled, heading, duration / max(wall, 1e-9), report
+            config.name,
+            name,
+            duration,
+            tuple(events),
+            travelled,
+            displacement,
+            heading,
+            duration / max(wall, 1e-9),
+            report,
+            {p: (props_start[p], end_props[p]) for p in props_start},
         )
 
 
@@ -313,11 +384,12 @@ def simulate(
     duration: float | None = None,
     progress: Callable[[float], None] | None = None,
     video: Path | None = None,
+    props: Sequence[Prop] = (),
 ) -> SimulationResult:
-    """Simulate ``config`` (running ``behavior`` if given) and report its events; optionally film it."""
+    """Simulate ``config`` (running ``behavior`` if given, among ``props``) and report its events; optionally film it."""
     node = config.behavior(behavior) if isinstance(behavior, str) else behavior
     name = behavior if isinstance(behavior, str) else (node.name if isinstance(node, Named) else None)
-    simulation = Simulation(config)
+    simulation = Simulation(config, props)
     if video is None:
         return simulation.run(node, name=name, duration=duration, progress=progress)
     from modcad.sim.video import VideoRecorder

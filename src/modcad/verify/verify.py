@@ -25,7 +25,7 @@ from modcad.verify import checks
 from modcad.verify.collision import CollisionModel, collision_findings_for_run, collision_findings_for_state
 from modcad.verify.force import LoadModel, Loads
 from modcad.verify.report import Finding, Report, Severity
-from modcad.verify.stability import Contacts, contacts, support
+from modcad.verify.stability import CONTACT_TOLERANCE, Contacts, contacts, support
 
 Array = NDArray[np.float64]
 Progress = Callable[[str, float], None]
@@ -94,7 +94,7 @@ def _verify_state(config: Configuration, state: Array) -> Report:
     stable = support(config, solution, found=found)
     margin, kind = float(stable.margin[0]), str(stable.kind[0])
     findings += _stability_state(margin, kind)
-    loads = load_model.loads(solution, _link_contact(config, found))
+    loads = load_model.loads(solution, *_link_contact(config, found))
     findings += _load_findings(loads, np.zeros(1))
     summary = {"stability_margin_m": round(margin, 6), "support": kind} | _worst_loads(loads)
     return Report(config.name, config.module_count, config.order, None, tuple(findings), "", summary)
@@ -124,17 +124,26 @@ def _stability_state(margin: float, kind: str) -> list[Finding]:
     return []
 
 
-def _link_contact(config: Configuration, found: Contacts) -> NDArray[np.bool_]:
-    """Which links touch the ground, (N, links of the design) in modules × links order."""
+def _link_contact(config: Configuration, found: Contacts) -> tuple[NDArray[np.bool_], Array, Array]:
+    """Which links touch the ground, (N, links of the design) in modules × links order; where (the
+    mean of each touching link's contact points, (N, links, 3)); and how firmly (N, links)."""
     points, owners, touching = found.points, found.owners, found.touching
     table = config.kinematics.shapes
     offsets = np.concatenate([[0], np.cumsum([len(t.link_names) for t in config.module_types])])
     owner_link = table.owner_link if table.owner_link is not None else table.link
     global_link = offsets[table.module[owners]] + owner_link[owners]
-    out = np.zeros((points.shape[0], int(offsets[-1])), dtype=bool)
-    rows, cols = np.nonzero(touching)
-    out[rows, global_link[cols]] = True
-    return out
+    n, links = points.shape[0], int(offsets[-1])
+    count = np.zeros((n, links))
+    total = np.zeros((n, links, 3))
+    np.add.at(count.T, global_link, touching.T.astype(float))  # by link, summing a link's points
+    np.add.at(total.transpose(1, 0, 2), global_link, (touching[..., None] * points).transpose(1, 0, 2))
+    contact = count > 0
+    point = total / np.maximum(count, 1.0)[..., None]
+    # How firmly each link stands: 1 on the lowest point, down to 0 at the edge of the contact tolerance.
+    height = np.where(contact, point[..., 2], np.inf)
+    height = height - height.min(axis=1, keepdims=True)
+    stiffness = np.where(contact, np.clip(1.0 - height / CONTACT_TOLERANCE, 0.01, 1.0), 0.0)
+    return contact, point, stiffness
 
 
 def _load_findings(loads: Loads, times: Array) -> list[Finding]:
@@ -146,17 +155,23 @@ def _load_findings(loads: Loads, times: Array) -> list[Finding]:
             value = float(fraction[worst])
             severity: Severity = "error" if value > 1.0 else "warning"
             detail = loads.detail[worst, c]
+            hangs = detail[3] > 0
+            load = f"{detail[3]:.2f} kg hanging from it" if hangs else "the weight between its supports on the ground"
             if cut.kind == "connector":
                 what = (
-                    f"connector {cut.name} carries {detail[3]:.2f} kg hanging from it: pull {max(detail[0], 0):.1f} N, "
+                    f"connector {cut.name} carries {load}: pull {max(detail[0], 0):.1f} N, "
                     f"shear {detail[1]:.1f} N, bending {detail[2]:.2f} N·m, {value:.2f}× its limit"
                 )
             else:
-                what = (
-                    f"joint {cut.name} must hold {detail[0]:.2f} N·m ({detail[3]:.2f} kg hanging), {value:.2f}× its torque limit"
-                )
+                held = f" ({detail[3]:.2f} kg hanging)" if hangs else " (standing on both sides)"
+                what = f"joint {cut.name} must hold {detail[0]:.2f} N·m{held}, {value:.2f}× its torque limit"
             when = f" from {times[start]:.3f} s to {times[end]:.3f} s" if len(times) > 1 else ""
-            advice = "support that side on the ground or make it shorter/lighter" if value > 1 else "close to its limit"
+            if value <= 1:
+                advice = "close to its limit"
+            elif hangs:
+                advice = "support that side on the ground or make it shorter/lighter"
+            else:
+                advice = "lighten the design, add supports, or bring the supports under the load"
             out.append(
                 Finding(
                     "force",
@@ -221,7 +236,7 @@ def _verify_run(
         found = contacts(config, solution)
         stable = support(config, solution, found=found)
         margins[chunk], kinds[chunk] = stable.margin, stable.kind
-        loads = load_model.loads(solution, _link_contact(config, found))
+        loads = load_model.loads(solution, *_link_contact(config, found))
         fractions.append(loads.fraction)
         details.append(loads.detail)
         if start_offset is None:
