@@ -9,11 +9,15 @@ across it, bending moment across it); a joint with its torque limit (the
 moment about its axis). A side with no ground contact hangs from the cut.
 
 How the ground shares the weight between several supports is statically
-indeterminate. It is taken as a rigid body resting on springs, one per
-touching link: each link's support force is linear in its position on the
-ground (a + b·x + c·y), which is the least-squares solution of the balance of
-force and moments; links that this would pull down carry nothing and the
-rest are solved again. A link within the contact tolerance but above the
+indeterminate. Each module that touches the ground first stands on its own
+touching links (balancing its own weight and moments there, as far as they
+can); the rest (parts off the ground, and the moments) is shared as
+by a rigid body resting on springs, one per touching link: a correction
+linear in position on the ground (a + b·x + c·y), the least-squares solution
+of the balance of force and moments; links that this would pull down carry
+nothing and the rest are solved again. (Without the first step a chain of
+1,000 modules lying flat came out overloaded: a rigid body is the wrong
+picture of something 100 m long.) A link within the contact tolerance but above the
 lowest point is a softer spring, in proportion to how far it is inside the
 tolerance, so a foot that comes down takes its load gradually. For a design standing on its feet this is what a
 physics engine gives within a few percent (the walkbot's hips: 8.2 N of
@@ -202,7 +206,8 @@ class LoadModel:
         com = np.einsum("nlij,lj->nli", poses[..., :3, :3], local_com) + poses[..., :3, 3]
         total_mass = float(masses.sum())
         design_com = np.einsum("l,nli->ni", masses, com) / total_mass
-        support = ground_support(contact_point[..., :2], link_contact, total_mass * GRAVITY, design_com[:, :2], stiffness)
+        local = self._standing_alone(contact_point[..., :2], link_contact, stiffness, com[..., :2])
+        support = ground_support(contact_point[..., :2], link_contact, total_mass * GRAVITY, design_com[:, :2], stiffness, local)
         # Each link's vertical force (up positive: its support less its weight) and its first moment.
         force = support - masses[None] * GRAVITY  # (N, links)
         first_moment = support[..., None] * contact_point[..., :2] - (masses[None, :, None] * GRAVITY) * com[..., :2]
@@ -259,6 +264,26 @@ class LoadModel:
         )
         return Loads(self.cuts, fraction, detail)
 
+    def _standing_alone(self, points: Array, touching: NDArray[np.bool_], stiffness: Array | None, com: Array) -> Array:
+        """Each module's weight on its own touching links, balancing its own moments where it can, (N, links)."""
+        masses, _ = self._mass
+        starts = self.offset[:-1]
+        counts = np.diff(self.offset)
+        firm = np.where(touching, 1.0 if stiffness is None else stiffness, 0.0)
+        module_mass = np.add.reduceat(masses, starts)
+        module_com = np.add.reduceat(masses[None, :, None] * com, starts, axis=1) / module_mass[None, :, None]
+        relative = points - np.repeat(module_com, counts, axis=1)
+        basis = np.concatenate([np.ones(relative.shape[:2] + (1,)), relative], axis=2)  # (N, links, 3)
+        gram = np.add.reduceat(np.einsum("nl,nli,nlj->nlij", firm, basis, basis), starts, axis=1)  # (N, modules, 3, 3)
+        target = np.zeros(gram.shape[:3])
+        target[..., 0] = module_mass * GRAVITY
+        coefficients = np.einsum("nmij,nmj->nmi", np.linalg.pinv(gram, hermitian=True), target)
+        own = np.maximum(firm * np.einsum("nli,nli->nl", basis, np.repeat(coefficients, counts, axis=1)), 0.0)
+        # Where clipping a pull left a module short, scale its share back to its weight.
+        held = np.add.reduceat(own, starts, axis=1)
+        scale = np.where(held > 0, module_mass * GRAVITY / np.maximum(held, 1e-300), 0.0)
+        return own * np.repeat(scale, counts, axis=1)
+
     @cached_property
     def _cut_arrays(self) -> dict[str, NDArray]:  # type: ignore[type-arg]
         cuts = self.cuts
@@ -289,19 +314,27 @@ class LoadModel:
 
 
 def ground_support(
-    points: Array, touching: NDArray[np.bool_], weight: float, centre: Array, stiffness: Array | None = None
+    points: Array,
+    touching: NDArray[np.bool_],
+    weight: float,
+    centre: Array,
+    stiffness: Array | None = None,
+    local: Array | None = None,
 ) -> Array:
     """How the ground shares ``weight`` among touching links, (N, links) in newtons.
 
     ``points`` (N, links, 2) are where the links touch, ``centre`` (N, 2) the centre of mass over the
-    ground. The design is a rigid body on springs of stiffness kᵢ (``stiffness``, default 1): the
-    support of link i is kᵢ·(a + b·xᵢ + c·yᵢ), the forces of least Σ fᵢ²/kᵢ that balance the weight
-    and its moments. A link this would pull down is let go (the most negative one at a time) and the
-    rest solved again. With the centre of mass outside the support polygon no balance exists; the
-    forces then lean on the nearest edge.
+    ground. Each link first carries ``local`` (N, links; default nothing): the weight of its own
+    module, shared among the module's touching links, so that parts lying on the ground hold
+    themselves up. What that leaves unbalanced (the weight of parts off the ground, and the moments)
+    is shared as by a rigid body on springs of stiffness kᵢ (``stiffness``, default 1): link i takes
+    kᵢ·(a + b·xᵢ + c·yᵢ), the least Σ Δᵢ²/kᵢ that balances. A link this would pull down is let go
+    (the most negative one at a time) and the rest solved again. With the centre of mass outside the
+    support polygon no balance exists; the forces then lean on the nearest edge.
     """
     n, links = touching.shape
     k = np.ones((n, links)) if stiffness is None else stiffness
+    own = np.zeros((n, links)) if local is None else local
     relative = points - centre[:, None, :]
     basis = np.concatenate([np.ones((n, links, 1)), relative], axis=2)  # (N, links, 3)
     target = np.zeros((n, 3))
@@ -309,9 +342,11 @@ def ground_support(
     active = touching.copy()
     support = np.zeros((n, links))
     for _ in range(links):
+        prior = np.where(active, own, 0.0)
+        residual = target - np.einsum("nl,nli->ni", prior, basis)
         gram = np.einsum("nl,nli,nlj->nij", active * k, basis, basis)
-        coefficients = np.einsum("nij,nj->ni", np.linalg.pinv(gram, hermitian=True), target)
-        support = np.where(active, k * np.einsum("nli,ni->nl", basis, coefficients), 0.0)
+        coefficients = np.einsum("nij,nj->ni", np.linalg.pinv(gram, hermitian=True), residual)
+        support = np.where(active, prior + k * np.einsum("nli,ni->nl", basis, coefficients), 0.0)
         worst = np.argmin(support, axis=1)
         pulled = support[np.arange(n), worst] < -1e-9 * weight
         if not pulled.any():
