@@ -3,7 +3,7 @@ VENV ?= .venv
 PYTHON ?= python3
 BIN := $(VENV)/bin
 
-.PHONY: run test test-fast lint bench docs clean
+.PHONY: run check-library test test-fast lint bench docs clean
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -11,8 +11,12 @@ $(BIN)/.installed: pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[test,dev]"
 	touch $@
 
-## run: list the standard library, verify every design and behavior, render every design into renders/
+## run: the design studio on http://127.0.0.1:8080 (designs you save go to workspace/)
 run: $(BIN)/.installed
+	$(BIN)/modcad studio --workspace workspace --port $(or $(PORT),8080)
+
+## check-library: list the standard library, verify every design and behavior, render every design into renders/
+check-library: $(BIN)/.installed
 	$(BIN)/modcad library
 	for name in $$($(BIN)/modcad library --names); do $(BIN)/modcad verify $$name --all-behaviors || exit 1; done
 	$(BIN)/modcad render --all -o renders
@@ -37,4 +41,4 @@ docs: $(BIN)/.installed
 	$(BIN)/modcad render --all -o docs/library
 
 clean:
-	rm -rf $(VENV) renders .pytest_cache
+	rm -rf $(VENV) renders .pytest_cache test-output

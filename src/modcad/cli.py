@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
@@ -394,6 +395,32 @@ def simulate(
         if not result.events:
             console.print("  no events")
     raise typer.Exit(0 if result.report.valid else 1)
+
+
+@app.command()
+def studio(
+    design: Annotated[str, typer.Argument(help="the design to open (default: a single module)")] = "module",
+    port: Annotated[int, typer.Option("--port", help="port to serve on")] = 8080,
+    workspace: Annotated[Path, typer.Option("--workspace", help="folder of your designs (read and written)")] = Path("workspace"),
+    host: Annotated[str, typer.Option("--host", help="address to serve on (default: this machine only)")] = "127.0.0.1",
+) -> None:
+    """The design studio in the browser: build, pose, program, verify and simulate designs."""
+    from modcad.studio.app import serve
+
+    if not 0 < port < 65536:
+        raise ModcadError(f"--port must be between 1 and 65535, got {port}")
+    err = Console(stderr=True, soft_wrap=True)
+    if host not in ("127.0.0.1", "localhost", "::1"):
+        err.print(f"[bold yellow]warning:[/] serving on {escape(host)}: anyone who can reach this machine can use the studio")
+    server = serve(workspace, design, host=host, port=port)
+    shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
+    console.print(f"modcad studio on [bold]http://{shown}:{server.get_port()}[/] (workspace {escape(str(workspace.resolve()))})")
+    console.print("press Ctrl+C to stop")
+    try:
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        server.stop()
 
 
 @app.command("import")

@@ -1,0 +1,289 @@
+"""One studio session: the design being built, its pose, its behaviors, and their verdicts.
+
+Everything a browser tab does goes through a :class:`Session`, so it can be tested without a
+browser. A session reads designs from the standard library and from its workspace folder, and
+writes only into the workspace; a path that leads anywhere else is refused. A change that fails
+(a face already used, a file that does not load, a behavior with a syntax error) raises a
+:class:`~modcad.errors.ModcadError` and leaves the session as it was.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from modcad.behavior.schedule import Run, execute
+from modcad.configuration.configuration import Configuration, compose
+from modcad.errors import ModcadError
+from modcad.library import library_names, library_path
+from modcad.loading import load, save
+from modcad.verify import verify
+from modcad.verify.report import Report
+from modcad.verify.stability import Support, support
+
+Array = NDArray[np.float64]
+NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+OFFSETS = (0, 90, 180, 270)
+
+
+@dataclass(frozen=True)
+class Draft:
+    """What a design is made of, as the studio edits it (every change makes a new draft)."""
+
+    name: str
+    parts: tuple[tuple[str, Configuration], ...]
+    connections: tuple[tuple[str, str, float], ...] = ()
+    state: tuple[tuple[str, float], ...] = ()
+    behaviors: tuple[tuple[str, str], ...] = ()
+    root: str | None = None
+    description: str = ""
+
+    @classmethod
+    def of(cls, config: Configuration) -> Draft:
+        if config.is_module:
+            return cls(name=config.name, parts=(("m1", config),))
+        return cls(
+            name=config.name,
+            parts=tuple(config.parts),
+            connections=tuple((c.face_a, c.face_b, c.offset_deg) for c in config.own_connections),
+            state=tuple(config.own_state.items()),
+            behaviors=tuple(config.behaviors.items()),
+            root=config.root_module,
+            description=config.description,
+        )
+
+    def build(self) -> Configuration:
+        return compose(
+            dict(self.parts),
+            list(self.connections),
+            name=self.name,
+            description=self.description,
+            root=self.root,
+            state=dict(self.state),
+            behaviors=dict(self.behaviors),
+        )
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The checks of the design in its current pose, with what the 3D view draws."""
+
+    report: Report
+    support: Support
+    colliding: frozenset[str]  # modules to paint red
+
+
+@dataclass
+class Session:
+    workspace: Path
+    start: str = "module"  # the design the session opens on
+    draft: Draft = field(init=False)
+    design: Configuration = field(init=False)
+    pose: Array = field(init=False)
+    undo_stack: list[tuple[Draft, Array]] = field(default_factory=list)
+    redo_stack: list[tuple[Draft, Array]] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.workspace = Path(self.workspace).resolve()
+        self.workspace.mkdir(parents=True, exist_ok=True)
+        self._set(Draft.of(self.load_design(self.start)), None)
+
+    # --- designs in the library and the workspace -------------------------
+    def designs(self) -> list[str]:
+        """Library names, then workspace files (``workspace/NAME.yaml`` as ``NAME.yaml``)."""
+        files = sorted(p.name for p in self.workspace.glob("*.yaml") if p.is_file())
+        return [*library_names(), *files]
+
+    def path_of(self, name: str) -> Path:
+        """The file of a design name, which must be in the library or the workspace."""
+        if name in library_names():
+            return library_path(name)
+        if not name.endswith(".yaml") and "/" not in name and "\\" not in name:
+            raise ModcadError(
+                f"unknown design '{name}': designs are the library's ({', '.join(library_names())}) and the "
+                f"workspace's .yaml files"
+            )
+        candidate = (self.workspace / name).resolve()
+        if candidate.parent != self.workspace or candidate.suffix != ".yaml":
+            raise ModcadError(
+                f"'{name}' is outside the library and the workspace; the studio opens library designs "
+                f"and .yaml files in {self.workspace}"
+            )
+        if not candidate.is_file():
+            raise ModcadError(f"no design '{name}'; designs are the library's and the workspace's: {', '.join(self.designs())}")
+        return candidate
+
+    def load_design(self, name: str) -> Configuration:
+        return load(self.path_of(name))
+
+    def describe(self, name: str) -> str:
+        """A line about a design for the library panel."""
+        config = self.load_design(name)
+        return f"{config.name}: {config.module_count} modules, order {config.order}, {len(config.behaviors)} behaviors"
+
+    # --- building -----------------------------------------------------------
+    def open(self, name: str) -> None:
+        config = self.load_design(name)
+        self._change(Draft.of(config), None)
+
+    def free_faces(self, name: str | None = None) -> list[str]:
+        """Faces not yet joined, of the current design (or of another design by name)."""
+        config = self.design if name is None else self.load_design(name)
+        used = {f for c in config.connections for f in (c.face_a, c.face_b)}
+        return [f for f in config.faces if f not in used]
+
+    def attach(self, face: str, other: str, other_face: str, offset: float) -> str:
+        """Join a design from the library or workspace at ``other_face`` to ``face``; the new part's name."""
+        if offset not in OFFSETS:
+            raise ModcadError(f"offset {offset:g}° is not one of {', '.join(map(str, OFFSETS))}")
+        if face not in self.design.faces:
+            raise ModcadError(f"the current design has no face '{face}'; click a face marker or choose one from the list")
+        part = self.load_design(other)
+        if other_face not in part.faces:
+            raise ModcadError(f"'{other}' has no face '{other_face}'; its free faces are {', '.join(self.free_faces(other))}")
+        base = re.sub(r"\W", "_", Path(other).stem) or "part"
+        taken = {name for name, _ in self.draft.parts}
+        instance = next(f"{base}{n}" for n in range(1, 10_000) if f"{base}{n}" not in taken)
+        # A single module's faces are named after it (module.left); inside a composition, after the part.
+        inner = other_face.rpartition(".")[2] if part.is_module else other_face
+        draft = replace(
+            self.draft,
+            parts=(*self.draft.parts, (instance, part)),
+            connections=(*self.draft.connections, (face, f"{instance}.{inner}", float(offset))),
+        )
+        self._change(draft, self._pose_by_name())
+        return instance
+
+    def rename_part(self, old: str, new: str) -> None:
+        names = [name for name, _ in self.draft.parts]
+        if old not in names:
+            raise ModcadError(f"no part '{old}'; parts are {', '.join(names)}")
+        if not NAME.match(new):
+            raise ModcadError(f"part name '{new}' is not a name: use letters, digits and '_', not starting with a digit")
+        if new in names:
+            raise ModcadError(f"a part is already named '{new}'")
+
+        def moved(path: str) -> str:
+            return f"{new}{path[len(old) :]}" if path == old or path.startswith(f"{old}.") else path
+
+        pattern = re.compile(rf"(?<![\w.]){re.escape(old)}(?=\.)")
+        draft = replace(
+            self.draft,
+            parts=tuple((new if name == old else name, config) for name, config in self.draft.parts),
+            connections=tuple((moved(a), moved(b), o) for a, b, o in self.draft.connections),
+            state=tuple((moved(j), v) for j, v in self.draft.state),
+            behaviors=tuple((n, pattern.sub(new, text)) for n, text in self.draft.behaviors),
+            root=moved(self.draft.root) if self.draft.root else None,
+        )
+        pose = {moved(j): v for j, v in self._pose_by_name().items()}
+        self._change(draft, pose)
+
+    def set_joint(self, joint: str, angle: float) -> None:
+        """Pose one joint (radians); no undo step, as a slider moves continuously."""
+        if joint not in self.design.joint_index:
+            raise ModcadError(f"no joint '{joint}'")
+        j = self.design.joint_index[joint]
+        lower, upper = np.concatenate([t.joint_limits for t in self.design.module_types])[j]
+        self.pose = self.pose.copy()
+        self.pose[j] = float(np.clip(angle, lower, upper))
+
+    def undo(self) -> bool:
+        return self._step(self.undo_stack, self.redo_stack)
+
+    def redo(self) -> bool:
+        return self._step(self.redo_stack, self.undo_stack)
+
+    def _step(self, back: list[tuple[Draft, Array]], forth: list[tuple[Draft, Array]]) -> bool:
+        if not back:
+            return False
+        forth.append((self.draft, self.pose))
+        draft, pose = back.pop()
+        self._set(draft, None)
+        self.pose = pose
+        return True
+
+    def _pose_by_name(self) -> dict[str, float]:
+        return dict(zip(self.design.joints, map(float, self.pose), strict=True))
+
+    def _change(self, draft: Draft, pose: dict[str, float] | None) -> None:
+        previous = (self.draft, self.pose)
+        self._set(draft, pose)  # raises, and changes nothing, when the draft does not compose
+        self.undo_stack.append(previous)
+        self.redo_stack.clear()
+
+    def _set(self, draft: Draft, pose: dict[str, float] | None) -> None:
+        design = draft.build()
+        state = np.array(design.default_state, dtype=float)
+        for joint, angle in (pose or {}).items():
+            if joint in design.joint_index:
+                state[design.joint_index[joint]] = angle
+        self.draft, self.design, self.pose = draft, design, state
+
+    # --- verdicts ---------------------------------------------------------------
+    def verdict(self, state: Array | None = None) -> Verdict:
+        """Stability, collisions, loads and limits of the design posed at ``state`` (default: the pose)."""
+        state = self.pose if state is None else state
+        report = verify(self.design, state=state)
+        solution = self.design.kinematics.solve(np.atleast_2d(state))
+        stable = support(self.design, solution)
+        colliding = frozenset(m for f in report.by_check("collision") for m in f.modules)
+        return Verdict(report, stable, colliding)
+
+    # --- behaviors -----------------------------------------------------------------
+    def behaviors(self) -> list[str]:
+        """Own behaviors, then the parts' under their instance paths."""
+        catalog = self.design.behavior_catalog
+        return [*catalog.own, *catalog.inherited]
+
+    def add_behavior(self, name: str, text: str) -> None:
+        """Add (or replace) an own behavior; a syntax or name error leaves the design as it was."""
+        if not NAME.match(name):
+            raise ModcadError(f"behavior name '{name}' is not a name: use letters, digits and '_'")
+        behaviors = dict(self.draft.behaviors)
+        behaviors[name] = text.strip()
+        draft = replace(self.draft, behaviors=tuple(behaviors.items()))
+        candidate = draft.build()
+        candidate.behavior(name)  # parses and resolves: raises BehaviorError with line and column
+        self._change(draft, self._pose_by_name())
+
+    def compose_behaviors(self, name: str, how: str, members: list[str]) -> str:
+        if how not in ("series", "parallel"):
+            raise ModcadError(f"compose with 'series' or 'parallel', not '{how}'")
+        if len(members) < 2:
+            raise ModcadError("choose at least two behaviors to compose")
+        text = f"{how}({', '.join(members)})"
+        self.add_behavior(name, text)
+        return text
+
+    def run(self, behavior: str) -> Run:
+        return execute(self.design, self.design.behavior(behavior), start_state=self.pose)
+
+    def behavior_report(self, behavior: str) -> Report:
+        return verify(self.design, behavior)
+
+    # --- files --------------------------------------------------------------------------
+    def save(self, name: str, *, overwrite: bool = False) -> Path:
+        """Write the design to ``workspace/NAME.yaml`` (atomically); refuses to overwrite unless asked."""
+        stem = name[:-5] if name.endswith(".yaml") else name
+        if not NAME.match(stem):
+            raise ModcadError(
+                f"file name '{name}' is not a name: use letters, digits and '_' (it is saved as NAME.yaml in the workspace)"
+            )
+        target = (self.workspace / f"{stem}.yaml").resolve()
+        if target.parent != self.workspace:
+            raise ModcadError(f"'{name}' leads outside the workspace {self.workspace}")
+        if target.exists() and not overwrite:
+            raise ModcadError(f"{target.name} already exists in the workspace; tick 'overwrite' to replace it")
+        draft = replace(self.draft, name=stem)
+        design = draft.build()
+        pose = self._pose_by_name()
+        state = {j: v for j, v in pose.items() if abs(v - design.default_state[design.joint_index[j]]) > 1e-12}
+        if state:  # the pose becomes the design's own state
+            design = replace(design, own_state={**design.own_state, **state})
+        path = save(design, target, overwrite=overwrite)
+        self.draft = replace(self.draft, name=stem)
+        return path

@@ -1,0 +1,196 @@
+"""The studio in a real browser: Playwright driving Debian's Chromium against a studio on localhost.
+
+Screenshots of the key states are written to ``test-output/studio/`` at the top of the project.
+"""
+
+from __future__ import annotations
+
+import re
+import socket
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from modcad.studio.headless import CHROMIUM, CHROMIUM_ARGS
+
+ROOT = Path(__file__).parents[2]
+SHOTS = ROOT / "test-output" / "studio"
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.fixture(scope="module")
+def studio(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, Path]]:
+    from modcad.studio.app import serve
+
+    workspace = tmp_path_factory.mktemp("workspace")
+    (workspace / "broken.yaml").write_text("modcad: 1\nname: broken\nparts: [oops\n")
+    port = _free_port()
+    server = serve(workspace, "grasper", port=port)
+    yield f"http://127.0.0.1:{port}", workspace
+    server.stop()
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[object]:
+    from playwright.sync_api import sync_playwright
+
+    assert CHROMIUM.exists(), "Debian's chromium is needed: apt-get install chromium (.ci/run installs it)"
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    with sync_playwright() as p:
+        chromium = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        yield chromium
+        chromium.close()
+
+
+class Studio:
+    """A studio tab, driven by the labels a person reads."""
+
+    def __init__(self, browser: object, url: str) -> None:
+        self.page = browser.new_page(viewport={"width": 1400, "height": 900})  # type: ignore[attr-defined]
+        self.page.goto(url)
+        self.wait_for("verdicts in")
+
+    def text(self) -> str:
+        return str(self.page.inner_text("body"))
+
+    def wait_for(self, pattern: str, timeout: float = 30.0) -> str:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            body = self.text()
+            if re.search(pattern, body):
+                return body
+            time.sleep(0.1)
+        raise AssertionError(f"'{pattern}' did not appear; the page says:\n{self.text()[:3000]}")
+
+    def tab(self, name: str) -> None:
+        self.page.get_by_role("tab", name=name).click()
+
+    def choose(self, label: str, option: str) -> None:
+        self.page.get_by_label(label, exact=True).click()
+        self.page.get_by_role("option", name=option, exact=True).click()
+        time.sleep(0.3)
+
+    def click(self, button: str) -> None:
+        self.page.get_by_role("button", name=button, exact=True).click()
+
+    def _field(self, label: str, kind: str) -> object:
+        """The input beside a label (viser lays each out in one row)."""
+        row = f'//*[normalize-space(text())="{label}"]/ancestor::div[contains(@class, "mantine-Flex-root")][1]'
+        return self.page.locator(f"xpath={row}//{kind}").first
+
+    def fill(self, label: str, value: str) -> None:
+        field = self._field(label, "*[self::input or self::textarea]")
+        field.fill(value)  # type: ignore[attr-defined]
+        field.press("Tab")  # type: ignore[attr-defined]
+        time.sleep(0.3)
+
+    def number(self, label: str, value: float) -> None:
+        field = self._field(label, 'input[contains(@class, "NumberInput")]')
+        field.fill(str(value))  # type: ignore[attr-defined]
+        field.press("Enter")  # type: ignore[attr-defined]
+
+    def shot(self, name: str) -> None:
+        self.page.screenshot(path=str(SHOTS / f"{name}.png"))
+
+
+def test_build_a_walkbot_from_two_graspers_then_an_offset_that_tips_it(browser: object, studio: tuple[str, Path]) -> None:
+    tab = Studio(browser, studio[0])
+    assert "grasper" in tab.wait_for("stable: margin 33.3 mm")
+    tab.choose("This face", "palm.m2.right")
+    tab.choose("Design", "grasper")
+    tab.choose("Its face", "palm.m2.right")
+    tab.click("Attach")
+    body = tab.wait_for("· 18 modules")  # the verdicts' own first line: they are in
+    assert "stable: margin 150.0 mm" in body and "no collisions" in body
+    tab.shot("1-walkbot-from-two-graspers-stable")
+    tab.click("Undo")
+    tab.wait_for("· 9 modules, order 2")
+    tab.choose("This face", "palm.m2.right")
+    tab.choose("Its face", "palm.m2.right")
+    tab.choose("Offset", "180°")
+    tab.click("Attach")
+    body = tab.wait_for("UNSTABLE.*margin -110.0 mm")
+    assert "· 18 modules" in body
+    tab.shot("2-offset-180-unstable")
+
+
+def test_pose_a_joint_until_two_modules_collide(browser: object, studio: tuple[str, Path]) -> None:
+    tab = Studio(browser, studio[0])
+    tab.tab("Pose")
+    tab.choose("Joint", "palm.m1.tilt")
+    tab.number("Angle (deg)", 45)
+    body = tab.wait_for("COLLISION: f1.m3 and f2.m2")
+    assert "UNSTABLE" in body or "stable" in body
+    tab.shot("3-posed-into-a-collision")
+    tab.number("Angle (deg)", 0)
+    tab.wait_for("no collisions")
+
+
+def test_compose_play_save_and_find_it_again(browser: object, studio: tuple[str, Path]) -> None:
+    url, workspace = studio
+    tab = Studio(browser, url)
+    tab.tab("Behaviors")
+    tab.choose("First", "open")
+    tab.choose("Second", "close")
+    tab.fill("New behavior", "open_close")
+    tab.click("Series")
+    tab.wait_for(r"added open_close: series\(open, close\)")
+    tab.click("Play")
+    time.sleep(1.5)
+    tab.shot("4-playing-a-composed-behavior")
+    tab.click("Check behavior")
+    tab.wait_for("open_close: valid")
+    tab.click("Simulate")  # MuJoCo in the background; the page stays live meanwhile
+    tab.wait_for("simulating open_close")
+    tab.tab("Pose")
+    tab.tab("Behaviors")
+    tab.wait_for(r"simulated open_close\*\*: valid|simulated open_close: valid", timeout=90)
+    tab.shot("4b-simulated-and-playing-back")
+    tab.tab("Build")
+    tab.fill("Save as", "my_grasper")
+    tab.click("Save to workspace")
+    tab.wait_for("saved my_grasper.yaml")
+    assert "open_close: series(open, close)" in (workspace / "my_grasper.yaml").read_text()
+    tab.page.reload()
+    tab.wait_for("verdicts in")
+    tab.choose("Design", "my_grasper.yaml")
+    tab.click("Open")
+    tab.wait_for("### my_grasper|my_grasper")
+    tab.tab("Behaviors")
+    tab.page.get_by_label("Behavior", exact=True).click()
+    assert tab.page.get_by_role("option", name="open_close", exact=True).count() == 1
+    tab.shot("5-saved-behavior-found-after-reload")
+
+
+def test_a_bad_design_file_shows_an_error_and_breaks_nothing(browser: object, studio: tuple[str, Path]) -> None:
+    tab = Studio(browser, studio[0])
+    tab.choose("Design", "broken.yaml")
+    body = tab.wait_for("error:")
+    assert "broken.yaml" in body
+    tab.click("Open")
+    body = tab.wait_for("error:.*broken.yaml")
+    assert "9 modules, order 2" in body  # the grasper is still the design
+    tab.shot("6-bad-file-reported")
+    tab.choose("Design", "grasper")
+    tab.choose("This face", "palm.m2.right")
+    tab.choose("Its face", "palm.m2.right")
+    tab.click("Attach")
+    tab.wait_for("· 18 modules")  # and the studio goes on working
+
+
+def test_two_tabs_are_two_sessions(browser: object, studio: tuple[str, Path]) -> None:
+    first, second = Studio(browser, studio[0]), Studio(browser, studio[0])
+    first.choose("This face", "palm.m2.right")
+    first.choose("Its face", "palm.m2.right")
+    first.click("Attach")
+    first.wait_for("· 18 modules")
+    time.sleep(0.5)
+    assert "9 modules, order 2" in second.text() and "18 modules" not in second.text()
+    second.shot("7-second-tab-untouched")

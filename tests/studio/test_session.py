@@ -1,0 +1,128 @@
+"""A studio session without a browser: building, posing, behaviors, files, and what is refused."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import modcad.loading as loading
+from modcad.errors import BehaviorError, ModcadError
+from modcad.studio import Session
+
+
+@pytest.fixture
+def session(tmp_path: Path) -> Session:
+    return Session(tmp_path / "workspace", "grasper")
+
+
+def test_two_graspers_make_a_stable_walkbot_and_a_half_turn_tips_it(session: Session) -> None:
+    assert session.verdict().report.summary["stability_margin_m"] == pytest.approx(0.0333, abs=1e-4)
+    part = session.attach("palm.m2.right", "grasper", "palm.m2.right", 0)
+    assert part == "grasper1" and session.design.module_count == 18
+    verdict = session.verdict()
+    assert verdict.report.valid and verdict.report.summary["stability_margin_m"] == pytest.approx(0.15)
+    session.undo()
+    session.attach("palm.m2.right", "grasper", "palm.m2.right", 180)
+    verdict = session.verdict()
+    assert not verdict.report.valid and verdict.report.summary["stability_margin_m"] == pytest.approx(-0.11)
+
+
+def test_undo_redo_and_a_failed_attach_changes_nothing(session: Session) -> None:
+    session.attach("palm.m2.right", "grasper", "palm.m2.right", 0)
+    with pytest.raises(ModcadError, match="face 'palm.m2.right' is used by two connections"):
+        session.attach("palm.m2.right", "module", "module.left", 0)  # that face is taken now
+    assert session.design.module_count == 18
+    assert session.undo() and session.design.module_count == 9
+    assert session.redo() and session.design.module_count == 18
+    assert not session.redo()
+    with pytest.raises(ModcadError, match="offset 45° is not one of 0, 90, 180, 270"):
+        session.attach("palm.m2.left", "module", "module.left", 45)
+
+
+def test_a_single_module_attaches_by_its_face(session: Session) -> None:
+    session.attach("f1.m3.front", "module", "module.back", 90)
+    assert session.design.module_count == 10
+    assert ("f1.m3.front", "module1.back", 90.0) in session.draft.connections
+
+
+def test_posing_into_a_collision_lists_the_modules(session: Session) -> None:
+    session.set_joint("palm.m1.tilt", math.radians(45))
+    assert session.verdict().colliding == {"f1.m3", "f2.m2", "f2.m3"}
+    session.set_joint("palm.m1.tilt", math.radians(500))  # clamped to the joint's range
+    assert session.pose[session.design.joint_index["palm.m1.tilt"]] == pytest.approx(math.pi / 2)
+
+
+def test_rename_a_part_everywhere(session: Session) -> None:
+    session.rename_part("f1", "thumb")
+    assert "thumb.m1.tilt" in session.design.joint_index
+    assert session.design.behaviors["open1"] == "set(thumb.m2.tilt, -15deg)"
+    with pytest.raises(ModcadError, match="a part is already named 'f2'"):
+        session.rename_part("thumb", "f2")
+    with pytest.raises(ModcadError, match="not a name"):
+        session.rename_part("thumb", "9lives")
+
+
+def test_behaviors_compose_and_bad_text_is_refused_in_place(session: Session) -> None:
+    assert session.compose_behaviors("open_close", "series", ["open", "close"]) == "series(open, close)"
+    run = session.run("open_close")
+    assert [r.reason for r in run.records if r.joint] == ["reached"] * 4
+    with pytest.raises(BehaviorError) as error:
+        session.add_behavior("bad", "series(open,")
+    assert error.value.line == 1 and error.value.column == 13
+    assert "bad" not in session.design.behaviors
+
+
+def test_save_and_open_inside_the_workspace_only(session: Session, tmp_path: Path) -> None:
+    session.compose_behaviors("open_close", "series", ["open", "close"])
+    session.set_joint("palm.m1.tilt", math.radians(10))
+    path = session.save("mine")
+    assert path == tmp_path / "workspace" / "mine.yaml" and "mine.yaml" in session.designs()
+    saved = loading.load(path)
+    assert saved.behaviors["open_close"] == "series(open, close)"
+    assert saved.default_state[saved.joint_index["palm.m1.tilt"]] == pytest.approx(math.radians(10))
+    with pytest.raises(ModcadError, match="already exists in the workspace; tick 'overwrite'"):
+        session.save("mine")
+    session.save("mine", overwrite=True)
+    for name in ("../escape", "sub/dir", "/etc/passwd"):
+        with pytest.raises(ModcadError, match="not a name"):
+            session.save(name)
+    for name in ("../outside.yaml", "/etc/hostname", "sub/notes.txt"):
+        with pytest.raises(ModcadError, match="outside the library and the workspace"):
+            session.open(name)
+    with pytest.raises(ModcadError, match="unknown design 'notes.txt'"):
+        session.open("notes.txt")
+    assert not list((tmp_path / "workspace").glob(".*.tmp"))  # nothing half-written
+
+
+def test_a_broken_file_is_reported_and_the_design_stays(session: Session, tmp_path: Path) -> None:
+    (tmp_path / "workspace" / "broken.yaml").write_text("modcad: 1\nname: broken\nparts: [oops\n")
+    with pytest.raises(ModcadError, match="broken.yaml"):
+        session.open("broken.yaml")
+    assert session.design.name == "grasper" and not session.undo_stack
+
+
+def test_two_sessions_share_nothing(tmp_path: Path) -> None:
+    first, second = Session(tmp_path, "grasper"), Session(tmp_path, "grasper")
+    first.attach("palm.m2.right", "grasper", "palm.m2.right", 0)
+    assert (first.design.module_count, second.design.module_count) == (18, 9)
+
+
+def test_cli_studio_refuses_bad_options(tmp_path: Path) -> None:
+    bad = subprocess.run(
+        [sys.executable, "-m", "modcad", "studio", "--port", "0", "--workspace", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert bad.returncode == 2 and "--port must be between 1 and 65535" in bad.stderr and "Traceback" not in bad.stderr
+    unknown = subprocess.run(
+        [sys.executable, "-m", "modcad", "studio", "nope", "--port", "18123", "--workspace", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert unknown.returncode == 2 and "unknown design 'nope': designs are the library's (" in unknown.stderr
