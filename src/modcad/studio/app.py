@@ -10,6 +10,7 @@ choose it), the support polygon and the centre of mass on the ground; colliding 
 from __future__ import annotations
 
 import math
+import os
 import tempfile
 import threading
 import time
@@ -332,6 +333,7 @@ def build_tab(client: viser.ClientHandle, workspace: Path, start: str) -> Tab:
         gui.add_markdown("**Library and workspace**")
         w["designs"] = gui.add_dropdown("Design", s.designs(), initial_value=start if start in s.designs() else None)
         w["design_info"] = gui.add_markdown("")
+        w["preview"] = gui.add_image(np.full((10, 10, 3), 255, dtype=np.uint8), label="Preview")
         open_button = gui.add_button("Open")
         gui.add_markdown("**Attach** a design at a face of this one")
         w["face"] = gui.add_dropdown("This face", s.free_faces() or ["(none)"])
@@ -361,6 +363,7 @@ def build_tab(client: viser.ClientHandle, workspace: Path, start: str) -> Tab:
         series_button = gui.add_button("Series")
         parallel_button = gui.add_button("Parallel")
         w["text"] = gui.add_text("Behavior text", "", multiline=True)
+        w["text_error"] = gui.add_markdown(" ")
         add_button = gui.add_button("Add behavior")
         gui.add_markdown("**Play**")
         w["time"] = gui.add_slider("Time (s)", min=0.0, max=1.0, step=0.01, initial_value=0.0)
@@ -380,6 +383,7 @@ def build_tab(client: viser.ClientHandle, workspace: Path, start: str) -> Tab:
         w["design_info"].content = s.describe(name)
         faces = s.free_faces(name)
         w["other_face"].options = faces or ["(none)"]
+        w["preview"].image = _preview(s, name)
 
     w["designs"].on_update(tab.guarded(describe_other))
 
@@ -452,7 +456,12 @@ def build_tab(client: viser.ClientHandle, workspace: Path, start: str) -> Tab:
 
     def do_add() -> None:
         name = w["compose_name"].value.strip()
-        s.add_behavior(name, w["text"].value)
+        w["text_error"].content = " "
+        try:
+            s.add_behavior(name, w["text"].value)
+        except BehaviorError as error:  # shown where the text is, as well as in the status line
+            w["text_error"].content = f"**{_message(error)}**"
+            raise
         tab.refill()
         w["behavior"].value = name
         tab.status(f"added behavior {name}")
@@ -584,6 +593,30 @@ def build_tab(client: viser.ClientHandle, workspace: Path, start: str) -> Tab:
     describe_other()
     tab.refresh()
     return tab
+
+
+_PREVIEWS: dict[tuple[str, float], NDArray[np.uint8]] = {}
+
+
+def _preview(session: Session, name: str) -> NDArray[np.uint8]:
+    """A small picture of a library or workspace design (cached while its file is unchanged)."""
+    from PIL import Image
+
+    from modcad.render.design import render_design
+
+    path = session.path_of(name)
+    key = (str(path), path.stat().st_mtime)
+    if key not in _PREVIEWS:
+        handle, temporary = tempfile.mkstemp(suffix=".png")
+        os.close(handle)
+        try:
+            render_design(session.load_design(name), temporary)
+            with Image.open(temporary) as image:
+                image.thumbnail((320, 240))
+                _PREVIEWS[key] = np.asarray(image.convert("RGB"))
+        finally:
+            Path(temporary).unlink(missing_ok=True)
+    return _PREVIEWS[key]
 
 
 def _link_bodies(simulation: Any) -> list[list[int]]:
