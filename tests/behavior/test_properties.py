@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from modcad import Configuration, compose
 from modcad.behavior.nodes import Action, Node, Parallel, Series, Wait, parallel, series
-from modcad.behavior.schedule import execute
+from modcad.behavior.schedule import EPS, execute
 from modcad.configuration.configuration import module_configuration
 from modcad.modules import load_module_type
 
@@ -21,6 +21,9 @@ PAIR: Configuration = compose(
     {"a": module_configuration(load_module_type()), "b": module_configuration(load_module_type())},
     [("a.front", "b.back", 0)],
 )
+# The schedule takes times closer than EPS for one event (an action of timeout EPS may end at
+# once), so angles agree to within the fastest speed generated below times EPS, plus rounding.
+ANGLE_RESOLUTION = 1e-12 + 3.0 * EPS
 A_JOINTS = ["a.left", "a.pan", "a.tilt"]
 B_JOINTS = ["b.right", "b.pan", "b.tilt"]
 
@@ -70,7 +73,7 @@ def test_series_is_associative_in_effect(a: Node, b: Node, c: Node) -> None:
     assert [(r.node, r.reason) for r in left.records] == [(r.node, r.reason) for r in right.records]
     np.testing.assert_allclose([(r.start, r.end) for r in left.records], [(r.start, r.end) for r in right.records], atol=1e-12)
     times = np.linspace(0, max(left.settled, 1e-9), 100)
-    np.testing.assert_allclose(left.sample(times), right.sample(times), atol=1e-12)
+    np.testing.assert_allclose(left.sample(times), right.sample(times), atol=ANGLE_RESOLUTION)
 
 
 @settings(max_examples=80, deadline=None)
@@ -82,5 +85,14 @@ def test_parallel_of_disjoint_behaviors_runs_each_as_if_alone(a: Node, b: Node) 
     times = np.linspace(0, together.settled, 150)
     ia = [PAIR.joint_index[j] for j in A_JOINTS]
     ib = [PAIR.joint_index[j] for j in B_JOINTS]
-    np.testing.assert_allclose(together.sample(times)[:, ia], alone_a.sample(times)[:, ia], atol=1e-12)
-    np.testing.assert_allclose(together.sample(times)[:, ib], alone_b.sample(times)[:, ib], atol=1e-12)
+    np.testing.assert_allclose(together.sample(times)[:, ia], alone_a.sample(times)[:, ia], atol=ANGLE_RESOLUTION)
+    np.testing.assert_allclose(together.sample(times)[:, ib], alone_b.sample(times)[:, ib], atol=ANGLE_RESOLUTION)
+
+
+def test_an_action_as_short_as_the_time_resolution_agrees_within_it() -> None:
+    """The case hypothesis found: a spin of timeout EPS beside a position action that ends at once."""
+    a = Action("a.left", "velocity", speed=2.0, timeout=1e-12)
+    b = Action("b.right", "position", 0.0)
+    together, alone = execute(PAIR, parallel(a, b)), execute(PAIR, a)
+    times = np.linspace(0, together.settled, 150)
+    np.testing.assert_allclose(together.sample(times), alone.sample(times), atol=ANGLE_RESOLUTION)

@@ -147,11 +147,10 @@ def test_compose_play_save_and_find_it_again(browser: object, studio: tuple[str,
     tab.shot("4-playing-a-composed-behavior")
     tab.click("Check behavior")
     tab.wait_for("open_close: valid")
-    tab.click("Simulate")  # MuJoCo in the background; the page stays live meanwhile
-    tab.wait_for("simulating open_close")
+    tab.click("Simulate")  # MuJoCo runs in a background thread; the page stays live meanwhile
     tab.tab("Pose")
     tab.tab("Behaviors")
-    tab.wait_for(r"simulated open_close\*\*: valid|simulated open_close: valid", timeout=90)
+    tab.wait_for("simulated open_close: valid", timeout=90)
     tab.shot("4b-simulated-and-playing-back")
     tab.tab("Build")
     tab.fill("Save as", "my_grasper")

@@ -43,6 +43,10 @@ def _instance(colour: tuple[int, int, int]) -> tuple[int, int, int]:
     return (r, g, b)
 
 
+def _count(modules: int) -> str:
+    return f"{modules} module" if modules == 1 else f"{modules} modules"
+
+
 def _message(error: Exception) -> str:
     if isinstance(error, BehaviorError) and getattr(error, "line", None):
         return f"line {error.line}, column {error.column}: {error}"
@@ -153,7 +157,7 @@ class Tab:
     def show_verdict(self, verdict: Verdict, state: Array) -> None:
         report = verdict.report
         stable = verdict.support
-        lines = [f"**{report.design}** · {report.modules} modules, order {report.order}"]
+        lines = [f"**{report.design}** · {_count(report.modules)}, order {report.order}"]
         margin = float(stable.margin[0])
         kind = str(stable.kind[0])
         if margin > 0 and kind == "polygon":
@@ -253,7 +257,7 @@ class Tab:
         for key in ("behavior", "first", "second"):
             w[key].options = behaviors
         w["designs"].options = s.designs()
-        w["title"].content = f"### {s.design.name}\n{s.design.module_count} modules, order {s.design.order}"
+        w["title"].content = f"### {s.design.name}\n{_count(s.design.module_count)}, order {s.design.order}"
 
     def choose_face(self, face: str) -> None:
         self.chosen_face = face
