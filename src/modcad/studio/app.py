@@ -150,6 +150,8 @@ class Tab:
             for handle in self.shapes:
                 handle.batched_positions = centres[0, handle.rows]
                 handle.batched_wxyzs = wxyz[handle.rows]
+            if self.face_nodes:  # face markers follow the kinematic pose; a physics playback hides them
+                self.face_nodes[0].visible = face_poses is not None
             if face_poses is not None and self.face_nodes:
                 index = {f: i for i, f in enumerate(design.faces)}
                 self.face_nodes[0].batched_positions = face_poses[[index[f] for f in self.free], :3, 3]
