@@ -5,11 +5,13 @@ Screenshots of the key states are written to ``test-output/studio/`` at the top 
 
 from __future__ import annotations
 
+import math
 import re
 import socket
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -33,8 +35,17 @@ def studio(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, Path
     (workspace / "broken.yaml").write_text("modcad: 1\nname: broken\nparts: [oops\n")
     port = _free_port()
     server = serve(workspace, "grasper", port=port)
+    _SERVERS[f"http://127.0.0.1:{port}"] = server
     yield f"http://127.0.0.1:{port}", workspace
     server.stop()
+
+
+_SERVERS: dict[str, object] = {}
+
+
+def _server_tabs(url: str) -> dict[int, Any]:
+    """The studio's tabs (one per connected page), to read a tab's camera and session."""
+    return _SERVERS[url].tabs  # type: ignore[attr-defined, no-any-return]
 
 
 @pytest.fixture(scope="module")
@@ -193,3 +204,33 @@ def test_two_tabs_are_two_sessions(browser: object, studio: tuple[str, Path]) ->
     time.sleep(0.5)
     assert "9 modules, order 2" in second.text() and "18 modules" not in second.text()
     second.shot("7-second-tab-untouched")
+
+
+def test_click_a_face_in_the_3d_view_to_attach_there(browser: object, studio: tuple[str, Path]) -> None:
+    """Project a face's marker through the tab's camera to the page, click it, and attach there."""
+    import numpy as np
+    from scipy.spatial.transform import Rotation
+
+    tab = Studio(browser, studio[0])
+    time.sleep(1.0)
+    session_tab = max(_server_tabs(studio[0]).values(), key=lambda t: t.client.client_id)  # the newest tab
+    camera = session_tab.client.camera
+    design = session_tab.session.design
+    face = "f2.m3.front"  # a fingertip, clear of the rest in this view
+    point = design.kinematics.solve(np.atleast_2d(session_tab.session.pose)).face_poses[0, design.faces.index(face), :3, 3]
+    w, x, y, z = camera.wxyz
+    local = Rotation.from_quat([x, y, z, w]).as_matrix().T @ (point - np.asarray(camera.position))  # the camera looks along +z
+    focal = 0.5 * camera.image_height / math.tan(camera.fov / 2)
+    size = tab.page.viewport_size
+    u = (camera.image_width / 2 + focal * local[0] / local[2]) * size["width"] / camera.image_width
+    v = (camera.image_height / 2 + focal * local[1] / local[2]) * size["height"] / camera.image_height
+    tab.page.mouse.click(u, v)
+    deadline = time.monotonic() + 10
+    while tab.page.get_by_label("This face", exact=True).input_value() != face and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert tab.page.get_by_label("This face", exact=True).input_value() == face
+    tab.shot("8-face-clicked")
+    tab.choose("Its face", "palm.m2.right")
+    tab.click("Attach")
+    tab.wait_for("· 18 modules")
+    assert (face, "grasper1.palm.m2.right", 0.0) in session_tab.session.draft.connections
