@@ -224,10 +224,19 @@ def test_click_a_face_in_the_3d_view_to_attach_there(browser: object, studio: tu
     size = tab.page.viewport_size
     u = (camera.image_width / 2 + focal * local[0] / local[2]) * size["width"] / camera.image_width
     v = (camera.image_height / 2 + focal * local[1] / local[2]) * size["height"] / camera.image_height
-    tab.page.mouse.click(u, v)
+    # The page picks in its own copy of the scene, which software WebGL fills a frame at a time on a
+    # busy machine: click again while the face is not chosen yet (at most three times).
+    for _ in range(3):
+        tab.page.mouse.click(u, v)
+        deadline = time.monotonic() + 5
+        while session_tab.chosen_face != face and time.monotonic() < deadline:
+            time.sleep(0.1)
+        if session_tab.chosen_face == face:
+            break
     deadline = time.monotonic() + 10
     while tab.page.get_by_label("This face", exact=True).input_value() != face and time.monotonic() < deadline:
         time.sleep(0.1)
+    assert session_tab.chosen_face == face
     assert tab.page.get_by_label("This face", exact=True).input_value() == face
     tab.shot("8-face-clicked")
     tab.choose("Its face", "palm.m2.right")
