@@ -60,11 +60,24 @@ def browser() -> Iterator[object]:
         chromium.close()
 
 
+_OPEN_PAGES: list[Any] = []
+
+
+@pytest.fixture(autouse=True)
+def _close_pages() -> Iterator[None]:
+    """Each test closes its tabs: a page left open goes on drawing its 3D view in software, and a
+    few of them starve the machine."""
+    yield
+    while _OPEN_PAGES:
+        _OPEN_PAGES.pop().close()
+
+
 class Studio:
     """A studio tab, driven by the labels a person reads."""
 
     def __init__(self, browser: object, url: str) -> None:
         self.page = browser.new_page(viewport={"width": 1400, "height": 900})  # type: ignore[attr-defined]
+        _OPEN_PAGES.append(self.page)
         self.page.goto(url)
         self.wait_for("verdicts in")
 
@@ -233,7 +246,7 @@ def test_click_a_face_in_the_3d_view_to_attach_there(browser: object, studio: tu
             time.sleep(0.1)
         if session_tab.chosen_face == face:
             break
-    deadline = time.monotonic() + 10
+    deadline = time.monotonic() + 30  # the page redraws at a few frames a second when the machine is busy
     while tab.page.get_by_label("This face", exact=True).input_value() != face and time.monotonic() < deadline:
         time.sleep(0.1)
     assert session_tab.chosen_face == face

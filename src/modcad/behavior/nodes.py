@@ -97,8 +97,16 @@ class Node:
         raise NotImplementedError
 
 
+class _Leaf(Node):
+    """An action or a wait: no children, depth 1 (the default), one step to run."""
+
+    @cached_property
+    def action_count(self) -> int:
+        return 1
+
+
 @dataclass(frozen=True, eq=True)
-class Action(Node):
+class Action(_Leaf):
     joint: str
     mode: Literal["position", "velocity"] = "position"
     target: float = 0.0
@@ -115,14 +123,6 @@ class Action(Node):
     @cached_property
     def condition_joints(self) -> frozenset[str]:
         return frozenset({self.until.joint}) if self.until else frozenset()
-
-    @cached_property
-    def depth(self) -> int:
-        return 1
-
-    @cached_property
-    def action_count(self) -> int:
-        return 1
 
     def rename(self, joint_name: Callable[[str], str]) -> Action:
         until = replace(self.until, joint=joint_name(self.until.joint)) if self.until else None
@@ -151,16 +151,8 @@ class Action(Node):
 
 
 @dataclass(frozen=True)
-class Wait(Node):
+class Wait(_Leaf):
     duration: float
-
-    @cached_property
-    def depth(self) -> int:
-        return 1
-
-    @cached_property
-    def action_count(self) -> int:
-        return 1
 
     def text(self) -> str:
         return f"wait({self.duration:g}s)"

@@ -156,7 +156,7 @@ class Tab:
                 index = {f: i for i, f in enumerate(design.faces)}
                 self.face_nodes[0].batched_positions = face_poses[[index[f] for f in self.free], :3, 3]
 
-    def show_verdict(self, verdict: Verdict, state: Array) -> None:
+    def show_verdict(self, verdict: Verdict) -> None:
         report = verdict.report
         stable = verdict.support
         lines = [f"**{report.design}** · {_count(report.modules)}, order {report.order}"]
@@ -243,7 +243,7 @@ class Tab:
     def verify_now(self) -> None:
         started = time.perf_counter()
         verdict = self.session.verdict()
-        self.show_verdict(verdict, self.session.pose)
+        self.show_verdict(verdict)
         self.last_latency_ms = (time.perf_counter() - started) * 1000
         self.widgets["latency"].content = f"verdicts in {self.last_latency_ms:.0f} ms"
 
@@ -507,7 +507,7 @@ def build_tab(client: viser.ClientHandle, workspace: Path, start: str) -> Tab:
             return
         state = tab.run.sample(np.array([t]))[0]
         tab.pose_view(state)
-        tab.show_verdict(s.verdict(state), state)
+        tab.show_verdict(s.verdict(state))
 
     w["time"].on_update(tab.guarded(show_time))
 
@@ -556,7 +556,7 @@ def build_tab(client: viser.ClientHandle, workspace: Path, start: str) -> Tab:
         w["time"].value = round(finding.t_start, 2)
         state = tab.run.sample(np.array([finding.t_start]))[0]
         tab.pose_view(state)
-        tab.show_verdict(s.verdict(state), state)
+        tab.show_verdict(s.verdict(state))
         tab.paint(set(finding.modules))
 
     jump_button.on_click(tab.guarded(do_jump))
@@ -576,7 +576,7 @@ def build_tab(client: viser.ClientHandle, workspace: Path, start: str) -> Tab:
 
                 def record(sim: Any) -> None:
                     if sim.data.time * 30 >= len(frames):
-                        frames.append(_link_poses(sim, bodies, design))
+                        frames.append(_link_poses(sim, bodies))
 
                 result = simulation.run(design.behavior(name), name=name, on_step=record)
                 events = [f"- {e.time:.2f} s {e.kind}: {e.message}" for e in result.events] or ["- no events"]
@@ -636,7 +636,7 @@ def _link_bodies(simulation: Any) -> list[list[int]]:
     return out
 
 
-def _link_poses(simulation: Any, bodies: list[list[int]], design: Any) -> Array:
+def _link_poses(simulation: Any, bodies: list[list[int]]) -> Array:
     links = max(len(b) for b in bodies)
     poses = np.tile(np.eye(4), (len(bodies), links, 1, 1))
     for m, ids in enumerate(bodies):
