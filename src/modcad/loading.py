@@ -111,17 +111,20 @@ def build(
         except ModuleTypeError as exc:
             raise DesignFileError(located(("module",), str(exc))) from None
         config = module_configuration(module_type, spec.name, spec.description)
-        return _with_behaviors(
-            Configuration(
-                name=config.name,
-                description=config.description,
-                module_type=module_type,
-                source=source,
-                behaviors=dict(spec.behaviors),
-            ),
-            origin,
-            lines,
+        config = Configuration(
+            name=config.name,
+            description=config.description,
+            module_type=module_type,
+            source=source,
+            behaviors=dict(spec.behaviors),
+            rest_face=spec.rest,
         )
+        if spec.rest is not None:
+            try:
+                config.resolve_face(spec.rest)
+            except CompositionError as exc:
+                raise DesignFileError(located(("rest",), f"{type(exc).__name__}: {exc}")) from None
+        return _with_behaviors(config, origin, lines)
     parts: list[tuple[str, Configuration]] = []
     for instance, reference in spec.parts.items():
         try:
@@ -141,6 +144,8 @@ def build(
             state=spec.state,
             behaviors=spec.behaviors,
             source=source,
+            rest=spec.rest,
+            offsets=spec.offsets,
         )
     except CompositionError as exc:
         raise DesignFileError(located(exc.field, f"{type(exc).__name__}: {exc}")) from None
@@ -169,6 +174,7 @@ def to_spec(config: Configuration, relative_to: Path | None = None) -> DesignSpe
             name=config.name,
             description=config.description,
             module=config.module_types[0].name,
+            rest=config.rest_face,
             behaviors=dict(config.behaviors),
         )
     parts = {}
@@ -184,6 +190,8 @@ def to_spec(config: Configuration, relative_to: Path | None = None) -> DesignSpe
         parts=parts,
         connections=[(c.face_a, c.face_b, c.offset_deg) for c in config.own_connections],
         root=config.root_module,
+        rest=config.rest_face,
+        offsets=dict(config.own_offsets),
         state=dict(config.own_state),
         behaviors=dict(config.behaviors),
     )

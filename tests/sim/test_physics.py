@@ -37,13 +37,11 @@ def test_a_connector_reads_the_weight_it_holds(pair: Configuration) -> None:
     spec = mujoco.MjSpec.from_string(mjcf_text(pair))
     spec.delete(spec.joint("a.free"))
     spec.body("a").pos = spec.body("a").pos + np.array([0.0, 0.0, 0.2])
-    simulation.model = spec.compile()
-    simulation.data = mujoco.MjData(simulation.model)
-    b = simulation.model.jnt_qposadr[mujoco.mj_name2id(simulation.model, mujoco.mjtObj.mjOBJ_JOINT, "b.free")]
-    simulation.data.qpos[b + 2] += 0.2
+    spec.body("b").pos = spec.body("b").pos + np.array([0.0, 0.0, 0.2])
+    simulation.bind(spec.compile(), simulation.mapping)
     for _ in range(1200):  # 3.6 s: the servos of b's own joints ring down
         mujoco.mj_step(simulation.model, simulation.data)
-    pull, shear, bending = simulation.weld_loads()[0]
+    pull, shear, bending = simulation.connector_loads()[0]
     assert shear == pytest.approx(WEIGHT, rel=0.002)
     assert bending == pytest.approx(WEIGHT * (0.05 + COM_OFFSET), rel=0.002)
     assert abs(pull) < 0.1

@@ -9,7 +9,9 @@
 
 from modcad.behavior.nodes import (
     Action,
+    Carry,
     Condition,
+    Drop,
     Named,
     Node,
     Parallel,
@@ -23,7 +25,9 @@ from modcad.behavior.nodes import (
 
 __all__ = [
     "Action",
+    "Carry",
     "Condition",
+    "Drop",
     "Named",
     "Node",
     "Parallel",

@@ -108,6 +108,14 @@ class _Resolver:
         hint += f" (did you mean '{close[0]}'?)" if close and not hint else ""
         raise BehaviorError(f"unknown behavior '{name}'{hint}; behaviors are {choices(known)}", line, column, self.name)
 
+    def module(self, name: str, line: int, column: int) -> str:
+        config = self.catalog.config
+        if name in config.module_index:
+            return name
+        close = difflib.get_close_matches(name, list(config.modules), n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        raise BehaviorError(f"unknown module '{name}'{hint}; modules are {choices(config.modules)}", line, column, self.name)
+
     def joint(self, name: str, line: int, column: int) -> str:
         try:
             self.catalog.config.resolve_joint(name)

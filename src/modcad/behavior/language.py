@@ -10,9 +10,11 @@ Examples (the paper's notation, plus action literals)::
     nudge:  move(m1.tilt, -10deg)            # relative to the angle at the start
     pause:  wait(0.5s)
     walk:   repeat(4, series(step, push))
+    hold:   carry(50g, f1.m3, f2.m3)           # a payload held by these modules from now on
+    let_go: drop(f1.m3, f2.m3)
 
-Units: angles ``deg``/``rad``, times ``s``/``ms``, speeds ``deg/s``/``rad/s``;
-a bare number is radians, seconds or rad/s. Names are resolved by a
+Units: angles ``deg``/``rad``, times ``s``/``ms``, speeds ``deg/s``/``rad/s``,
+masses ``kg``/``g``; a bare number is radians, seconds, rad/s or kilograms. Names are resolved by a
 :class:`Resolver` (the configuration's behaviors and joints).
 """
 
@@ -24,7 +26,19 @@ from typing import Protocol
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from modcad.behavior.nodes import DEFAULT_TOLERANCE, Action, Condition, Named, Node, Parallel, Repeat, Series, Wait
+from modcad.behavior.nodes import (
+    DEFAULT_TOLERANCE,
+    Action,
+    Carry,
+    Condition,
+    Drop,
+    Named,
+    Node,
+    Parallel,
+    Repeat,
+    Series,
+    Wait,
+)
 from modcad.errors import BehaviorError
 
 GRAMMAR = r"""
@@ -39,7 +53,7 @@ keyword: NAME "=" (quantity | condition)
 condition: name COMPARE quantity
 name: NAME ("." NAME)*
 quantity: NUMBER UNIT?
-UNIT.2: "deg/s" | "rad/s" | "deg" | "rad" | "ms" | "s"
+UNIT.2: "deg/s" | "rad/s" | "deg" | "rad" | "ms" | "s" | "kg" | "g"
 COMPARE: ">=" | "<=" | ">" | "<"
 NAME: /[A-Za-z_][A-Za-z0-9_]*/
 NUMBER: /[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?/
@@ -48,7 +62,7 @@ NUMBER: /[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?/
 """
 
 _PARSER = Lark(GRAMMAR, parser="lalr", propagate_positions=True)
-KEYWORDS = ("series", "parallel", "repeat", "set", "move", "spin", "wait")
+KEYWORDS = ("series", "parallel", "repeat", "set", "move", "spin", "wait", "carry", "drop")
 _TOKEN_WORDS = {
     "NAME": "a name",
     "LPAR": "'('",
@@ -56,7 +70,7 @@ _TOKEN_WORDS = {
     "COMMA": "','",
     "EQUAL": "'='",
     "NUMBER": "a number",
-    "UNIT": "a unit (deg, rad, s, ms, deg/s, rad/s)",
+    "UNIT": "a unit (deg, rad, s, ms, deg/s, rad/s, kg, g)",
     "COMPARE": "a comparison (>=, <=, >, <)",
     "DOT": "'.'",
     "$END": "the end of the text",
@@ -64,6 +78,7 @@ _TOKEN_WORDS = {
 _ANGLE = {"deg": math.pi / 180, "rad": 1.0, None: 1.0}
 _TIME = {"s": 1.0, "ms": 1e-3, None: 1.0}
 _SPEED = {"deg/s": math.pi / 180, "rad/s": 1.0, None: 1.0}
+_MASS = {"kg": 1.0, "g": 1e-3, None: 1.0}
 
 
 class Resolver(Protocol):
@@ -72,6 +87,8 @@ class Resolver(Protocol):
     def behavior(self, name: str, line: int, column: int) -> Named: ...
 
     def joint(self, name: str, line: int, column: int) -> str: ...
+
+    def module(self, name: str, line: int, column: int) -> str: ...
 
 
 def parse(text: str) -> Tree[Token]:
@@ -191,6 +208,19 @@ class _Builder:
             if duration < 0:
                 raise self._error(f"wait() needs a duration of at least 0 s, found {duration:g} s", positional[0])
             return Wait(duration)
+        if function == "carry":
+            self._no_keywords(function, keywords, tree)
+            if len(positional) < 2:
+                raise self._error("carry() takes a mass and the modules that hold it: carry(50g, f1.m3, f2.m3)", tree)
+            mass = self._quantity(positional[0], "a mass (kg or g)", _MASS)
+            if not mass > 0:
+                raise self._error(f"carry() needs a mass above 0, found {mass:g} kg", positional[0])
+            return Carry(mass=mass, modules=self._modules(function, positional[1:]))
+        if function == "drop":
+            self._no_keywords(function, keywords, tree)
+            if not positional:
+                raise self._error("drop() takes the modules that let go: drop(f1.m3, f2.m3)", tree)
+            return Drop(modules=self._modules(function, positional))
         if function in ("set", "move"):
             return self._position(function, positional, keywords, tree)
         if function == "spin":
@@ -210,6 +240,18 @@ class _Builder:
             raise self._error(f"expected a joint such as m1.tilt, found {self._describe(tree)}", tree)
         line, column = self._at(tree)
         return self.resolver.joint(self._name(tree), line, column)
+
+    def _modules(self, function: str, trees: list) -> tuple[str, ...]:  # type: ignore[type-arg]
+        out: list[str] = []
+        for tree in trees:
+            if not (isinstance(tree, Tree) and tree.data == "name"):
+                raise self._error(f"{function}(): expected a module such as f1.m3, found {self._describe(tree)}", tree)
+            line, column = self._at(tree)
+            module = self.resolver.module(self._name(tree), line, column)
+            if module in out:
+                raise self._error(f"{function}(): module '{module}' is named twice", tree)
+            out.append(module)
+        return tuple(out)
 
     def _condition(self, tree: Tree[Token] | Token) -> Condition:
         if not (isinstance(tree, Tree) and tree.data == "condition"):

@@ -9,6 +9,8 @@ library behavior can be used in many places at once.
   offset from the angle the joint has when the action starts. An ``until``
   condition or a ``timeout`` ends any action early.
 - :class:`Wait`: an action on no joint that lasts ``duration`` seconds.
+- :class:`Carry`, :class:`Drop`: instantaneous waits that start or end holding a payload (a mass held
+  by some modules), which verification counts from then on.
 - :class:`Series`: each child starts when the previous one ends.
 - :class:`Parallel`: all children start together; it ends when all have ended.
 - :class:`Repeat`: ``count`` times its child, in series (iteration, which the
@@ -156,6 +158,37 @@ class Wait(_Leaf):
 
     def text(self) -> str:
         return f"wait({self.duration:g}s)"
+
+
+@dataclass(frozen=True)
+class Carry(Wait):
+    """From now on the robot holds a payload of ``mass`` kg, shared equally by ``modules`` (held at their
+    centres): a box between two fingers is held by both. It takes no time and commands no joint (an
+    instantaneous wait); verification counts the payload in stability and loads from this moment on."""
+
+    duration: float = 0.0
+    mass: float = 0.0
+    modules: tuple[str, ...] = ()
+
+    def rename(self, joint_name: Callable[[str], str]) -> Carry:
+        return replace(self, modules=tuple(joint_name(m) for m in self.modules))
+
+    def text(self) -> str:
+        return f"carry({self.mass * 1000:.6g}g, {', '.join(self.modules)})"
+
+
+@dataclass(frozen=True)
+class Drop(Wait):
+    """The ``modules`` let go of what they hold (a :class:`Carry`): instantaneous, like it."""
+
+    duration: float = 0.0
+    modules: tuple[str, ...] = ()
+
+    def rename(self, joint_name: Callable[[str], str]) -> Drop:
+        return replace(self, modules=tuple(joint_name(m) for m in self.modules))
+
+    def text(self) -> str:
+        return f"drop({', '.join(self.modules)})"
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from modcad.behavior.control import Control, EndReason, Leaf, Span
-from modcad.behavior.nodes import Action, Condition, Node, Wait
+from modcad.behavior.nodes import Action, Carry, Condition, Drop, Node, Wait
 from modcad.behavior.servo import Command, JointLimits, resolve
 from modcad.errors import ModcadError
 
@@ -126,6 +126,11 @@ class Run:
     def __repr__(self) -> str:
         return f"Run({self.name!r}, actions={len(self.records)}, duration={self.duration:.3f}s)"
 
+    @property
+    def events(self) -> tuple[ActionRecord, ...]:
+        """Every action of the run with its start, end and why it ended (the :attr:`records`)."""
+        return self.records
+
     def sample(self, times: NDArray[np.float64] | float) -> NDArray[np.float64]:
         """Joint angles at ``times`` (any shape ``S``): an array ``S + (joints,)``.
 
@@ -146,6 +151,27 @@ class Run:
     def breakpoints(self) -> NDArray[np.float64]:
         """Every time at which some joint changes speed (sorted, unique)."""
         return np.unique(np.concatenate([t for t, _ in self.trajectories]))
+
+    def payloads(self, times: NDArray[np.float64] | float) -> NDArray[np.float64] | None:
+        """The payload each module holds at ``times`` (kg, shape ``S + (modules,)``), or None when the
+        behavior carries nothing. A :class:`~modcad.behavior.nodes.Carry` shares its mass equally among
+        its modules from its time on; a :class:`~modcad.behavior.nodes.Drop` empties its modules."""
+        events = [r for r in self.records if isinstance(r.node, Carry | Drop)]
+        if not events:
+            return None
+        t = np.asarray(times, dtype=float)
+        index = self.config.module_index
+        held = np.zeros(len(self.config.modules))
+        out = np.zeros(t.shape + held.shape)
+        for record in events:  # records are in order of start
+            node = record.node
+            modules = [index[m] for m in node.modules]
+            if isinstance(node, Carry):
+                held[modules] += node.mass / len(modules)
+            else:
+                held[modules] = 0.0
+            out[t >= record.start - EPS] = held
+        return out
 
     def max_speeds(self) -> NDArray[np.float64]:
         """The largest speed (rad/s) each joint reaches in the run."""

@@ -92,6 +92,8 @@ class Configuration:
     behaviors: Mapping[str, str] = field(default_factory=dict)
     root_module: str | None = None
     source: str | None = None
+    rest_face: str | None = None  # the face that lies on the ground when the design is placed (None: root upright)
+    own_offsets: Mapping[str, float] = field(default_factory=dict)  # face path -> offset (deg) of a part's connection
 
     def __repr__(self) -> str:
         return f"Configuration({self.name!r}, modules={self.module_count}, order={self.order})"
@@ -173,6 +175,11 @@ class Configuration:
             for instance, part in self.parts
             for c in part.connections
         )
+        if self.own_offsets:  # joined differently here than in the part: same faces, another turn
+            offsets = self.own_offsets
+            inner = tuple(
+                replace(c, offset_deg=offsets.get(c.face_a, offsets.get(c.face_b, c.offset_deg))) for c in inner
+            )
         return inner + self.own_connections
 
     @cached_property
@@ -219,6 +226,17 @@ class Configuration:
             return self.name
         instance, part = self.parts[0]
         return rename_into(instance, part, part.root)
+
+    @cached_property
+    def rest(self) -> str | None:
+        """The face that lies flat on the ground when the design is placed, or None (the root stands upright).
+
+        A design's own ``rest``; a design that names neither a root nor a rest takes its first part's.
+        """
+        if self.rest_face is not None or self.is_module or self.root_module is not None:
+            return self.rest_face
+        instance, part = self.parts[0]
+        return rename_into(instance, part, part.rest) if part.rest is not None else None
 
     @cached_property
     def default_state(self) -> NDArray[np.float64]:
@@ -355,13 +373,16 @@ def compose(
     state: Mapping[str, float] | None = None,
     behaviors: Mapping[str, str] | None = None,
     source: str | None = None,
+    rest: str | None = None,
+    offsets: Mapping[str, float] | None = None,
 ) -> Configuration:
     """Join ``parts`` at their faces into a new configuration.
 
     Checks everything first: instance names (identifiers, unique), every face
     of every connection (known part, module and face; not already used; not
     on the same part as the other face), offsets the connector allows, that
-    all parts end up connected, the root and the state's joints. Raises a
+    all parts end up connected, the root, the rest face, the offsets given for connections inside
+    parts (by either face of the connection) and the state's joints. Raises a
     :class:`~modcad.errors.CompositionError` subclass naming the culprit and
     the valid choices; nothing is changed.
     """
@@ -387,7 +408,12 @@ def compose(
         behaviors=dict(behaviors or {}),
         root_module=root,
         source=source,
+        rest_face=rest,
+        own_offsets=dict(offsets or {}),
     )
+    for face_path, offset in candidate.own_offsets.items():
+        with _located("offsets", face_path):
+            _check_offset_override(candidate, face_path, offset)
     for index, connection in enumerate(candidate.own_connections):
         with _located("connections", index):
             _check_connection(candidate, connection)
@@ -396,6 +422,9 @@ def compose(
         raise UnknownModuleError(
             f"root '{root}' is not a module of '{name}'; modules are {choices(candidate.modules)}", ("root",)
         )
+    if rest is not None:
+        with _located("rest"):
+            candidate.resolve_face(rest)
     for joint, value in candidate.own_state.items():
         with _located("state", joint):
             candidate.resolve_joint(joint)
@@ -452,6 +481,27 @@ def _check_connection(config: Configuration, connection: Connection) -> None:
                 f"connection {connection.face_a} : {connection.face_b}: offset {connection.offset_deg:g} deg "
                 f"is not allowed; offsets are {', '.join(str(o) for o in allowed)}"
             )
+
+
+def _check_offset_override(config: Configuration, face_path: str, offset: float) -> None:
+    """An offset given for a connection inside a part: a face joined there, an offset its connector allows."""
+    config.resolve_face(face_path)
+    inner = config.inner_used_faces
+    if face_path not in inner:
+        joined = sorted(inner)
+        raise UnknownFaceError(
+            f"offsets: face '{face_path}' is not joined inside a part, so it has no connection to turn; "
+            f"faces joined inside parts are {', '.join(joined[:12])}{' …' if len(joined) > 12 else ''}"
+        )
+    connection = next(c for c in config.connections if face_path in (c.face_a, c.face_b))
+    others = [f for f in (connection.face_a, connection.face_b) if f != face_path]
+    if others and others[0] in config.own_offsets and others[0] != face_path:
+        raise OffsetError(f"offsets: connection {connection} is given two offsets, by {face_path} and by {others[0]}")
+    allowed = config.module_type_of(split_face(face_path)[0]).offsets_deg
+    if not any(abs((offset - o) % 360.0) < 1e-9 for o in allowed):
+        raise OffsetError(
+            f"offsets: {face_path}: offset {offset:g} deg is not allowed; offsets are {', '.join(str(o) for o in allowed)}"
+        )
 
 
 def _check_connected(config: Configuration) -> None:

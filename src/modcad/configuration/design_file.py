@@ -58,7 +58,18 @@ class DesignSpec(BaseModel):
     connections: list[tuple[FacePath, FacePath, OffsetDeg]] = Field(
         default_factory=list, description="[face, face, offset in degrees]"
     )
-    root: Annotated[str, Field(pattern=PATH)] | None = None
+    root: Annotated[str, Field(pattern=PATH)] | None = Field(
+        default=None, description="the module the design is built from; kept upright when no 'rest' is given"
+    )
+    rest: FacePath | None = Field(
+        default=None,
+        description="the face that lies flat on the ground when the design is placed (e.g. base.back); "
+        "default: the root module stands upright",
+    )
+    offsets: dict[FacePath, OffsetDeg] = Field(
+        default_factory=dict,
+        description="connections inside parts joined with another offset here, by either face: {b.palm.m1.front: 90}",
+    )
     state: dict[Annotated[str, Field(pattern=PATH)], AngleRad] = Field(
         default_factory=dict, description="default joint angles; plain numbers are radians"
     )
@@ -164,7 +175,7 @@ def _validation_message(exc: ValidationError, origin: str, lines: dict[tuple[Any
     if error["type"] == "missing":
         expected = "this field is required"
     elif error["type"] == "extra_forbidden":
-        expected = "unknown field; fields are modcad, name, description, module, parts, connections, root, state, behaviors"
+        expected = "unknown field; fields are modcad, name, description, module, parts, connections, root, rest, offsets, state, behaviors"
     elif error["type"] == "literal_error" and loc == ("modcad",):
         expected = f"format version must be {FORMAT_VERSION}, got {error['input']!r}"
     elif error["type"] == "string_pattern_mismatch":
@@ -191,6 +202,10 @@ def design_text(spec: DesignSpec) -> str:
         data["connections"] = [_Flow([a, b, _number(offset)]) for a, b, offset in spec.connections]
     if spec.root is not None:
         data["root"] = spec.root
+    if spec.rest is not None:
+        data["rest"] = spec.rest
+    if spec.offsets:
+        data["offsets"] = {face: _number(offset) for face, offset in spec.offsets.items()}
     if spec.state:
         data["state"] = {joint: format_angle(value) for joint, value in spec.state.items()}
     if spec.behaviors:

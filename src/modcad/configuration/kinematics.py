@@ -23,7 +23,7 @@ from modcad.configuration.configuration import Connection
 from modcad.configuration.shapes import ShapeTable
 from modcad.configuration.union_find import UnionFind
 from modcad.modules.kinematics import link_poses
-from modcad.transforms import joining_transform, rigid_inverse, rotation_angle
+from modcad.transforms import joining_transform, rigid_inverse, rotation, rotation_angle
 
 if TYPE_CHECKING:
     from modcad.configuration.configuration import Configuration
@@ -188,7 +188,31 @@ class Kinematics:
         states = np.atleast_2d(np.asarray(states, dtype=float))
         local = self.local_link_poses(states)
         rooted = Solution(self, states, local, self.rooted_module_poses(states, local))
-        return rooted.on_ground() if placement == "ground" else rooted
+        return rooted.oriented().on_ground() if placement == "ground" else rooted
+
+    @cached_property
+    def placement_rotation(self) -> Array:
+        """How the design is turned from its root's frame when it is placed (4×4, a rotation).
+
+        With no ``rest`` face, the identity: the root module stands upright. With one, the smallest
+        rotation that points that face's outward normal straight down in the default state (so a
+        PUMA stands on its base's back plate); it is kept through every state, as the root's
+        attitude is without one.
+        """
+        rest = self.config.rest
+        out = np.eye(4)
+        if rest is None:
+            return out
+        rooted = self.solve(self.config.default_state, placement="root")
+        normal = rooted.face_poses[0, self.config.faces.index(rest), :3, 2]
+        down = np.array([0.0, 0.0, -1.0])
+        axis = np.cross(normal, down)
+        sine, cosine = float(np.linalg.norm(axis)), float(normal @ down)
+        if sine < 1e-12:
+            out[:3, :3] = np.eye(3) if cosine > 0 else np.diag([1.0, -1.0, -1.0])  # already down, or a half turn about x
+            return out
+        out[:3, :3] = rotation(axis / sine, np.arctan2(sine, cosine))[:3, :3]
+        return out
 
     def module_poses(self, states: Array, placement: str = "ground") -> Array:
         return self.solve(states, placement).module_poses
@@ -220,8 +244,19 @@ class Solution:
         self.local = local
         self.module_poses = module_poses
 
+    def oriented(self) -> Solution:
+        """The same states turned as the design is placed (:attr:`Kinematics.placement_rotation`), not yet lifted."""
+        turn = self.kinematics.placement_rotation
+        if np.array_equal(turn, np.eye(4)):
+            return self
+        return Solution(self.kinematics, self.states, self.local, turn @ self.module_poses)
+
+    def moved(self, transforms: Array) -> Solution:
+        """The same states with the whole design moved rigidly: ``transforms`` (N, 4, 4) in the world."""
+        return Solution(self.kinematics, self.states, self.local, transforms[:, None] @ self.module_poses)
+
     def on_ground(self, shape_lowest: Array | None = None) -> Solution:
-        """The same states, the design lifted so that its lowest point is at z = 0 (root upright).
+        """The same states, the design lifted so that its lowest point is at z = 0 (its attitude kept).
 
         ``shape_lowest``: each shape's lowest z in these poses, when the caller has it already.
         """

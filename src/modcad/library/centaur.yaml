@@ -1,36 +1,27 @@
 modcad: 1
 name: centaur
-description: 'A walkbot with a two-module torso (waist and chest) rising from its front, leaning back, and a two-module arm on each side of the chest, forearms pointing forward. The shoulders are the chest''s wheels, the elbows close the forearms on a box 12 cm wide (examples/scenes/box_on_table.yaml), and the front palm module''s pan turns the torso: pick_and_carry takes the box off the table and carries it round over the centaur''s back; put_back returns it. The arms move slowly, since the front-left hip connector carries 70% of its limit standing. The centaur is too heavy for the walkbot''s gait: on three feet its front hip connectors would be sheared past their limit (modcad verify centaur -b body.walk).'
+description: 'The paper''s centaur: a walkbot, a grasper and two modules. The two modules stand on the walkbot''s right side, on the corners above its right legs, and carry the grasper''s palm across their tops, so the load comes straight down onto the legs; the grasper''s fingers rise from the palm''s ends and bend into hooks. It picks a box up at its right side (examples/scenes/box_beside.yaml), swings it up over its back, where its weight sits over the middle of the four feet, and walks with it (pick_and_carry): the walk is its body''s, the grasp its grasper''s.'
 parts:
   body: walkbot
-  waist: module
-  chest: module
-  upper_left: module
-  fore_left: module
-  upper_right: module
-  fore_right: module
+  back: module
+  front: module
+  arm: grasper
 connections:
-- [body.a.palm.m3.front, waist.back, 0]
-- [waist.front, chest.back, 0]
-- [chest.left, upper_left.back, 0]
-- [upper_left.front, fore_left.back, 0]
-- [chest.right, upper_right.back, 0]
-- [upper_right.front, fore_right.back, 0]
+- [body.a.palm.m1.right, back.back, 180]   # the rear post, on the rear right corner
+- [body.a.palm.m3.right, front.back, 90]   # the front post, on the front right corner
+- [back.front, arm.palm.m1.right, 90]      # the grasper's palm across the two posts
+- [front.front, arm.palm.m3.right, 90]
 root: body.a.palm.m2
+rest: body.a.f1.m3.front
 state:
-  body.a.palm.m3.tilt: 90deg
-  waist.tilt: 25deg
-  chest.left: -25deg
-  chest.right: -25deg
-  upper_left.tilt: -75deg
-  upper_right.tilt: -75deg
+  arm.f1.m1.tilt: -90deg                   # the hooks stowed over the back, tips up: the weight over the feet
+  arm.f2.m1.tilt: -90deg
 behaviors:
-  hold: parallel(set(upper_left.tilt, -90deg, speed=30deg/s), set(upper_right.tilt, -90deg, speed=30deg/s))
-  lift: parallel(set(chest.left, -15deg, speed=15deg/s), set(chest.right, -15deg, speed=15deg/s))
-  turn_back: set(body.a.palm.m3.pan, 180deg, speed=45deg/s)
-  turn_front: set(body.a.palm.m3.pan, 0deg, speed=45deg/s)
-  lower: parallel(set(chest.left, -25deg, speed=30deg/s), set(chest.right, -25deg, speed=30deg/s))
-  release: parallel(set(upper_left.tilt, -75deg, speed=30deg/s), set(upper_right.tilt, -75deg, speed=30deg/s))
-  grasp: series(hold, lift)
-  pick_and_carry: series(grasp, turn_back)
-  put_back: series(turn_front, lower, release)
+  walk: body.walk
+  grasp: arm.grasp
+  release: arm.release
+  reach: parallel(set(arm.f1.m1.tilt, 90deg, speed=45deg/s), set(arm.f2.m1.tilt, 90deg, speed=45deg/s))
+  stow: parallel(set(arm.f1.m1.tilt, -90deg, speed=45deg/s), set(arm.f2.m1.tilt, -90deg, speed=45deg/s))
+  pick_up: series(arm.open, reach, grasp, carry(50g, arm.f1.m3, arm.f2.m3), stow)
+  pick_and_carry: series(pick_up, walk)
+  put_down: series(reach, drop(arm.f1.m3, arm.f2.m3), release, stow)

@@ -1,18 +1,14 @@
 modcad: 1
 name: puma
-description: An arm in the manner of the PUMA robot, a base module that turns the waist and a chain3 of shoulder, elbow and wrist, leaning back over a foot module behind the base (a single module would stand on its two wheels, a line, and roll over).
+description: An arm in the manner of the PUMA robot, standing on its base's back plate. The base's pan turns the waist, its tilt is the shoulder; the chain3 above it gives an elbow (m1's tilt) and a wrist (m2's tilt), and m3 is the hand. It reaches forward by leaning the shoulder and folding the elbow back, keeping its weight over the base.
 parts:
   base: module
-  foot: module
   arm: chain3
 connections:
 - [base.front, arm.m1.back, 0]
-- [base.back, foot.front, 0]
 root: base
-state:
-  base.tilt: 90deg
-  arm.m1.tilt: 15deg
+rest: base.back
 behaviors:
-  reach: parallel(set(arm.m1.tilt, 45deg), set(arm.m2.tilt, -90deg))
-  lift: parallel(set(arm.m1.tilt, 15deg), set(arm.m2.tilt, 0deg))
+  reach: parallel(set(base.tilt, 18deg, speed=18.0deg/s), set(arm.m1.tilt, -12deg, speed=12.0deg/s), set(arm.m2.tilt, -6deg, speed=6.0deg/s))
+  lift: parallel(set(base.tilt, 0deg), set(arm.m1.tilt, 0deg), set(arm.m2.tilt, 0deg))
   sweep: series(set(base.pan, 60deg), set(base.pan, -60deg), set(base.pan, 0deg))

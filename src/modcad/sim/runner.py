@@ -10,8 +10,9 @@ Events:
   does not count; a broken weld is switched off and the parts really separate.
 - *tracking*: a joint whose actuator is saturated while it is more than :data:`TRACKING_ERROR`
   from its set-point for longer than :data:`TRACKING_TIME`.
-- *fall*: the root module tips more than :data:`FALL_ANGLE` from its starting attitude (the design has
-  left its stance and come to rest on other parts, or not at all).
+- *fall*: the root module tips more than :data:`FALL_ANGLE` from its attitude as placed (the design has
+  left its stance and come to rest on other parts, or not at all; also while it is being set down, as
+  a design that rolls over on its wheels does).
 - *collision*: two modules that are not joined are in contact in MuJoCo while the behavior drives
   them into each other: their shapes overlap at the set-points (modcad's exact check, the one
   ``verify`` uses). Modules built face to face that press a little under load are not a collision.
@@ -21,6 +22,7 @@ from __future__ import annotations
 
 import math
 import time as wallclock
+import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,9 +33,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from modcad.behavior.interpreter import Interpreter
+from modcad.behavior.schedule import ActionRecord
 from modcad.behavior.nodes import Named, Node
-from modcad.configuration.configuration import Configuration
-from modcad.export.mjcf import mjcf_text, qpos_of
+from modcad.configuration.configuration import Configuration, Connection
+from modcad.export.mjcf import MjcfMap, mjcf_element, qpos_of
 from modcad.sim.scene import Prop
 from modcad.verify.report import Finding, Report
 
@@ -47,8 +50,10 @@ TRACKING_TIME = 0.3  # s
 FALL_ANGLE = math.radians(30.0)  # from the root's starting attitude: a walking gait rocks by a few degrees
 PENETRATION = 3e-4  # m: MuJoCo contact this deep between two modules is checked against the set-points
 OVERLAP_CHECK_PERIOD = 0.05  # s: at most this often
-SETTLE_TIME = 0.2  # s: gravity ramps up over the first three quarters of it before the run starts
-_EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)  # a plain int: comparing arrays with the enum is slow
+# s: gravity ramps up over the first three quarters of it before the run starts. Slowly enough that a
+# design on wheels rolls onto a plate without the momentum to tip over it (0.2 s tipped an arm on two
+# wheels that comes to rest 18 mm inside its support): quasi-static, as verification assumes.
+SETTLE_TIME = 1.0
 CONTROL_PERIOD = 0.01  # s: set-points, connector loads and events are updated every 10 ms (a module's control loop)
 
 
@@ -85,6 +90,11 @@ class SimulationResult:
     report: Report
     props: dict[str, tuple[Array, Array]] = field(default_factory=dict)  # each moving prop's start and end centre
 
+    @property
+    def travelled_m(self) -> float:
+        """How far the root module's centre moved on the ground plane, metres."""
+        return self.travelled
+
     def to_json(self) -> dict[str, Any]:
         return self.report.to_json() | {
             "events": [e.to_json() for e in self.events],
@@ -106,47 +116,91 @@ class Simulation:
     def __init__(self, config: Configuration, props: Sequence[Prop] = ()) -> None:
         self.config = config
         self.props = tuple(props)
-        self.model = mujoco.MjModel.from_xml_string(mjcf_text(config, self.props))
-        self.data = mujoco.MjData(self.model)
-        m = self.model
+        self.broken: set[int] = set()
+        element, mapping = mjcf_element(config, self.props)
+        self.bind(mujoco.MjModel.from_xml_string(ET.tostring(element, encoding="unicode")), mapping)
+        self._collision_model: CollisionModel | None = None
+        self.joined = {frozenset((c.face_a.rpartition(".")[0], c.face_b.rpartition(".")[0])) for c in config.connections}
+        limits = np.array(
+            [
+                [
+                    min(t.spec.connector.normal_force.value for t in config.module_types),
+                    min(t.spec.connector.shear_force.value for t in config.module_types),
+                    min(t.spec.connector.bending_moment.value for t in config.module_types),
+                ]
+            ]
+        )
+        self.connector_limits = np.repeat(limits, len(config.connections), axis=0)  # (connections, 3): pull, shear, bending
+
+    def bind(self, model: mujoco.MjModel, mapping: MjcfMap) -> None:
+        """Use ``model`` (built by :func:`~modcad.export.mjcf.mjcf_element` as ``mapping`` says, perhaps edited
+        since): look up every id the run needs by name."""
+        config = self.config
+        self.model, self.mapping = model, mapping
+        self.data = mujoco.MjData(model)
+        m = model
         name2id = mujoco.mj_name2id
         self.joint_qpos = np.array([m.jnt_qposadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in config.joints])
         self.actuators = np.array([name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, j) for j in config.joints])
         self.root_body = name2id(m, mujoco.mjtObj.mjOBJ_BODY, config.root)
         self.force_limit = np.abs(m.actuator_forcerange[self.actuators, 1])
-        # Each weld: its connection, the body carrying face A, and face A's normal in that body.
-        self.welds = []
-        for e in range(m.neq):
-            connection = config.connections[e]
+        # Every connection: its weld, the body carrying face A and face A's normal in that body.
+        welded = []
+        for k, (connection, (_, name)) in enumerate(zip(config.connections, mapping.held_by, strict=True)):
+            e = name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, name)
             module, face = connection.face_a.rpartition(".")[::2]
-            module_type = config.module_type_of(module)
-            spec = module_type.face(face)
-            self.welds.append(
-                (
-                    connection,
-                    int(m.eq_obj1id[e]),
-                    np.asarray(spec.normal, dtype=float),
-                    min(t.spec.connector.normal_force.value for t in config.module_types),
-                    min(t.spec.connector.shear_force.value for t in config.module_types),
-                    min(t.spec.connector.bending_moment.value for t in config.module_types),
-                )
-            )
-        self._weld_bodies = np.array([w[1] for w in self.welds], dtype=int)
-        self._weld_normals = np.array([w[2] for w in self.welds]).reshape(-1, 3)
+            welded.append((k, e, int(m.eq_obj1id[e]), np.asarray(config.module_type_of(module).face(face).normal, dtype=float)))
+        self._welded = welded
+        self._weld_index = np.array([w[0] for w in welded], dtype=int)
+        self._weld_eq = np.array([w[1] for w in welded], dtype=int)
+        self._weld_bodies = np.array([w[2] for w in welded], dtype=int)
+        self._weld_normals = np.array([w[3] for w in welded]).reshape(-1, 3)
+        self._eq_slot = np.full(m.neq, -1)
+        self._eq_slot[self._weld_eq] = np.arange(len(welded))
+        for k in self.broken:
+            e = self._weld_eq[self._weld_index == k]
+            self.data.eq_active[e] = 0
         self.geom_module = np.array([self._module_of_body(int(b)) for b in m.geom_bodyid])
-        self.joined = {frozenset((c.face_a.rpartition(".")[0], c.face_b.rpartition(".")[0])) for c in config.connections}
-        self._collision_model: CollisionModel | None = None
         self.prop_bodies = {p.name: name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"prop:{p.name}") for p in self.props if not p.fixed}
 
-    def overlapping(self, state: Array) -> set[frozenset[str]]:
-        """The module pairs whose shapes overlap (beyond touching) in ``state``, by modcad's exact check."""
+    @property
+    def welds(self) -> list[tuple[Connection, int]]:
+        """The connections held by welds now, with their equality ids."""
+        return [(self.config.connections[k], e) for k, e, _, _ in self._welded]
+
+    def overlapping(self, state: Array, pairs: set[frozenset[str]] | None = None) -> set[frozenset[str]]:
+        """The module pairs (of ``pairs``, default all) whose shapes overlap beyond touching in ``state``,
+        by modcad's exact check."""
+        modules, index = self.config.modules, self.config.module_index
+        only = None if pairs is None else np.array([sorted(index[m] for m in pair) for pair in pairs], dtype=np.int64)
+        _, i, j, hit, _, _ = self._collision_check_model().check_states(np.atleast_2d(state), only)
+        return {frozenset((modules[a], modules[b])) for a, b in zip(i[hit], j[hit])}
+
+    def _hold(self, records: Sequence[ActionRecord], base_mass: Array, base_ipos: Array) -> None:
+        """Give each module's body the mass of the payload it holds after ``records`` (at its centre, its
+        body frame's origin: the centre of mass moves toward it; the box's own inertia is left out)."""
+        from modcad.behavior.nodes import Carry, Drop
+
+        held = np.zeros(len(self.config.modules))
+        index = self.config.module_index
+        for record in records:
+            node = record.node
+            if isinstance(node, Carry):
+                held[[index[m] for m in node.modules]] += node.mass / len(node.modules)
+            elif isinstance(node, Drop):
+                held[[index[m] for m in node.modules]] = 0.0
+        m = self.model
+        for module, mass in zip(self.config.modules, held, strict=True):
+            body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, module)
+            m.body_mass[body] = base_mass[body] + mass
+            m.body_ipos[body] = base_ipos[body] * base_mass[body] / m.body_mass[body]
+
+    def _collision_check_model(self) -> CollisionModel:
         if self._collision_model is None:
             from modcad.verify.collision import CollisionModel
 
             self._collision_model = CollisionModel(self.config)
-        _, i, j, hit, _, _ = self._collision_model.check_states(np.atleast_2d(state))
-        modules = self.config.modules
-        return {frozenset((modules[a], modules[b])) for a, b in zip(i[hit], j[hit])}
+        return self._collision_model
 
     def prop_positions(self) -> dict[str, Array]:
         """Where each moving prop's centre is now."""
@@ -184,30 +238,40 @@ class Simulation:
     def joint_angles(self) -> Array:
         return np.array(self.data.qpos[self.joint_qpos])
 
-    def weld_loads(self) -> Array:
-        """(welds, 3): pull along face A's normal, shear, bending, from the constraint wrench now.
+    def connector_loads(self) -> Array:
+        """(connections, 3): each connector's pull along face A's normal, shear and bending at the face, now.
 
-        MuJoCo lays out each active weld's six constraint rows together (force, then torque, in the
-        world frame, at the weld's anchor: the centre of face B), welds in order; a switched-off weld
-        has none and reads as unloaded.
+        A weld's load is its constraint wrench. MuJoCo lays out each active weld's six constraint rows
+        together (force, then torque, in the world frame, at the weld's anchor: the centre of face B),
+        welds in order; a switched-off weld has none and reads as unloaded.
         """
         d, m = self.data, self.model
-        out = np.zeros((m.neq, 3))
-        rows = np.flatnonzero(d.efc_type[: d.nefc] == _EQUALITY)
-        if rows.size == 0:
+        out = np.zeros((len(self.config.connections), 3))
+        if d.ne == 0:  # MuJoCo puts the equality rows first: d.ne of them
             return out
-        welds = d.efc_id[rows][::6]
-        wrench = d.efc_force[rows].reshape(-1, 6)
-        normals = np.einsum("kij,kj->ki", d.xmat[self._weld_bodies[welds]].reshape(-1, 3, 3), self._weld_normals[welds])
+        welds = d.efc_id[: d.ne : 6]
+        wrench = d.efc_force[: d.ne].reshape(-1, 6)
+        slot = self._eq_slot[welds]
+        normals = np.einsum("kij,kj->ki", d.xmat[m.eq_obj1id[welds]].reshape(-1, 3, 3), self._weld_normals[slot])
         # The rotational rows act on half the relative rotation vector (a quaternion's vector
         # part), so their force is twice the torque (torquescale 1).
         force, torque = wrench[:, :3], 0.5 * wrench[:, 3:]
         along = np.einsum("ki,ki->k", force, normals)
         twist = np.einsum("ki,ki->k", torque, normals)
-        out[welds, 0] = along
-        out[welds, 1] = np.linalg.norm(force - along[:, None] * normals, axis=1)
-        out[welds, 2] = np.linalg.norm(torque - twist[:, None] * normals, axis=1)
+        connections = self._weld_index[slot]
+        out[connections, 0] = along
+        out[connections, 1] = np.linalg.norm(force - along[:, None] * normals, axis=1)
+        out[connections, 2] = np.linalg.norm(torque - twist[:, None] * normals, axis=1)
         return out
+
+    def weld_loads(self) -> Array:
+        """:meth:`connector_loads`, under the name the welds gave it."""
+        return self.connector_loads()
+
+    def break_connection(self, k: int) -> None:
+        """Let connection ``k`` go: its weld is switched off and the parts separate."""
+        self.broken.add(k)
+        self.data.eq_active[self._weld_eq[self._weld_index == k]] = 0
 
     def run(
         self,
@@ -217,18 +281,43 @@ class Simulation:
         duration: float | None = None,
         progress: Callable[[float], None] | None = None,
         on_step: Callable[[Simulation], None] | None = None,
+        payloads: bool | None = None,
     ) -> SimulationResult:
-        """Simulate for ``duration`` seconds (default: the behavior's length plus 1 s to settle)."""
+        """Simulate for ``duration`` seconds (default: the behavior's length plus 1 s to settle).
+
+        ``payloads``: whether the behavior's :class:`~modcad.behavior.nodes.Carry` and ``Drop`` add and
+        take away their masses at the modules that hold them (default: when the simulation has no
+        objects; with a scene, the objects themselves are the load).
+        """
         config, m, d = self.config, self.model, self.data
+        carry = (not self.props if payloads is None else payloads) and behavior is not None and _holds_anything(behavior)
+        base_mass, base_ipos = np.array(m.body_mass), np.array(m.body_ipos)
         self.reset()
+        placed = self.data.xmat[self.root_body].reshape(3, 3).copy()  # the attitude falls are measured from
         self.settle()
         interpreter = Interpreter(config, behavior, name=name or "behavior") if behavior is not None else None
-        if duration is None:
+        kinematic_run = None
+        if behavior is not None:
             from modcad.behavior.schedule import execute
 
-            duration = (execute(config, behavior).settled if behavior is not None else 0.0) + 1.0
+            kinematic_run = execute(config, behavior)
+        if duration is None:
+            duration = (kinematic_run.settled if kinematic_run is not None else 0.0) + 1.0
+        # Module pairs the behavior moves only in parallel planes, apart along their normal (legs side by
+        # side): their faces may press where a servo sags, but they can never collide (verification's
+        # certificate), so their contacts need no exact check.
+        apart: set[frozenset[str]] = set()
+        if kinematic_run is not None:
+            collision_model = self._collision_check_model()
+            rooted = config.kinematics.solve(kinematic_run.start_state, placement="root")
+            names = config.modules
+            apart = {
+                frozenset((names[a], names[b]))
+                for a, b in collision_model.apart_in_plane(rooted.link_poses[0], kinematic_run.max_speeds())
+            }
         events: list[Event] = []
-        smoothed = np.zeros((m.neq, 3))
+        handled = 0  # interpreter records seen, for payloads
+        smoothed = np.zeros((len(config.connections), 3))
         struggling = np.zeros(config.joint_count)  # how long each joint has been saturated and off
         reported_tracking: set[int] = set()
         touching: set[frozenset[str]] = set()
@@ -242,23 +331,26 @@ class Simulation:
         alpha = period / (LOAD_SMOOTHING + period)
         target = np.array(d.ctrl[self.actuators])
         started = wallclock.perf_counter()
-        limits = np.array([w[3:] for w in self.welds]).reshape(-1, 3)
+        limits = self.connector_limits
         kinds = ("pull", "shear", "bending")
-        intact = np.ones(m.neq, dtype=bool)
+        intact = np.ones(len(config.connections), dtype=bool)
         periods = int(math.ceil(steps / every))
         for period_index in range(periods):
             t = d.time
             if interpreter is not None and not interpreter.done:
                 d.ctrl[self.actuators] = target = interpreter.setpoints(t, self.joint_angles())
+                if carry and len(interpreter.records) != handled:
+                    handled = len(interpreter.records)
+                    self._hold(interpreter.records, base_mass, base_ipos)
             mujoco.mj_step(m, d, nstep=min(every, steps - period_index * every))
             # Connectors.
-            smoothed += alpha * (self.weld_loads() - smoothed)
+            smoothed += alpha * (self.connector_loads() - smoothed)
             ratios = np.maximum(smoothed, [0.0, -np.inf, -np.inf]) / limits
             for e in np.flatnonzero(intact & (ratios.max(axis=1, initial=0.0) > 1.0)):
-                connection = self.welds[e][0]
+                connection = config.connections[e]
                 k = int(np.argmax(ratios[e]))
                 intact[e] = False
-                d.eq_active[e] = 0
+                self.break_connection(int(e))
                 unit = "N·m" if kinds[k] == "bending" else "N"
                 events.append(
                     Event(
@@ -292,14 +384,14 @@ class Simulation:
                     )
             # Falling over.
             up = d.xmat[self.root_body].reshape(3, 3)[:, 2]
-            if not fallen and math.acos(min(1.0, max(-1.0, float(up @ start_pose[1][:, 2])))) > FALL_ANGLE:
+            if not fallen and math.acos(min(1.0, max(-1.0, float(up @ placed[:, 2])))) > FALL_ANGLE:
                 fallen = True
                 events.append(
                     Event(
                         "fall",
                         d.time,
                         f"the design fell: its root {config.root} tipped more than {math.degrees(FALL_ANGLE):.0f}° "
-                        f"from its start at {d.time:.3f} s",
+                        f"from its attitude as placed at {d.time:.3f} s",
                         modules=(config.root,),
                     )
                 )
@@ -311,11 +403,11 @@ class Simulation:
             for contact in deep:
                 a, b = self.geom_module[d.contact.geom1[contact]], self.geom_module[d.contact.geom2[contact]]
                 pair = frozenset((a, b))
-                if a and b and a != b and pair not in self.joined and pair not in touching:
+                if a and b and a != b and pair not in self.joined and pair not in touching and pair not in apart:
                     pressed.add(pair)
             if pressed and d.time >= next_overlap_check:
                 next_overlap_check = d.time + OVERLAP_CHECK_PERIOD
-                for pair in sorted(pressed & self.overlapping(target), key=sorted):
+                for pair in sorted(self.overlapping(target, pressed), key=sorted):
                     touching.add(pair)
                     events.append(
                         Event(
@@ -330,6 +422,7 @@ class Simulation:
             if progress is not None and period_index % 50 == 0:
                 progress(period_index / periods)
         wall = wallclock.perf_counter() - started
+        self.model.body_mass[:], self.model.body_ipos[:] = base_mass, base_ipos
         end_position, end_rotation = d.xpos[self.root_body], d.xmat[self.root_body].reshape(3, 3)
         travelled = float(np.linalg.norm((end_position - start_pose[0])[:2]))
         displacement = start_pose[1].T @ (end_position - start_pose[0])
@@ -371,6 +464,12 @@ class Simulation:
         )
 
 
+def _holds_anything(behavior: Node) -> bool:
+    from modcad.behavior.nodes import Carry, Drop
+
+    return any(isinstance(node, Carry | Drop) for node in behavior.walk())
+
+
 def _heading(rotation: Array) -> float:
     """The yaw of a frame's y axis (the SMORES front direction) on the ground plane."""
     forward = rotation[:, 1]
@@ -398,3 +497,4 @@ def simulate(
     result = simulation.run(node, name=name, duration=duration, progress=progress, on_step=recorder)
     recorder.write()
     return result
+

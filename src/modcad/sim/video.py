@@ -39,13 +39,18 @@ class VideoRecorder:
         self.simulation = simulation
         self.path = path
         self.frames: list[NDArray[np.uint8]] = []
-        model = simulation.model
-        self.renderer = mujoco.Renderer(model, *SIZE)
+        self.model = simulation.model
+        self.renderer = mujoco.Renderer(self.model, *SIZE)
         self.camera = mujoco.MjvCamera()
         self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-        extent = float(np.ptp(simulation.data.xpos[1:], axis=0).max()) if model.nbody > 2 else 0.3
-        self.camera.distance = max(0.8, 3.0 * extent)
-        self.camera.elevation = -25.0
+        # Frame the whole design as it is placed: far enough to see its largest extent, from above
+        # one front corner, looking at its middle.
+        config = simulation.config
+        poses = config.kinematics.solve(config.default_state).module_poses[0, :, :3, 3]
+        self.offset = poses.mean(axis=0) - poses[config.module_index[config.root]]
+        extent = float(np.ptp(poses, axis=0).max()) + 2 * max(t.pitch for t in config.module_types)
+        self.camera.distance = max(0.8, 2.2 * extent)
+        self.camera.elevation = -20.0
         self.camera.azimuth = 135.0
         self.next_time = 0.0
 
@@ -54,7 +59,11 @@ class VideoRecorder:
         if data.time + 1e-9 < self.next_time:
             return
         self.next_time += 1.0 / FPS
-        self.camera.lookat[:] = data.xpos[self.simulation.root_body]
+        if self.simulation.model is not self.model:  # a connector broke: the design is now built of welds
+            self.renderer.close()
+            self.model = self.simulation.model
+            self.renderer = mujoco.Renderer(self.model, *SIZE)
+        self.camera.lookat[:] = data.xpos[self.simulation.root_body] + self.offset
         self.renderer.update_scene(data, self.camera)
         self.frames.append(self.renderer.render().copy())
 

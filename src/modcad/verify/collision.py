@@ -11,7 +11,10 @@ Broad phase: a bounding sphere per module, then per shape; narrow phase: a
 certified clearance lower bound, then Minkowski portal refinement
 (:mod:`~modcad.verify.convex`) for the pairs it cannot clear.
 
-Between samples: the distance between two shapes can shrink at most as fast
+Between samples: two modules whose path moves only joints turning about parallel axes move in
+parallel planes: their extents along that axis never change, so when those are apart the pair
+can never collide and needs no check (legs side by side, swinging in their own planes). For every
+other pair the distance between two shapes can shrink at most as fast
 as the joints on the kinematic path between them move them, so
 ``clearance(t) ≥ clearance(t_k) − D · Σ_j |q̇_j| · (t − t_k)`` (``D`` bounds
 how far any point of the pair is from any joint axis on the path). An
@@ -174,13 +177,18 @@ class CollisionModel:
 
     # --- whole batches of states -----------------------------------------
     def check_states(
-        self, states: Array
+        self, states: Array, pairs: NDArray[np.int64] | None = None
     ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.bool_], Array, NDArray[np.int64]]:
-        """Every candidate (sample, i, j) of a batch of states with its verdict."""
+        """Every candidate (sample, i, j) of a batch of states with its verdict; only ``pairs`` (P, 2) of
+        modules (i < j) if given."""
         solution = self.config.kinematics.solve(states, placement="root")
         centres, rotations = self.table.world_frames(solution.link_poses)
         module_centres = solution.module_poses[:, :, :3, 3]
-        sample, i, j = self.candidates(module_centres)
+        if pairs is None:
+            sample, i, j = self.candidates(module_centres)
+        else:
+            sample = np.repeat(np.arange(len(states)), len(pairs))
+            i, j = np.tile(pairs[:, 0], len(states)), np.tile(pairs[:, 1], len(states))
         if len(sample) == 0:
             empty = np.zeros(0, dtype=np.int64)
             return empty, empty, empty, np.zeros(0, dtype=bool), np.zeros(0), np.zeros((0, 2), dtype=np.int64)
@@ -232,6 +240,47 @@ class CollisionModel:
             joints += self._joints_between(i, set(self.table.link[self.shape_start[i] : self.shape_stop[i]].tolist()))
         return sorted(set(joints)), hops
 
+    @cached_property
+    def _joint_links(self) -> tuple[NDArray[np.int64], NDArray[np.int64], Array]:
+        """For every joint of the state vector: its module, the link it turns, and its axis in that link."""
+        modules, links, axes = [], [], []
+        for m, module_type in enumerate(self.config.module_types):
+            for name in module_type.joint_names:
+                index, spec = next((k, spec) for k, spec in enumerate(module_type.spec.links) if spec.joint == name)
+                modules.append(m)
+                links.append(index)
+                axes.append(spec.axis or (1.0, 0.0, 0.0))
+        return np.array(modules, dtype=np.int64), np.array(links, dtype=np.int64), np.array(axes, dtype=float)
+
+    def apart_in_plane(self, link_poses: Array, joint_speeds: Array) -> set[tuple[int, int]]:
+        """Module pairs that can never collide in a run, because they move in parallel planes.
+
+        When every joint that moves on the path between two modules turns about axes parallel to one
+        direction n (at the run's start; turning about n keeps them so), each module's shapes only
+        turn about n and slide across it relative to the other: their extents along n never change.
+        Pairs whose extents along n are apart (touching allowed) are certified for the whole run:
+        legs side by side, swinging in their own planes, need no samples between their faces.
+        ``link_poses`` are the poses of the run's first sample, (M, L, 4, 4).
+        """
+        modules, links, axes = self._joint_links
+        world_axes = np.einsum("jab,jb->ja", link_poses[modules, links, :3, :3], axes)
+        centres, rotations = self.table.world_frames(link_poses[None])
+        table = self.table
+        out: set[tuple[int, int]] = set()
+        for a, b in self.pairs.tolist():
+            joints, _ = self.path(a, b)
+            moving = [j for j in joints if joint_speeds[j] > 0.0]
+            if not moving:
+                continue  # rigid relative to each other: the samples decide
+            n = world_axes[moving[0]]
+            if np.any(np.abs(np.abs(world_axes[moving] @ n) - 1.0) > 1e-9):
+                continue
+            low_a, high_a = _extent(table, centres[0], rotations[0], range(self.shape_start[a], self.shape_stop[a]), n)
+            low_b, high_b = _extent(table, centres[0], rotations[0], range(self.shape_start[b], self.shape_stop[b]), n)
+            if high_a <= low_b + 2 * TOUCH or high_b <= low_a + 2 * TOUCH:
+                out.add((a, b))
+        return out
+
     def _joints_between(self, module: int, link_set: set[int]) -> list[int]:
         module_type = self.config.module_types[module]
         names = module_type.link_names
@@ -241,6 +290,21 @@ class CollisionModel:
         moving = union - common  # links between the ports: each turns with its joint
         offset = self.config.joint_slices[module].start
         return [offset + module_type.joint_names.index(spec.joint) for spec in moving if spec.joint is not None]
+
+
+def _extent(table: ShapeTable, centres: Array, rotations: Array, rows: range, n: Array) -> tuple[float, float]:
+    """The interval a module's shapes (rows of the table, posed) cover along the unit direction ``n``."""
+    low, high = np.inf, -np.inf
+    for row in rows:
+        local = rotations[row].T @ n  # n in the shape's frame
+        if table.kind[row] == 1:
+            reach = float(np.abs(local) @ table.half_extents[row])
+        else:
+            along = abs(float(local[table.axis[row]]))
+            reach = along * float(table.half_length[row]) + float(table.radius[row]) * float(np.sqrt(max(1.0 - along**2, 0.0)))
+        centre = float(centres[row] @ n)
+        low, high = min(low, centre - reach), max(high, centre + reach)
+    return low, high
 
 
 def _module_radius(module_type: ModuleType) -> float:
@@ -339,6 +403,12 @@ def collision_findings_for_run(
     centres, rotations = model.table.world_frames(solution.link_poses)
     module_centres = solution.module_poses[:, :, :3, 3]
     sample, i, j = model.candidates(module_centres)
+    certified = model.apart_in_plane(solution.link_poses[0], joint_speeds)
+    if certified:  # pairs that moving in parallel planes keeps apart need no check at all
+        count = config.module_count
+        codes = np.array(sorted(a * count + b for a, b in certified))
+        keep = ~np.isin(i.astype(np.int64) * count + j, codes)
+        sample, i, j = sample[keep], i[keep], j[keep]
     hit, clearance, culprit = _evaluate_distinct(model, centres, rotations, states, sample, i, j)
     pitch = max(t.pitch for t in config.module_types)
     timelines: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int]]]] = {}
@@ -355,6 +425,8 @@ def collision_findings_for_run(
     # spheres are apart at both ends of an interval may still meet inside it.
     no_rows = np.zeros(0, dtype=np.int64)
     for a, b in model.pairs.tolist():
+        if (a, b) in certified:
+            continue
         rows = groups.get(a * config.module_count + b, no_rows)
         joints, hops = model.path(a, b)
         reach = pitch * (hops + 1) + float(model.module_radius[[a, b]].max())

@@ -20,9 +20,10 @@ nothing and the rest are solved again. (Without the first step a chain of
 picture of something 100 m long.) A link within the contact tolerance but above the
 lowest point is a softer spring, in proportion to how far it is inside the
 tolerance, so a foot that comes down takes its load gradually. For a design standing on its feet this is what a
-physics engine gives within a few percent (the walkbot's hips: 8.2 N of
-shear here, 8.0–8.4 N in MuJoCo). A cut inside a loop is statically
-indeterminate too, and is not reported.
+physics engine gives within a few percent. A cut inside a loop is statically
+indeterminate too: the loads around loops are shared as the design's elastic parts would share
+them (the least strain energy, joints soft about their axes), so the connectors of a walkbot's
+ring of palms are checked like any other.
 
 The link tree of the whole design is laid out in depth-first order once, so
 each side's weight, support and their first moments are differences of
@@ -45,6 +46,21 @@ from modcad.configuration.kinematics import Solution
 
 Array = NDArray[np.float64]
 GRAVITY = 9.81
+# How the loads around a loop are shared depends only on how stiff its parts are relative to each other:
+# a joint is a servo about its axis (N·m/rad, as the simulation's position servos are), a connector a weld
+# a hundred times stiffer in rotation, and in translation as a block of the module's half pitch would be.
+SERVO_STIFFNESS = 100.0
+CONNECTOR_MOMENT_STIFFNESS = 1.0e4
+CONNECTOR_FORCE_STIFFNESS = CONNECTOR_MOMENT_STIFFNESS / 0.05**2
+
+
+def _skew(v: Array) -> Array:
+    """Cross-product matrices of vectors (..., 3): ``_skew(a) @ b == a × b``."""
+    out = np.zeros(v.shape[:-1] + (3, 3))
+    out[..., 0, 1], out[..., 0, 2] = -v[..., 2], v[..., 1]
+    out[..., 1, 0], out[..., 1, 2] = v[..., 2], -v[..., 0]
+    out[..., 2, 0], out[..., 2, 1] = -v[..., 1], v[..., 0]
+    return out
 
 
 @dataclass(frozen=True)
@@ -127,14 +143,15 @@ class LoadModel:
         )
         bridges = {frozenset(edge) for edge in nx.bridges(graph)} if kinematics.loop_edges else None
         cuts: list[Cut] = []
+        on_loop: list[bool] = []
         face_index = {f: i for i, f in enumerate(config.faces)}
         for node in range(total):
             step = via[node]
             if step is None:
                 continue
             lo, hi = int(first[node]), int(last[node])
-            if bridges is not None and frozenset((node, int(parent_of[node]))) not in bridges:
-                continue  # inside a loop: the cut does not split the design
+            # Inside a loop the cut does not split the design; its load comes from the loop analysis below.
+            on_loop.append(bridges is not None and frozenset((node, int(parent_of[node]))) not in bridges)
             kind, data = step
             if kind == "connector":
                 e = data
@@ -176,7 +193,33 @@ class LoadModel:
                         np.asarray(spec.axis, dtype=float),
                     )
                 )
+        # The connections that close loops, as cuts of their own: their load is the redundant wrench the
+        # loop analysis finds, acting on the child's face. A tree cut carries it when the cut separates
+        # the connection's two links (sign: the cut holds the far side against it).
+        loops: list[tuple[int, int, int]] = []
+        for e in kinematics.loop_edges:
+            a = int(self.offset[e.parent] + e.parent_link)
+            b = int(self.offset[e.child] + e.child_link)
+            child_face = next(f for f in (e.connection.face_a, e.connection.face_b) if f.rpartition(".")[0] == config.modules[e.child])
+            loops.append((a, b, face_index[child_face]))
+            cuts.append(
+                Cut("connector", str(e.connection), (config.modules[e.parent], config.modules[e.child]), None, 0, 0, b,
+                    face_index[child_face], None)
+            )
+            on_loop.append(True)
         self.cuts = tuple(cuts)
+        self.on_loop = np.array(on_loop, dtype=bool)
+        self.loops = tuple(loops)
+        tree_cuts = len(cuts) - len(loops)
+        sign = np.zeros((len(cuts), len(loops)))
+        for c, cut in enumerate(cuts[:tree_cuts]):
+            for k, (a, b, _) in enumerate(loops):
+                a_far = cut.first <= self.position[a] < cut.last
+                b_far = cut.first <= self.position[b] < cut.last
+                sign[c, k] = float(a_far) - float(b_far)
+        for k in range(len(loops)):
+            sign[tree_cuts + k, k] = 1.0  # a loop connection carries its own redundant
+        self.loop_sign = sign
 
     @cached_property
     def _mass(self) -> tuple[Array, Array]:
@@ -188,33 +231,50 @@ class LoadModel:
         return np.array(masses), np.array(coms)
 
     def loads(
-        self, solution: Solution, link_contact: NDArray[np.bool_], contact_point: Array, stiffness: Array | None = None
+        self,
+        solution: Solution,
+        link_contact: NDArray[np.bool_],
+        contact_point: Array,
+        stiffness: Array | None = None,
+        payload: Array | None = None,
     ) -> Loads:
         """Loads of every cut for states whose link poses and per-link ground contacts are given.
 
         ``link_contact`` is (N, links of the design) in the order modules × links,
         ``contact_point`` (N, links, 3) is where each touching link meets the ground, and
         ``stiffness`` (N, links) how firmly (1 on the ground, toward 0 at the edge of the contact
-        tolerance; default 1).
+        tolerance; default 1). ``payload`` (N, modules), kg: what each module holds at its centre (a
+        carried box), which weighs on the module's body link.
         """
         config = self.config
         n = solution.link_poses.shape[0]
         poses = np.concatenate(
             [solution.link_poses[:, m, : len(t.link_names)] for m, t in enumerate(config.module_types)], axis=1
         )  # (N, links, 4, 4)
-        masses, local_com = self._mass
+        link_masses, local_com = self._mass
         com = np.einsum("nlij,lj->nli", poses[..., :3, :3], local_com) + poses[..., :3, 3]
-        total_mass = float(masses.sum())
-        design_com = np.einsum("l,nli->ni", masses, com) / total_mass
-        local = self._standing_alone(contact_point[..., :2], link_contact, stiffness, com[..., :2])
+        masses = np.broadcast_to(link_masses, (n, link_masses.size))  # (N, links)
+        if payload is not None and payload.any():
+            body = self.offset[:-1]  # each module's body link
+            held = np.zeros((n, link_masses.size))
+            held[:, body] = payload
+            centre = poses[:, body][..., :3, 3]  # where a module holds its payload: its centre
+            com = com.copy()
+            com[:, body] = (link_masses[body, None] * com[:, body] + payload[..., None] * centre) / np.maximum(
+                link_masses[body, None] + payload[..., None], 1e-300
+            )
+            masses = masses + held
+        total_mass = masses.sum(axis=1)  # (N,)
+        design_com = np.einsum("nl,nli->ni", masses, com) / total_mass[:, None]
+        local = self._standing_alone(contact_point[..., :2], link_contact, stiffness, com[..., :2], masses)
         support = ground_support(contact_point[..., :2], link_contact, total_mass * GRAVITY, design_com[:, :2], stiffness, local)
         # Each link's vertical force (up positive: its support less its weight) and its first moment.
-        force = support - masses[None] * GRAVITY  # (N, links)
-        first_moment = support[..., None] * contact_point[..., :2] - (masses[None, :, None] * GRAVITY) * com[..., :2]
+        force = support - masses * GRAVITY  # (N, links)
+        first_moment = support[..., None] * contact_point[..., :2] - (masses[..., None] * GRAVITY) * com[..., :2]
         order = self.order
         force_sum = np.concatenate([np.zeros((n, 1)), np.cumsum(force[:, order], axis=1)], axis=1)
         moment_sum = np.concatenate([np.zeros((n, 1, 2)), np.cumsum(first_moment[:, order], axis=1)], axis=1)
-        mass_sum = np.concatenate([[0.0], np.cumsum(masses[order])])
+        mass_sum = np.concatenate([np.zeros((n, 1)), np.cumsum(masses[:, order], axis=1)], axis=1)
         contact_sum = np.concatenate(
             [np.zeros((n, 1), dtype=np.int64), np.cumsum(link_contact[:, order].astype(np.int64), axis=1)], axis=1
         )
@@ -222,12 +282,12 @@ class LoadModel:
         # All cuts at once: the side away from the root ("far"), held by the cut against its weight and support.
         far_force = force_sum[:, t["last"]] - force_sum[:, t["first"]]  # (N, C)
         far_first = moment_sum[:, t["last"]] - moment_sum[:, t["first"]]  # (N, C, 2)
-        far_mass = mass_sum[t["last"]] - mass_sum[t["first"]]  # (C,)
+        far_mass = mass_sum[:, t["last"]] - mass_sum[:, t["first"]]  # (N, C)
         far_contacts = contact_sum[:, t["last"]] - contact_sum[:, t["first"]]  # (N, C)
         far_touch = far_contacts > 0
         near_touch = (contact_sum[:, -1:] - far_contacts) > 0
         hanging = np.where(
-            ~far_touch & near_touch, far_mass[None], np.where(far_touch & ~near_touch, total_mass - far_mass[None], 0.0)
+            ~far_touch & near_touch, far_mass, np.where(far_touch & ~near_touch, total_mass[:, None] - far_mass, 0.0)
         )
         # Where each cut is and which way it points: the far face's normal, or the joint's axis.
         connector = t["connector"]
@@ -238,8 +298,11 @@ class LoadModel:
         )
         origin = frames[..., :3, 3]
         normal = np.where(connector[None, :, None], frames[..., :3, 2], np.einsum("ncij,cj->nci", frames[..., :3, :3], t["axis"]))
-        # The far side's vertical forces f at points p, about the cut: Σ (p − o) × (0, 0, f).
-        moment = np.stack(
+        # The wrench each cut exerts on its far side: it balances the far side's vertical forces f at
+        # points p, (0, 0, −Σf) and −Σ (p − o) × (0, 0, f) about the cut's origin o ...
+        force_on_far = np.zeros(far_force.shape + (3,))
+        force_on_far[..., 2] = -far_force
+        moment_on_far = -np.stack(
             [
                 far_first[..., 1] - far_force * origin[..., 1],
                 far_force * origin[..., 0] - far_first[..., 0],
@@ -247,10 +310,14 @@ class LoadModel:
             ],
             axis=-1,
         )
-        pull = -far_force * normal[..., 2]  # the cut's force on the far side, (0, 0, −f), along the face normal
-        shear = np.sqrt(np.maximum(far_force**2 - pull**2, 0.0))
-        moment_along = np.einsum("nci,nci->nc", moment, normal)
-        bending = np.linalg.norm(moment - moment_along[..., None] * normal, axis=-1)
+        # ... plus, around loops, the redundant wrenches the loop analysis finds.
+        if self.loops:
+            force_on_far, moment_on_far = self._close_loops(solution, force_on_far, moment_on_far, origin, normal)
+            hanging = np.where(self.on_loop[None], 0.0, hanging)
+        pull = np.einsum("nci,nci->nc", force_on_far, normal)  # along the far face's normal: positive pulls it off
+        shear = np.linalg.norm(force_on_far - pull[..., None] * normal, axis=-1)
+        moment_along = np.einsum("nci,nci->nc", moment_on_far, normal)
+        bending = np.linalg.norm(moment_on_far - moment_along[..., None] * normal, axis=-1)
         torque = np.abs(moment_along)
         limits = self._limits
         connector_fraction = np.maximum.reduce(
@@ -264,14 +331,63 @@ class LoadModel:
         )
         return Loads(self.cuts, fraction, detail)
 
-    def _standing_alone(self, points: Array, touching: NDArray[np.bool_], stiffness: Array | None, com: Array) -> Array:
+    def _close_loops(
+        self, solution: Solution, force: Array, moment: Array, origin: Array, normal: Array
+    ) -> tuple[Array, Array]:
+        """Share the loads around the design's loops as its elastic parts would: the least strain energy.
+
+        Cut at the connections that close loops, the design is a tree whose cuts carry ``force`` and
+        ``moment`` (N, C, 3). Each loop connection k carries an unknown wrench x_k (force and moment,
+        at its child face); every tree cut between its two links carries ±x_k too, moved to the cut.
+        The x that makes Σ wᵀ·compliance·w smallest over all cuts is what springs would settle to:
+        connectors are stiff in every direction, joints are servos, soft about their axes
+        (:data:`SERVO_STIFFNESS`) and stiff otherwise. The result is the loads of every cut, loops
+        included, and of the loop connections themselves.
+        """
+        n = force.shape[0]
+        loops = len(self.loops)
+        rows = self._loop_rows  # only the cuts that some loop passes through take part
+        cuts = rows.size
+        point = solution.face_poses[:, [face for _, _, face in self.loops]][..., :3, 3]  # (N, L, 3)
+        lever = point[:, None] - origin[:, rows, None]  # (N, R, L, 3): from each cut to each loop connection
+        sign = self.loop_sign[rows]  # (R, L)
+        # B: the wrench a unit x adds at each cut, (N, C, 6, 6L).
+        basis = np.zeros((n, cuts, 6, 6 * loops))
+        for k in range(loops):
+            s = sign[None, :, k, None, None]
+            basis[:, :, :3, 6 * k : 6 * k + 3] = s * np.eye(3)
+            basis[:, :, 3:, 6 * k + 3 : 6 * k + 6] = s * np.eye(3)
+            basis[:, :, 3:, 6 * k : 6 * k + 3] = s * _skew(lever[:, :, k])
+        # Compliance of each cut, (N, C, 6, 6): connectors stiff; a joint soft about its axis.
+        compliance = np.zeros((n, cuts, 6, 6))
+        compliance[..., :3, :3] = np.eye(3) / CONNECTOR_FORCE_STIFFNESS
+        compliance[..., 3:, 3:] = np.eye(3) / CONNECTOR_MOMENT_STIFFNESS
+        joint = ~self._cut_arrays["connector"][rows]
+        axis = normal[:, rows][:, joint]
+        compliance[:, joint, 3:, 3:] += np.einsum("nci,ncj->ncij", axis, axis) / SERVO_STIFFNESS
+        wrench = np.concatenate([force[:, rows], moment[:, rows]], axis=-1)  # (N, R, 6)
+        weighted = np.einsum("ncij,ncjk->ncik", compliance, basis)
+        system = np.einsum("ncij,ncik->njk", basis, weighted)
+        right = -np.einsum("ncij,nci->nj", weighted, wrench)
+        x = np.linalg.solve(system, right[..., None])[..., 0]  # (N, 6L)
+        total = wrench + np.einsum("ncij,nj->nci", basis, x)
+        force, moment = force.copy(), moment.copy()
+        force[:, rows], moment[:, rows] = total[..., :3], total[..., 3:]
+        return force, moment
+
+    @cached_property
+    def _loop_rows(self) -> NDArray[np.int64]:
+        return np.flatnonzero(self.loop_sign.any(axis=1))
+
+    def _standing_alone(
+        self, points: Array, touching: NDArray[np.bool_], stiffness: Array | None, com: Array, masses: Array
+    ) -> Array:
         """Each module's weight on its own touching links, balancing its own moments where it can, (N, links)."""
-        masses, _ = self._mass
         starts = self.offset[:-1]
         counts = np.diff(self.offset)
         firm = np.where(touching, 1.0 if stiffness is None else stiffness, 0.0)
-        module_mass = np.add.reduceat(masses, starts)
-        module_com = np.add.reduceat(masses[None, :, None] * com, starts, axis=1) / module_mass[None, :, None]
+        module_mass = np.add.reduceat(masses, starts, axis=1)  # (N, modules)
+        module_com = np.add.reduceat(masses[..., None] * com, starts, axis=1) / module_mass[..., None]
         relative = points - np.repeat(module_com, counts, axis=1)
         basis = np.concatenate([np.ones(relative.shape[:2] + (1,)), relative], axis=2)  # (N, links, 3)
         gram = np.add.reduceat(np.einsum("nl,nli,nlj->nlij", firm, basis, basis), starts, axis=1)  # (N, modules, 3, 3)
@@ -316,7 +432,7 @@ class LoadModel:
 def ground_support(
     points: Array,
     touching: NDArray[np.bool_],
-    weight: float,
+    weight: float | Array,
     centre: Array,
     stiffness: Array | None = None,
     local: Array | None = None,
@@ -333,6 +449,7 @@ def ground_support(
     support polygon no balance exists; the forces then lean on the nearest edge.
     """
     n, links = touching.shape
+    weight = np.broadcast_to(np.asarray(weight, dtype=float), (n,))
     k = np.ones((n, links)) if stiffness is None else stiffness
     own = np.zeros((n, links)) if local is None else local
     relative = points - centre[:, None, :]
@@ -354,4 +471,4 @@ def ground_support(
         active[np.flatnonzero(pulled), worst[pulled]] = False
     support = np.maximum(support, 0.0)
     total = support.sum(axis=1, keepdims=True)
-    return np.where(total > 0, support * (weight / np.maximum(total, 1e-300)), 0.0)
+    return np.where(total > 0, support * (weight[:, None] / np.maximum(total, 1e-300)), 0.0)

@@ -23,10 +23,11 @@ from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import Solution
 
 Array = NDArray[np.float64]
-# m: a point this close to the lowest one is in contact. A SMORES module on its wheels tips onto the
-# nearest plate, 2.5 mm above; a leg stepping rocks its foot plate by about as much.
-CONTACT_TOLERANCE = 4e-3
+# m: a point this close to the lowest one is in contact (numerical slack, not a stance: a plate 2.5 mm
+# above the wheels is not support; the design rolls onto it, see modcad.verify.rest).
+CONTACT_TOLERANCE = 1e-3
 RIM_POINTS = 12
+FLAT_DISC = float(np.cos(np.radians(1.0)))  # |axis·z| from which a cylinder stands on an end disc
 
 
 @dataclass(frozen=True)
@@ -39,8 +40,11 @@ class Support:
     polygons: list[Array]  # per state: hull vertices (K, 2) in order (2 points for a line, 1 for a point)
 
 
-def centre_of_mass(config: Configuration, solution: Solution) -> Array:
-    """The design's centre of mass in the world for each state, (N, 3)."""
+def centre_of_mass(config: Configuration, solution: Solution, payload: Array | None = None) -> Array:
+    """The design's centre of mass in the world for each state, (N, 3).
+
+    ``payload`` (N, modules), kg: masses the modules hold at their centres (a carried box), counted too.
+    """
     masses, local = _mass_table(config)
     poses = solution.link_poses  # (N, M, L, 4, 4)
     n = poses.shape[0]
@@ -50,7 +54,10 @@ def centre_of_mass(config: Configuration, solution: Solution) -> Array:
         origin = poses[:, m, : len(module_masses), :3, 3]
         world = np.einsum("nlij,lj->nli", rotation, module_com) + origin
         total += np.einsum("l,nli->ni", module_masses, world)
-    return total / config.mass
+    if payload is None:
+        return total / config.mass
+    total += np.einsum("nm,nmi->ni", payload, solution.module_poses[..., :3, 3])
+    return total / (config.mass + payload.sum(axis=1))[:, None]
 
 
 def _mass_table(config: Configuration) -> tuple[list[Array], list[Array]]:
@@ -102,6 +109,12 @@ def contact_points(
         low = np.where(norm > 1e-9, down_across / np.maximum(norm, 1e-12), 0.0) * radius[None, :, :, 0]
         exact = np.stack([low + half[None, :, :, 0] * axis[None], low - half[None, :, :, 0] * axis[None]], axis=2)
         exact_world = np.einsum("ncij,nckj->ncki", rotations[:, cylinders], exact) + centres[:, cylinders, None, :]
+        # A cylinder on its side touches along the line of its two exact lowest points: points around its
+        # rims near the bottom are not support (they would widen it by up to √(2·r·tolerance)). Only an end
+        # disc lying flat stands on its whole rim.
+        flat = np.abs(np.einsum("ncj,cj->nc", rotations[:, cylinders, 2, :], axis)) >= FLAT_DISC
+        ends = np.repeat(exact_world, RIM_POINTS, axis=2)  # each end's exact point in place of its rim points
+        world = np.where(flat[..., None, None], world, ends)
         points.append(np.concatenate([world, exact_world], axis=2).reshape(n, -1, 3))
         owners.append(np.repeat(shape, 2 * RIM_POINTS + 2))
     return np.concatenate(points, axis=1), np.concatenate(owners)
@@ -126,12 +139,20 @@ def contacts(config: Configuration, solution: Solution, tolerance: float = CONTA
 
 
 def support(
-    config: Configuration, solution: Solution, tolerance: float = CONTACT_TOLERANCE, found: Contacts | None = None
+    config: Configuration,
+    solution: Solution,
+    tolerance: float = CONTACT_TOLERANCE,
+    found: Contacts | None = None,
+    payload: Array | None = None,
 ) -> Support:
-    """Support polygons and stability margins of a batch of (ground-placed) states."""
+    """Support polygons and stability margins of a batch of (ground-placed) states, where they stand.
+
+    This judges the states as placed; :func:`~modcad.verify.rest.come_to_rest` first lets a design on
+    round wheels roll to where it rests.
+    """
     found = contacts(config, solution, tolerance) if found is None else found
     points, touching = found.points, found.touching
-    com = centre_of_mass(config, solution)
+    com = centre_of_mass(config, solution, payload)
     margins = np.empty(len(points))
     kinds = np.empty(len(points), dtype="<U7")
     polygons: list[Array] = []

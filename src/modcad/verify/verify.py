@@ -25,7 +25,8 @@ from modcad.verify import checks
 from modcad.verify.collision import CollisionModel, collision_findings_for_run, collision_findings_for_state
 from modcad.verify.force import LoadModel, Loads
 from modcad.verify.report import Finding, Report, Severity
-from modcad.verify.stability import CONTACT_TOLERANCE, Contacts, contacts, support
+from modcad.verify.rest import come_to_rest
+from modcad.verify.stability import CONTACT_TOLERANCE, Contacts
 
 Array = NDArray[np.float64]
 Progress = Callable[[str, float], None]
@@ -90,26 +91,39 @@ def _verify_state(config: Configuration, state: Array) -> Report:
     solution = config.kinematics.solve(states)
     findings += checks.loop_findings(solution.loop_closures)
     findings += collision_findings_for_state(collision_model, state)
-    found = contacts(config, solution)
-    stable = support(config, solution, found=found)
+    resting = come_to_rest(config, solution)
+    stable = resting.support
     margin, kind = float(stable.margin[0]), str(stable.kind[0])
-    findings += _stability_state(margin, kind)
-    loads = load_model.loads(solution, *_link_contact(config, found))
+    rolled = float(resting.rolled[0])
+    findings += _stability_state(margin, kind, rolled, bool(resting.rolled_over[0]))
+    loads = load_model.loads(resting.solution, *_link_contact(config, resting.contacts))
     findings += _load_findings(loads, np.zeros(1))
-    summary = {"stability_margin_m": round(margin, 6), "support": kind} | _worst_loads(loads)
+    summary = {"stability_margin_m": round(margin, 6), "support": kind, "rolled_deg": round(math.degrees(rolled), 3)}
+    summary |= _worst_loads(loads)
     return Report(config.name, config.module_count, config.order, None, tuple(findings), "", summary)
 
 
-def _stability_state(margin: float, kind: str) -> list[Finding]:
-    if margin <= 0 or kind != "polygon":
+def _stability_state(margin: float, kind: str, rolled: float = 0.0, rolled_over: bool = False) -> list[Finding]:
+    after = f" after rolling {math.degrees(rolled):.1f}° on its wheels" if rolled > 0 and not rolled_over else ""
+    if rolled_over:
+        return [
+            Finding(
+                "stability",
+                "error",
+                f"unstable: it rolls over on its wheels ({math.degrees(rolled):.0f}° without anything else touching the "
+                "ground); put something on the ground on the side it leans to, or move mass over its wheels",
+                data={"margin_m": margin, "support": kind, "rolled_deg": math.degrees(rolled)},
+            )
+        ]
+    if margin <= 0 or kind not in ("polygon", "wheels"):
         what = {"line": "balanced on a line", "point": "balanced on a point"}.get(kind, "tips over")
         return [
             Finding(
                 "stability",
                 "error",
-                f"unstable: {what}; the centre of mass is {abs(margin) * 1000:.1f} mm "
+                f"unstable{after}: {what}; the centre of mass is {abs(margin) * 1000:.1f} mm "
                 f"{'outside' if margin < 0 else 'on the edge of'} the support polygon. Widen the base or move mass over it",
-                data={"margin_m": margin, "support": kind},
+                data={"margin_m": margin, "support": kind, "rolled_deg": math.degrees(rolled)},
             )
         ]
     if margin < STABILITY_WARNING:
@@ -117,8 +131,8 @@ def _stability_state(margin: float, kind: str) -> list[Finding]:
             Finding(
                 "stability",
                 "warning",
-                f"barely stable: the centre of mass is only {margin * 1000:.1f} mm inside the support polygon",
-                data={"margin_m": margin},
+                f"barely stable{after}: the centre of mass is only {margin * 1000:.1f} mm inside the support polygon",
+                data={"margin_m": margin, "rolled_deg": math.degrees(rolled)},
             )
         ]
     return []
@@ -223,6 +237,9 @@ def _verify_run(
     findings += checks.behavior_limits(config, run)
     margins = np.empty(len(times))
     kinds = np.empty(len(times), dtype="<U7")
+    rolled = np.empty(len(times))
+    rolled_over = np.empty(len(times), dtype=bool)
+    payloads = run.payloads(times)
     fractions: list[Array] = []
     details: list[Array] = []
     lowest_parts: list[Array] = []
@@ -231,12 +248,15 @@ def _verify_run(
     for chunk in _chunks(len(times)):
         states = run.sample(times[chunk])
         rooted = config.kinematics.solve(states, placement="root")
-        lowest = config.kinematics.shapes.lowest_z(rooted.module_poses, rooted.local)
-        solution = rooted.on_ground(lowest)  # the same kinematics, lifted onto the ground
-        found = contacts(config, solution)
-        stable = support(config, solution, found=found)
+        oriented = rooted.oriented()
+        lowest = config.kinematics.shapes.lowest_z(oriented.module_poses, oriented.local)
+        solution = oriented.on_ground(lowest)  # the same kinematics, lifted onto the ground
+        payload = None if payloads is None else payloads[chunk]
+        resting = come_to_rest(config, solution, payload)  # and where each state rests, rolled on its wheels
+        stable = resting.support
         margins[chunk], kinds[chunk] = stable.margin, stable.kind
-        loads = load_model.loads(solution, *_link_contact(config, found))
+        rolled[chunk], rolled_over[chunk] = resting.rolled, resting.rolled_over
+        loads = load_model.loads(resting.solution, *_link_contact(config, resting.contacts), payload=payload)
         fractions.append(loads.fraction)
         details.append(loads.detail)
         if start_offset is None:
@@ -244,7 +264,7 @@ def _verify_run(
         lowest_parts.append(lowest + start_offset)
         closures.append(rooted.loop_closures)
         report("statics", chunk.stop / len(times))
-    findings += _stability_run(margins, kinds, times, t_max, run.duration)
+    findings += _stability_run(margins, np.where(rolled_over, "rolled", kinds), times, t_max, run.duration)
     all_loads = Loads(load_model.cuts, np.concatenate(fractions), np.concatenate(details))
     findings += _load_findings(all_loads, times)
     findings += checks.ground_findings(config, np.concatenate(lowest_parts), times)
@@ -273,13 +293,16 @@ def _verify_run(
         "samples": sweep.samples,
         "refined_samples": sweep.refined_samples,
         "min_stability_margin_m": round(float(margins.min()), 6),
+        "max_rolled_deg": round(math.degrees(float(rolled.max(initial=0.0))), 3),
     } | _worst_loads(all_loads)
+    if payloads is not None:
+        summary["max_payload_kg"] = round(float(payloads.sum(axis=-1).max()), 6)
     findings.sort(key=lambda f: (f.t_start, f.check))
     return Report(config.name, config.module_count, config.order, name, tuple(findings), guarantee, summary)
 
 
 def _stability_run(margins: Array, kinds: NDArray[np.str_], times: Array, t_max: float, duration: float) -> list[Finding]:
-    unstable = (margins <= 0) | (kinds != "polygon")
+    unstable = (margins <= 0) | ~np.isin(kinds, ("polygon", "wheels"))
     out = []
     for start, end in checks._runs(unstable):
         t0, t1 = float(times[start]), float(times[end])
