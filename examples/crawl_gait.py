@@ -17,7 +17,7 @@ Each action ends within ``TOLERANCE`` of its target, so the exact schedule keeps
 level to a fraction of a millimetre; a loaded servo in the simulation sags by more than that, so
 each action also ends at its time plus a margin (``timeout``) instead of waiting for ever.
 
-    python examples/crawl_gait.py        # prints the walkbot's gait behaviors (as in walkbot.yaml)
+    python examples/crawl_gait.py        # prints the walkbot's standing pose and gait (as in walkbot.yaml)
 """
 
 from __future__ import annotations
@@ -66,32 +66,39 @@ def move(start: dict[str, float], end: dict[str, float]) -> str:
     return actions[0] if len(actions) == 1 else f"parallel({', '.join(actions)})"
 
 
+def start() -> dict[str, float]:
+    """Where the feet are (ahead of their hips) when a stride begins: each leg a quarter stride further
+    back than the one that steps after it, the first to step furthest back. The walkbot stands so."""
+    return {leg: STRIDE * (-0.5 + 0.25 * k) for k, leg in enumerate(ORDER)}
+
+
 def gait() -> dict[str, str]:
     """The walkbot's gait behaviors, by name, in the order they are written in walkbot.yaml."""
     straight = {leg: 0.0 for leg in LEGS}
     standing = {joint: 0.0 for joint in pose(straight)}
-    # Where the feet are (ahead of their hips) when the stride begins: each leg a quarter stride
-    # further back than the one that steps after it, the first to step furthest back.
-    feet = {leg: STRIDE * (-0.5 + 0.25 * k) for k, leg in enumerate(ORDER)}
+    feet = start()
     behaviors: dict[str, str] = {"stand": move(pose(feet), standing), "ready": move(standing, pose(feet))}
-    steps = []
+    moves = []
     current = pose(feet)
-    for k, leg in enumerate(ORDER, start=1):
+    for leg in ORDER:  # lift the foot, swing it a stride forward, put it down, carry the body a quarter on
         lifted = pose(feet, leg)
         feet[leg] += STRIDE
         swung = pose(feet, leg)
         placed = pose(feet)
-        behaviors[f"step_{leg}"] = f"series({move(current, lifted)}, {move(lifted, swung)}, {move(swung, placed)})"
         feet = {other: ahead - STRIDE / 4 for other, ahead in feet.items()}
         shifted = pose(feet)
-        behaviors[f"shift_{k}"] = move(placed, shifted)
-        steps += [f"step_{leg}", f"shift_{k}"]
+        moves += [move(current, lifted), move(lifted, swung), move(swung, placed), move(placed, shifted)]
         current = shifted
-    behaviors["stride"] = f"series({', '.join(steps)})"
-    behaviors["walk"] = "series(ready, repeat(4, stride), stand)"
+    # One behavior: its steps only make sense in this order, each from where the one before left the feet.
+    behaviors["stride"] = f"series({', '.join(moves)})"
+    behaviors["walk"] = "series(ready, repeat(4, stride))"
     return behaviors
 
 
 if __name__ == "__main__":
+    print("state:")
+    for joint, angle in pose(start()).items():
+        print(f"  {joint}: {math.degrees(angle):.3f}deg")
+    print("behaviors:")
     for name, text in gait().items():
         print(f"  {name}: {text}")

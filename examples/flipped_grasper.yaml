@@ -1,16 +1,11 @@
 modcad: 1
 name: flipped_grasper
-description: A grasper whose two fingers are joined with a 180° offset, so they hang the other way.
+description: A grasper whose fingers are joined to the other wheels of its palm's end modules (right instead of left), so on a walkbot they point up instead of down.
 parts:
   palm: chain3
   f1: chain3
   f2: chain3
 connections:
-- [palm.m1.left, f1.m1.back, 180]
-- [palm.m3.left, f2.m1.back, 180]
+- [palm.m1.right, f1.m1.back, 0]
+- [palm.m3.right, f2.m1.back, 0]
 root: palm.m2
-state:
-  f1.m1.tilt: 90deg
-  f2.m1.tilt: 90deg
-  f1.m1.pan: 90deg
-  f2.m1.pan: 90deg

@@ -18,7 +18,9 @@ def test_library_json() -> None:
     result = modcad("library", "--json")
     assert result.returncode == 0, result.stderr
     rows = {row["name"]: row for row in json.loads(result.stdout)}
-    assert rows["centaur"]["modules"] == 24 and rows["centaur"]["order"] == 4
+    fig7 = {"module": (1, 0), "chain3": (3, 1), "car": (7, 2), "grasper": (9, 2), "puma": (4, 2)}
+    fig7 |= {"walkbot": (18, 3), "backhoe": (18, 3), "centaur": (29, 4)}  # the paper's Fig. 7
+    assert {name: (row["modules"], row["order"]) for name, row in rows.items()} == fig7
     assert rows["module"]["joints"] == 4
 
 

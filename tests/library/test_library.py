@@ -8,6 +8,7 @@ from scipy.spatial import ConvexHull, Delaunay
 
 import modcad.loading as loading
 from modcad.library import library_names
+from modcad.verify.rest import come_to_rest
 from tests.geometry import overlapping_modules
 
 EXPECTED = {  # name: (order, modules)
@@ -15,27 +16,19 @@ EXPECTED = {  # name: (order, modules)
     "chain3": (1, 3),
     "car": (2, 7),
     "grasper": (2, 9),
-    "puma": (2, 5),
+    "puma": (2, 4),
     "walkbot": (3, 18),
-    "backhoe": (3, 19),
-    "centaur": (4, 24),
+    "backhoe": (3, 18),
+    "centaur": (4, 29),
 }
 PARTS = {
     "chain3": {"m1": "module", "m2": "module", "m3": "module"},
     "car": {"column": "chain3", "fl": "module", "fr": "module", "rl": "module", "rr": "module"},
     "grasper": {"palm": "chain3", "f1": "chain3", "f2": "chain3"},
-    "puma": {"base": "module", "foot": "module", "arm": "chain3"},
+    "puma": {"base": "module", "arm": "chain3"},
     "walkbot": {"a": "grasper", "b": "grasper"},
     "backhoe": {"c1": "car", "c2": "car", "arm": "puma"},
-    "centaur": {
-        "body": "walkbot",
-        "waist": "module",
-        "chest": "module",
-        "upper_left": "module",
-        "fore_left": "module",
-        "upper_right": "module",
-        "fore_right": "module",
-    },
+    "centaur": {"body": "walkbot", "back": "module", "front": "module", "arm": "grasper"},
 }
 
 
@@ -57,32 +50,51 @@ def test_stands_on_the_ground_without_overlaps(name: str) -> None:
     solution = config.kinematics.solve(np.atleast_2d(config.default_state))
     lowest = config.kinematics.shapes.lowest_z(solution.module_poses, solution.local)[0]
     assert lowest.min() == pytest.approx(0.0, abs=1e-12)
-    root = solution.module_poses[0, config.module_index[config.root]]
-    np.testing.assert_allclose(root[:3, 2], (0, 0, 1), atol=1e-12)  # root upright
+    if config.rest is None:  # the root upright
+        root = solution.module_poses[0, config.module_index[config.root]]
+        np.testing.assert_allclose(root[:3, 2], (0, 0, 1), atol=1e-12)
+    else:  # the rest face flat on the ground, facing down
+        face = solution.face_poses[0, config.faces.index(config.rest)]
+        np.testing.assert_allclose(face[:3, 2], (0, 0, -1), atol=1e-12)
+        assert face[2, 3] == pytest.approx(0.0, abs=1e-5)  # the state's angles are written to 0.001°
     assert overlapping_modules(config) == []
-    # Its centre of mass (module centres, equal masses: a close estimate) is over its footprint.
-    table = config.kinematics.shapes
-    centres, _ = table.world_frames(solution.link_poses)
-    touching = centres[0][lowest < 3e-3][:, :2]
-    centre_of_mass = solution.module_poses[0, :, :2, 3].mean(axis=0)
+    # Where it comes to rest (a module on its wheels rolls onto a plate), its centre of mass (module
+    # centres, equal masses: a close estimate) is over the hull of the points where it touches the ground.
+    resting = come_to_rest(config, solution)
+    touching = resting.contacts.points[0][resting.contacts.touching[0]][:, :2]
+    centre_of_mass = resting.solution.module_poses[0, :, :2, 3].mean(axis=0)
     hull = touching[ConvexHull(touching).vertices]
     assert Delaunay(hull).find_simplex(centre_of_mass) >= 0
 
 
+def test_the_walkbots_legs_hang_straight_below_the_corners_of_its_body() -> None:
+    """Each leg's top module sits right under a corner of the ring of palms, joined face down to face up,
+    so the body's weight comes down onto the legs along their connectors' normals."""
+    walkbot = loading.load("walkbot")
+    poses = walkbot.forward_kinematics()
+    faces = walkbot.face_frames()
+    for palm, leg in (("a.palm.m1", "a.f1"), ("a.palm.m3", "a.f2"), ("b.palm.m1", "b.f1"), ("b.palm.m3", "b.f2")):
+        np.testing.assert_allclose(poses[f"{leg}.m1"][:2, 3], poses[palm][:2, 3], atol=1e-12)
+        assert poses[palm][2, 3] - poses[f"{leg}.m1"][2, 3] == pytest.approx(0.1)
+        np.testing.assert_allclose(faces[f"{palm}.left"][:3, 2], (0, 0, -1), atol=1e-12)  # the hip face points down
+    feet = np.array([poses[f"{leg}.m3"][:2, 3] for leg in ("a.f1", "a.f2", "b.f1", "b.f2")])
+    width, length = np.ptp(feet, axis=0)  # the feet are staggered where a stride begins: ±2.5 cm about the hips
+    assert width == pytest.approx(0.1) and 0.2 - 0.05 <= length <= 0.2 + 0.05
+
+
 def test_only_the_walkbot_body_closes_loops() -> None:
-    """The walkbot's palms are joined at all three modules (a rigid body); its loops agree."""
+    """The walkbot's palms close a ring, and its hips are joined in pairs: three loops, which agree; the
+    centaur's torso adds a fourth (the grasper's palm across two posts)."""
+    walkbot = [("b.palm.m3.front", "a.palm.m1.back"), ("a.f1.m1.left", "b.f2.m1.right"), ("a.f2.m1.left", "b.f1.m1.right")]
+    expected = {
+        "walkbot": [f"{a} : {b} (0 deg)" for a, b in walkbot],
+        "centaur": [f"body.{a} : body.{b} (0 deg)" for a, b in walkbot] + ["front.front : arm.palm.m3.right (90 deg)"],
+    }
     for name in library_names():
         config = loading.load(name)
         loops = [str(e.connection) for e in config.kinematics.loop_edges]
-        if name in ("walkbot", "centaur"):
-            prefix = "" if name == "walkbot" else "body."
-            assert loops == [
-                f"{prefix}a.palm.m1.right : {prefix}b.palm.m3.right (0 deg)",
-                f"{prefix}a.palm.m3.right : {prefix}b.palm.m1.right (0 deg)",
-            ]
-            assert all(c.agrees()[0] for c in config.kinematics.loop_closures(np.atleast_2d(config.default_state)))
-        else:
-            assert loops == []
+        assert loops == expected.get(name, []), name
+        assert all(c.agrees()[0] for c in config.kinematics.loop_closures(np.atleast_2d(config.default_state)))
 
 
 def test_renders_every_design(tmp_path) -> None:  # noqa: ANN001
@@ -94,33 +106,21 @@ def test_renders_every_design(tmp_path) -> None:  # noqa: ANN001
 
 
 def test_the_overlap_helper_sees_fingers_that_close_into_each_other() -> None:
-    """The library check above can fail: fold both fingers of the grasper fully inward."""
+    """The library check above can fail: swing both of the grasper's hooks fully inward."""
     grasper = loading.load("grasper")
-    closed = grasper.state({"f1.m2.tilt": np.pi / 2, "f2.m2.tilt": -np.pi / 2})
-    assert overlapping_modules(grasper, closed) == [("f1.m3", "f2.m3")]
+    closed = grasper.state({"f1.m1.pan": np.pi / 2, "f2.m1.pan": -np.pi / 2})
+    assert ("f1.m3", "f2.m3") in overlapping_modules(grasper, closed)
 
 
 BEHAVIORS = {
     "module": {"drive", "turn_left", "turn_right", "forward", "backward"},
     "chain3": {"drive", "turn_left", "turn_right"},
     "car": {"drive", "turn_left", "turn_right", "square"},
-    "grasper": {"open", "close", "grasp", "release", "open1", "close1", "relax1", "open2", "close2", "relax2"},
+    "grasper": {"open", "close", "grasp", "release"},
     "puma": {"reach", "lift", "sweep"},
-    "walkbot": {
-        "stand",
-        "feet_level",
-        "shift_forward",
-        "step_rear_left",
-        "step_front_left",
-        "push",
-        "step_rear_right",
-        "step_front_right",
-        "home",
-        "stride",
-        "walk",
-    },
+    "walkbot": {"stand", "ready", "stride", "walk"},
     "backhoe": {"drive", "turn", "scan", "patrol", "corner_scan", "square"},
-    "centaur": {"hold", "lift", "turn_back", "turn_front", "lower", "release", "grasp", "pick_and_carry", "put_back"},
+    "centaur": {"walk", "grasp", "release", "reach", "stow", "pick_up", "pick_and_carry", "put_down"},
 }
 
 
@@ -154,9 +154,25 @@ def test_composed_behaviors_are_the_papers() -> None:
         loading.load("car").behaviors["square"]
         == "series(drive, turn_left, drive, turn_left, drive, turn_left, drive, turn_left)"
     )
-    # A composed design has the behaviors of its parts under their instance paths.
+    # A composed design has the behaviors of its parts under their instance paths: the centaur walks
+    # with its body's walk and grasps with its grasper's grasp, and picks up and carries by composing them.
+    centaur = loading.load("centaur")
     walk = loading.load("walkbot").behavior("walk")
-    assert loading.load("centaur").behavior("body.walk").joints == {f"body.{j}" for j in walk.joints}
+    assert centaur.behaviors["walk"] == "body.walk" and centaur.behaviors["grasp"] == "arm.grasp"
+    assert centaur.behavior("walk").joints == {f"body.{j}" for j in walk.joints}
     legs = ("a.f1", "a.f2", "b.f1", "b.f2")
-    swings = {f"{palm}.left" for palm in ("a.palm.m1", "a.palm.m3", "b.palm.m1", "b.palm.m3")}
-    assert {f"{leg}.m{i}.tilt" for leg in legs for i in (1, 2, 3)} | swings == walk.joints  # hips, knees, ankles
+    assert {f"{leg}.m{i}.tilt" for leg in legs for i in (1, 2, 3)} == walk.joints  # hips, knees, ankles
+    assert centaur.behaviors["pick_and_carry"] == "series(pick_up, walk)"
+    assert "grasp" in centaur.behaviors["pick_up"] and "carry(50g, arm.f1.m3, arm.f2.m3)" in centaur.behaviors["pick_up"]
+
+
+def test_the_crawl_in_the_library_is_the_one_the_gait_script_makes() -> None:
+    """examples/crawl_gait.py documents how the walkbot's gait is computed; the library holds its output."""
+    import runpy
+    from pathlib import Path
+
+    script = runpy.run_path(str(Path(__file__).parents[2] / "examples" / "crawl_gait.py"))
+    walkbot = loading.load("walkbot")
+    assert dict(walkbot.behaviors) == script["gait"]()
+    for joint, angle in script["pose"](script["start"]()).items():
+        assert walkbot.default_state[walkbot.joint_index[joint]] == pytest.approx(angle, abs=1e-5)

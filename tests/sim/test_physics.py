@@ -6,6 +6,7 @@ Hand figures: a SMORES module weighs 0.558 kg × 9.81 m/s² = 5.474 N, and its c
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -48,24 +49,27 @@ def test_a_connector_reads_the_weight_it_holds(pair: Configuration) -> None:
 
 
 def test_the_walkbots_hips_carry_what_statics_says() -> None:
-    """Standing, each foot carries a quarter of 18 modules (24.63 N); the hip connector above it holds
-    that less the leg's own three modules (16.42 N) in shear: 8.21 N, in verify and in MuJoCo."""
+    """Standing on straight legs, each foot carries a quarter of 18 modules (24.63 N); the hip
+    connector above it, face down onto the leg, holds that less the leg's own three modules (16.42 N)
+    in compression: 8.21 N, in verify and in MuJoCo, with no shear."""
     walkbot = loading.load("walkbot")
+    straight = {f"{leg}.m{i}.tilt": 0.0 for leg in ("a.f1", "a.f2", "b.f1", "b.f2") for i in (1, 2, 3)}
+    walkbot = dataclasses.replace(walkbot, own_state=dict(walkbot.own_state) | straight)
     hand = 18 * WEIGHT / 4 - 3 * WEIGHT
     hips = [str(c) for c in walkbot.connections if ".left : " in str(c) and ".m1.back" in str(c)]
     assert len(hips) == 4
-    from modcad.verify.stability import contacts
+    from modcad.verify.rest import come_to_rest
     from modcad.verify.verify import _link_contact, _models
 
-    solution = walkbot.kinematics.solve(np.atleast_2d(walkbot.default_state))
-    loads = _models(walkbot)[1].loads(solution, *_link_contact(walkbot, contacts(walkbot, solution)))
-    statics = {cut.name: loads.detail[0, k, 1] for k, cut in enumerate(loads.cuts) if cut.kind == "connector"}
+    resting = come_to_rest(walkbot, walkbot.kinematics.solve(np.atleast_2d(walkbot.default_state)))
+    loads = _models(walkbot)[1].loads(resting.solution, *_link_contact(walkbot, resting.contacts))
+    statics = {cut.name: loads.detail[0, k, :2] for k, cut in enumerate(loads.cuts) if cut.kind == "connector"}
     simulation = Simulation(walkbot)
     simulation.run(duration=0.5)
-    physics = dict(zip((str(w[0]) for w in simulation.welds), simulation.weld_loads()[:, 1], strict=True))
+    physics = dict(zip((str(c) for c in walkbot.connections), simulation.connector_loads()[:, :2], strict=True))
     for hip in hips:
-        assert statics[hip] == pytest.approx(hand, abs=0.5)
-        assert physics[hip] == pytest.approx(hand, rel=0.1)
+        assert statics[hip][0] == pytest.approx(-hand, abs=0.1) and statics[hip][1] == pytest.approx(0.0, abs=0.1)
+        assert physics[hip][0] == pytest.approx(-hand, rel=0.05) and physics[hip][1] < 0.5
 
 
 def test_an_actuator_asked_to_lift_too_much_saturates_and_reports_tracking() -> None:
@@ -88,9 +92,17 @@ def test_every_library_design_stands(name: str) -> None:
 
 
 def test_the_walkbot_walks_forward() -> None:
-    """Three strides of about 4.2 cm each over the feet; the feet slip a little on their plates."""
+    """Four strides of 5 cm over its feet (examples/crawl_gait.py): 0.2 m, straight on."""
     result = simulate(loading.load("walkbot"), "walk")
-    assert result.displacement[1] > 0.06 and abs(result.displacement[0]) < 0.03
+    assert result.displacement[1] > 0.15 and abs(result.displacement[0]) < 0.02
+    assert result.events == ()
+
+
+def test_the_centaur_walks_with_its_body_s_walk() -> None:
+    """The 29-module centaur, its hooks stowed over its back, walks its body's crawl: at least 0.15 m,
+    nothing breaks, it does not fall."""
+    result = simulate(loading.load("centaur"), "walk")
+    assert result.displacement[1] > 0.15 and abs(result.displacement[0]) < 0.02
     assert result.events == ()
 
 
@@ -101,15 +113,16 @@ def test_the_backhoe_patrols() -> None:
     assert [e for e in result.events if e.kind in ("disconnection", "fall")] == []
 
 
-def test_the_centaur_picks_up_a_box_and_carries_it_round() -> None:
-    """The box starts on the table in front, 0.2 m ahead of the root; it ends over the centaur's back,
-    lifted off the table, still held."""
-    props = load_scene(ROOT / "examples" / "scenes" / "box_on_table.yaml")
+def test_the_centaur_picks_up_a_box_and_carries_it() -> None:
+    """The box stands on a stand at the centaur's right side, between its hooks. The centaur grips it,
+    swings it up over its back and walks: the box ends at least 0.15 m further on, high over the body
+    (held, not dropped), and nothing breaks or falls."""
+    props = load_scene(ROOT / "examples" / "scenes" / "box_beside.yaml")
     result = simulate(loading.load("centaur"), "pick_and_carry", props=props)
     start, end = result.props["box"]
-    np.testing.assert_allclose(start, [0.0, 0.2, 0.4], atol=1e-4)  # set on the table (it settles 7 µm)
-    assert abs(end[1]) < 0.05 and abs(end[0]) < 0.03  # over the root, at the body's middle
-    assert end[2] > start[2] + 0.005  # held up, not dropped onto the back
+    np.testing.assert_allclose(start, [0.1, 0.0, 0.55], atol=1e-3)
+    assert end[1] - start[1] > 0.15  # carried along
+    assert end[0] < 0.0 and end[2] > 0.6  # over the back, up in the hooks
     assert result.events == ()
 
 
@@ -125,8 +138,9 @@ def test_the_colliding_gait_collides_in_physics_as_verify_says() -> None:
 
 
 def test_sliding_neighbours_are_not_a_collision() -> None:
-    """The walkbot's legs are built face to face with the palm's middle modules; a loaded hip sags a
-    little and presses them together in MuJoCo, but the behavior never drives them into each other."""
+    """The walkbot's left and right legs are built side by side, wheel to wheel; as they swing in their
+    own planes they slide along each other (and press a little where a loaded servo sags), but the
+    behavior never drives them into each other."""
     result = simulate(loading.load("walkbot"), "stride")
     assert [e for e in result.events if e.kind == "collision"] == []
 
@@ -142,7 +156,7 @@ def test_cli_simulate_with_a_scene() -> None:
     import subprocess
     import sys
 
-    scene = ROOT / "examples" / "scenes" / "box_on_table.yaml"
+    scene = ROOT / "examples" / "scenes" / "box_beside.yaml"
     result = subprocess.run(
         [sys.executable, "-m", "modcad", "simulate", "centaur", "-b", "pick_and_carry", "--scene", str(scene), "--json"],
         capture_output=True,
@@ -151,7 +165,7 @@ def test_cli_simulate_with_a_scene() -> None:
     )
     assert result.returncode == 0, result.stderr
     box = json.loads(result.stdout)["props"]["box"]
-    assert box["start_m"] == [0.0, 0.2, 0.4] and box["end_m"][1] < 0.05
+    assert box["start_m"] == pytest.approx([0.1, 0.0, 0.55], abs=1e-3) and box["end_m"][1] > 0.15
 
 
 @pytest.mark.parametrize(

@@ -52,19 +52,19 @@ def test_joined_modules_are_never_reported(pair: Configuration) -> None:
 
 def test_fingers_closing_into_each_other() -> None:
     grasper = loading.load("grasper")
-    report = verify(grasper, state=grasper.state({"f1.m2.tilt": np.pi / 2, "f2.m2.tilt": -np.pi / 2}))
+    report = verify(grasper, state=grasper.state({"f1.m1.pan": np.radians(45), "f2.m1.pan": -np.radians(45)}))
     (finding,) = report.by_check("collision")
     assert finding.modules == ("f1.m3", "f2.m3") and finding.severity == "error"
     assert "overlap" in finding.message
 
 
 def test_a_collision_between_two_samples_is_found() -> None:
-    """Fingers that touch beyond about 25° swing to 40° and back between two samples 0.5 s apart:
-    sampling alone misses it."""
+    """Hooks whose tips (0.1 m from their pans' axes, 0.1 m apart) touch beyond 30° swing to 40° and back
+    between two samples 0.5 s apart: sampling alone misses it."""
     grasper = with_behaviors(
         loading.load("grasper"),
-        slam="series(parallel(set(f1.m2.tilt, 40deg), set(f2.m2.tilt, -40deg)), "
-        "parallel(set(f1.m2.tilt, 0deg), set(f2.m2.tilt, 0deg)))",
+        slam="series(parallel(set(f1.m1.pan, 40deg), set(f2.m1.pan, -40deg)), "
+        "parallel(set(f1.m1.pan, 0deg), set(f2.m1.pan, 0deg)))",
     )
     report = verify(grasper, "slam", dt=0.5, min_duration=0.01)
     model = CollisionModel(grasper)

@@ -41,12 +41,13 @@ def test_a_stable_tower(module: Configuration) -> None:
     assert report.summary["stability_margin_m"] == pytest.approx(0.05, abs=1e-9)
 
 
-def test_the_tower_leaning_past_its_edge(module: Configuration) -> None:
+def test_the_tower_leaning_past_its_wheels_rolls_over(module: Configuration) -> None:
     """A module standing on its base module's front face, the base tilted to 80°.
 
-    The base stands on its wheels (contact at y = 0) and its back plate (y < 0): the edge is y = 0.
+    The base stands on its wheels alone (its plates 2.5 mm up): a line at y = 0, the axle above it.
     Centre of mass y: hinge and plate of the base at 0.030·cos 80° and 0.046·cos 80°, the top module's
-    centre at 0.1·cos 80° plus its own offset·cos 80°. It is outside by that much.
+    centre at 0.1·cos 80° plus its own offset·cos 80°: ahead of the axle, so it rolls forward, and no
+    part comes down to stop it within 30°. It is judged as placed: a line, outside by that much.
     """
     tower = compose(
         {"base": module, "top": module},
@@ -60,7 +61,8 @@ def test_the_tower_leaning_past_its_edge(module: Configuration) -> None:
     assert not report.valid
     (finding,) = report.by_check("stability")
     assert report.summary["stability_margin_m"] == pytest.approx(-com_y, abs=1e-6)  # summary rounds to µm
-    assert finding.data["margin_m"] == pytest.approx(-com_y, abs=1e-9) and "outside" in finding.message
+    assert finding.data["margin_m"] == pytest.approx(-com_y, abs=1e-9)
+    assert "rolls over on its wheels" in finding.message and finding.data["rolled_deg"] == pytest.approx(30.0)
 
 
 def test_upright_on_the_edge_is_not_stable(module: Configuration) -> None:
@@ -148,11 +150,24 @@ def test_the_ground_shares_the_weight_like_a_body_on_springs() -> None:
 
 
 def test_a_leg_standing_on_the_ground_loads_its_hip_with_its_share_of_the_weight() -> None:
-    """A walkbot standing: each foot carries a quarter of 18 modules; the hip connector holds that less
-    the leg's three modules, in shear: 18·w/4 - 3·w = 1.5·w = 8.21 N. Loads were once counted only on
-    sides that hang; a standing leg is loaded too."""
+    """A walkbot standing: each foot carries a quarter of 18 modules; the hip connector above it, face
+    down onto the leg, holds that less the leg's three modules in compression: 18·w/4 − 3·w = 1.5·w =
+    8.21 N, with no shear; the knee's connector 18·w/4 − 2·w, the ankle's 18·w/4 − w. (Loads were once
+    counted only on sides that hang; a standing leg is loaded too.) The shares are equal to 0.1 N: the
+    modules' hinges put the centre of mass a few millimetres off the middle of the feet."""
     import modcad.loading as loading
+    from modcad.verify.rest import come_to_rest
+    from modcad.verify.verify import _link_contact, _models
 
-    report = verify(loading.load("walkbot"))
-    assert report.summary["worst_connector"]["name"].endswith(".m1.back (0 deg)")
-    assert report.summary["worst_connector"]["fraction_of_limit"] == pytest.approx(1.5 * MODULE * G / 40.0, abs=0.01)
+    walkbot = loading.load("walkbot")
+    straight = walkbot.state({f"{leg}.m{i}.tilt": 0.0 for leg in ("a.f1", "a.f2", "b.f1", "b.f2") for i in (1, 2, 3)})
+    resting = come_to_rest(walkbot, walkbot.kinematics.solve(np.atleast_2d(straight)))
+    loads = _models(walkbot)[1].loads(resting.solution, *_link_contact(walkbot, resting.contacts))
+    detail = {cut.name: loads.detail[0, k] for k, cut in enumerate(loads.cuts)}
+    w, share = MODULE * G, 18 * MODULE * G / 4
+    for palm, leg in (("a.palm.m1", "a.f1"), ("a.palm.m3", "a.f2"), ("b.palm.m1", "b.f1"), ("b.palm.m3", "b.f2")):
+        for connector, below in ((f"{palm}.left : {leg}.m1.back (0 deg)", 3), (f"{leg}.m1.front : {leg}.m2.back (0 deg)", 2)):
+            pull, shear, _, _ = detail[connector]
+            assert pull == pytest.approx(-(share - below * w), abs=0.1) and shear == pytest.approx(0.0, abs=0.1)
+        pull, shear, _, _ = detail[f"{leg}.m2.front : {leg}.m3.back (0 deg)"]
+        assert pull == pytest.approx(-(share - w), abs=0.1)

@@ -7,14 +7,14 @@ parts:
   front: module
   arm: grasper
 connections:
-- [body.a.palm.m1.right, back.back, 180]   # the rear post, on the rear right corner
-- [body.a.palm.m3.right, front.back, 90]   # the front post, on the front right corner
-- [back.front, arm.palm.m1.right, 90]      # the grasper's palm across the two posts
+- [body.a.palm.m1.right, back.back, 180]
+- [body.a.palm.m3.right, front.back, 90]
+- [back.front, arm.palm.m1.right, 90]
 - [front.front, arm.palm.m3.right, 90]
 root: body.a.palm.m2
 rest: body.a.f1.m3.front
 state:
-  arm.f1.m1.tilt: -90deg                   # the hooks stowed over the back, tips up: the weight over the feet
+  arm.f1.m1.tilt: -90deg
   arm.f2.m1.tilt: -90deg
 behaviors:
   walk: body.walk

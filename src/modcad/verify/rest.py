@@ -46,7 +46,7 @@ _ON_LINE = 1e-4  # m: how far a contact or an axle may be from the line it is ta
 class Resting:
     """N states where they come to rest, with their contacts and support there."""
 
-    solution: Solution  # the states moved to where they rest (or where they stopped rolling)
+    solution: Solution  # the states moved to where they rest (as placed where they never do)
     contacts: Contacts
     support: Support  # kind "wheels": hanging balanced under a wheel axle, stable when the margin is positive
     rolled: Array  # (N,) radians each state rolled on its wheels to get there (0: it stands as placed)
@@ -136,10 +136,8 @@ def _roll(
         axis = pivot.axis if lean > 0 else -pivot.axis  # turn the way gravity turns it
         limit = ROLL_LIMIT - rolled if pivot.rolls else ROCK_LIMIT - rocked
         step, (angle, event) = _first_event(config, current, payload, pivot, axis, limit)
-        if event == "none":
-            if not pivot.rolls:  # it does not come to rest within a rock: it tips over, as placed
-                return move, rolled, "tips", 0.0
-            return step @ move, rolled + angle, "rolled over", 0.0
+        if event == "none":  # it does not come to rest: judged (and loaded) as placed
+            return (move, rolled, "tips", 0.0) if not pivot.rolls else (np.eye(4), rolled + angle, "rolled over", 0.0)
         move = step @ move
         if pivot.rolls:
             rolled += angle
