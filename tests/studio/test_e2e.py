@@ -124,25 +124,24 @@ class Studio:
         self.page.screenshot(path=str(SHOTS / f"{name}.png"))
 
 
-def test_build_a_walkbot_from_two_graspers_then_an_offset_that_tips_it(browser: object, studio: tuple[str, Path]) -> None:
+def test_a_module_on_the_grasper_then_a_lone_module_that_rolls_over(browser: object, studio: tuple[str, Path]) -> None:
     tab = Studio(browser, studio[0])
-    assert "grasper" in tab.wait_for("stable: margin 33.3 mm")
-    tab.choose("This face", "palm.m2.right")
-    tab.choose("Design", "grasper")
-    tab.choose("Its face", "palm.m2.right")
+    assert "grasper" in tab.wait_for("stable: margin 91.8 mm")
+    tab.choose("This face", "palm.m2.left")
+    tab.choose("Design", "module")
+    tab.choose("Its face", "module.back")
     tab.click("Attach")
-    body = tab.wait_for("· 18 modules")  # the verdicts' own first line: they are in
-    assert "stable: margin 150.0 mm" in body and "no collisions" in body
-    tab.shot("1-walkbot-from-two-graspers-stable")
-    tab.click("Undo")
-    tab.wait_for("· 9 modules, order 2")
-    tab.choose("This face", "palm.m2.right")
-    tab.choose("Its face", "palm.m2.right")
-    tab.choose("Offset", "180°")
-    tab.click("Attach")
-    body = tab.wait_for("UNSTABLE.*margin -110.0 mm")
-    assert "· 18 modules" in body
-    tab.shot("2-offset-180-unstable")
+    body = tab.wait_for("· 10 modules")  # the verdicts' own first line: they are in
+    assert "stable: margin 87.1 mm" in body and "no collisions" in body  # the session test works it out
+    tab.shot("1-module-on-the-grasper-stable")
+    tab.choose("Design", "module")
+    tab.click("Open")
+    tab.wait_for("stable after rolling 2.9° on its wheels: margin 10.7 mm")
+    tab.tab("Pose")
+    tab.choose("Joint", "m1.tilt")
+    tab.number("Angle (deg)", 45)
+    tab.wait_for("UNSTABLE: it rolls over on its wheels")
+    tab.shot("2-module-tilted-rolls-over")
 
 
 def test_pose_a_joint_until_two_modules_collide(browser: object, studio: tuple[str, Path]) -> None:
@@ -150,7 +149,7 @@ def test_pose_a_joint_until_two_modules_collide(browser: object, studio: tuple[s
     tab.tab("Pose")
     tab.choose("Joint", "palm.m1.tilt")
     tab.number("Angle (deg)", 45)
-    body = tab.wait_for("COLLISION: f1.m3 and f2.m2")
+    body = tab.wait_for("COLLISION: palm.m1 and f1.m3")
     assert "UNSTABLE" in body or "stable" in body
     tab.shot("3-posed-into-a-collision")
     tab.number("Angle (deg)", 0)
@@ -202,15 +201,16 @@ def test_a_bad_design_file_shows_an_error_and_breaks_nothing(browser: object, st
     assert "9 modules, order 2" in body  # the grasper is still the design
     tab.shot("6-bad-file-reported")
     tab.choose("Design", "grasper")
-    tab.choose("This face", "palm.m2.right")
+    tab.choose("This face", "palm.m2.left")
     tab.choose("Its face", "palm.m2.right")
+    tab.choose("Offset", "90°")
     tab.click("Attach")
     tab.wait_for("· 18 modules")  # and the studio goes on working
 
 
 def test_two_tabs_are_two_sessions(browser: object, studio: tuple[str, Path]) -> None:
     first, second = Studio(browser, studio[0]), Studio(browser, studio[0])
-    first.choose("This face", "palm.m2.right")
+    first.choose("This face", "palm.m2.left")
     first.choose("Its face", "palm.m2.right")
     first.click("Attach")
     first.wait_for("· 18 modules")

@@ -12,6 +12,7 @@ import pytest
 import modcad.loading as loading
 from modcad.errors import BehaviorError, ModcadError
 from modcad.studio import Session
+from modcad.verify import verify as verify_design
 
 
 @pytest.fixture
@@ -19,22 +20,36 @@ def session(tmp_path: Path) -> Session:
     return Session(tmp_path / "workspace", "grasper")
 
 
-def test_two_graspers_make_a_stable_walkbot_and_a_half_turn_tips_it(session: Session) -> None:
-    assert session.verdict().report.summary["stability_margin_m"] == pytest.approx(0.0333, abs=1e-4)
-    part = session.attach("palm.m2.right", "grasper", "palm.m2.right", 0)
-    assert part == "grasper1" and session.design.module_count == 18
+def test_a_lone_module_rolls_onto_its_front_plate_and_tilted_far_it_rolls_over(tmp_path: Path) -> None:
+    session = Session(tmp_path / "workspace", "module")
     verdict = session.verdict()
-    assert verdict.report.valid and verdict.report.summary["stability_margin_m"] == pytest.approx(0.15)
-    session.undo()
-    session.attach("palm.m2.right", "grasper", "palm.m2.right", 180)
+    # On its wheels the module's centre of mass is ahead of the axle (the front plate's side), so it
+    # rolls forward until the front plate's edge comes down: about 3 degrees (MuJoCo settles at 2.8).
+    assert verdict.stable and verdict.rolled_deg == pytest.approx(2.93, abs=0.05)
+    assert verdict.rolled_deg == pytest.approx(verify_design(loading.load("module")).summary["rolled_deg"], abs=1e-3)
+    session.set_joint("m1.tilt", math.radians(45))  # the front plate lifted: nothing catches it
     verdict = session.verdict()
-    assert not verdict.report.valid and verdict.report.summary["stability_margin_m"] == pytest.approx(-0.11)
+    assert not verdict.stable and bool(verdict.resting.rolled_over[0])
+
+
+def test_a_module_on_the_grasper_moves_its_centre_of_mass_by_a_tenth(session: Session) -> None:
+    verdict = session.verdict()
+    # The grasper lies on its palm's wheels; its hooks lean its centre of mass toward the finger tips
+    # (+x), so the nearest edge of the support is the wheels' rim behind the axles, 0.045 m from them.
+    com_x = float(verdict.support.centre_of_mass[0, 0])
+    assert verdict.stable and verdict.report.summary["stability_margin_m"] == pytest.approx(com_x + 0.045, abs=1e-6)
+    part = session.attach("palm.m2.left", "module", "module.back", 0)  # on top of the palm, over the axle
+    assert part == "module1" and session.design.module_count == 10
+    verdict = session.verdict()
+    # Ten modules of equal mass, the new one at x = 0: the centre of mass moves to 9/10 of its x.
+    assert verdict.report.valid
+    assert verdict.report.summary["stability_margin_m"] == pytest.approx(com_x * 9 / 10 + 0.045, abs=1e-6)
 
 
 def test_undo_redo_and_a_failed_attach_changes_nothing(session: Session) -> None:
-    session.attach("palm.m2.right", "grasper", "palm.m2.right", 0)
-    with pytest.raises(ModcadError, match="face 'palm.m2.right' is used by two connections"):
-        session.attach("palm.m2.right", "module", "module.left", 0)  # that face is taken now
+    session.attach("palm.m2.left", "grasper", "palm.m2.right", 90)
+    with pytest.raises(ModcadError, match="face 'palm.m2.left' is used by two connections"):
+        session.attach("palm.m2.left", "module", "module.left", 0)  # that face is taken now
     assert session.design.module_count == 18
     assert session.undo() and session.design.module_count == 9
     assert session.redo() and session.design.module_count == 18
@@ -50,8 +65,8 @@ def test_a_single_module_attaches_by_its_face(session: Session) -> None:
 
 
 def test_posing_into_a_collision_lists_the_modules(session: Session) -> None:
-    session.set_joint("palm.m1.tilt", math.radians(45))
-    assert session.verdict().colliding == {"f1.m3", "f2.m2", "f2.m3"}
+    session.set_joint("palm.m1.tilt", math.radians(45))  # leans finger f1 over the palm: its tip hits it
+    assert session.verdict().colliding == {"f1.m3", "palm.m1", "palm.m2"}
     session.set_joint("palm.m1.tilt", math.radians(500))  # clamped to the joint's range
     assert session.pose[session.design.joint_index["palm.m1.tilt"]] == pytest.approx(math.pi / 2)
 
@@ -59,7 +74,11 @@ def test_posing_into_a_collision_lists_the_modules(session: Session) -> None:
 def test_rename_a_part_everywhere(session: Session) -> None:
     session.rename_part("f1", "thumb")
     assert "thumb.m1.tilt" in session.design.joint_index
-    assert session.design.behaviors["open1"] == "set(thumb.m2.tilt, -15deg)"
+    assert session.design.behaviors["open"] == (
+        "parallel(set(thumb.m1.pan, -4deg, speed=30deg/s), set(f2.m1.pan, 4deg, speed=30deg/s))"
+    )
+    session.rename_part("palm", "base")
+    assert session.design.rest == "base.m2.right" and session.design.root_module == "base.m2"
     with pytest.raises(ModcadError, match="a part is already named 'f2'"):
         session.rename_part("thumb", "f2")
     with pytest.raises(ModcadError, match="not a name"):

@@ -161,9 +161,11 @@ class Tab:
         stable = verdict.support
         lines = [f"**{report.design}** · {_count(report.modules)}, order {report.order}"]
         margin = float(stable.margin[0])
-        kind = str(stable.kind[0])
-        if margin > 0 and kind == "polygon":
-            lines.append(f"**stable**: margin {margin * 1000:.1f} mm")
+        rolled = f" after rolling {verdict.rolled_deg:.1f}° on its wheels" if verdict.rolled_deg > 0 else ""
+        if bool(verdict.resting.rolled_over[0]):
+            lines.append(f"**UNSTABLE**: it rolls over on its wheels ({verdict.rolled_deg:.0f}°)")
+        elif verdict.stable:
+            lines.append(f"**stable**{rolled}: margin {margin * 1000:.1f} mm")
         else:
             lines.append(
                 f"**UNSTABLE**: the centre of mass is {abs(margin) * 1000:.1f} mm outside the support "
@@ -195,12 +197,12 @@ class Tab:
             closed = np.vstack([polygon, polygon[:1]]) if len(polygon) > 2 else polygon
             segments = np.stack([closed[:-1], closed[1:]], axis=1)
             points = np.concatenate([segments, np.full(segments.shape[:2] + (1,), 0.002)], axis=2)
-            colour = (30, 160, 60) if margin > 0 else RED
+            colour = (30, 160, 60) if verdict.stable else RED
             self.overlay.append(self.client.scene.add_line_segments("/support", points, colour, thickness=0.004))
         com = stable.centre_of_mass[0]
         self.overlay.append(
             self.client.scene.add_icosphere(
-                "/com", radius=0.012, color=(30, 160, 60) if margin > 0 else RED, position=(com[0], com[1], 0.003)
+                "/com", radius=0.012, color=(30, 160, 60) if verdict.stable else RED, position=(com[0], com[1], 0.003)
             )
         )
 

@@ -9,6 +9,7 @@ writes only into the workspace; a path that leads anywhere else is refused. A ch
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -23,7 +24,8 @@ from modcad.library import library_names, library_path
 from modcad.loading import load, save
 from modcad.verify import verify
 from modcad.verify.report import Report
-from modcad.verify.stability import Support, support
+from modcad.verify.rest import Resting, come_to_rest
+from modcad.verify.stability import Support
 
 Array = NDArray[np.float64]
 NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -41,6 +43,8 @@ class Draft:
     behaviors: tuple[tuple[str, str], ...] = ()
     root: str | None = None
     description: str = ""
+    rest: str | None = None  # the face down on the ground (None: the root upright, or the first part's rest)
+    offsets: tuple[tuple[str, float], ...] = ()  # connections inside parts joined at another turn
 
     @classmethod
     def of(cls, config: Configuration) -> Draft:
@@ -54,6 +58,8 @@ class Draft:
             behaviors=tuple(config.behaviors.items()),
             root=config.root_module,
             description=config.description,
+            rest=config.rest_face,
+            offsets=tuple(config.own_offsets.items()),
         )
 
     def build(self) -> Configuration:
@@ -65,6 +71,8 @@ class Draft:
             root=self.root,
             state=dict(self.state),
             behaviors=dict(self.behaviors),
+            rest=self.rest,
+            offsets=dict(self.offsets),
         )
 
 
@@ -73,8 +81,18 @@ class Verdict:
     """The checks of the design in its current pose, with what the 3D view draws."""
 
     report: Report
-    support: Support
+    support: Support  # where the design rests (after rolling on its wheels, if it does)
     colliding: frozenset[str]  # modules to paint red
+    resting: Resting
+
+    @property
+    def stable(self) -> bool:
+        """The design stands where it comes to rest (as the stability finding says)."""
+        return not any(f.check == "stability" and f.severity == "error" for f in self.report.findings)
+
+    @property
+    def rolled_deg(self) -> float:
+        return math.degrees(float(self.resting.rolled[0]))
 
 
 @dataclass
@@ -178,6 +196,8 @@ class Session:
             state=tuple((moved(j), v) for j, v in self.draft.state),
             behaviors=tuple((n, pattern.sub(new, text)) for n, text in self.draft.behaviors),
             root=moved(self.draft.root) if self.draft.root else None,
+            rest=moved(self.draft.rest) if self.draft.rest else None,
+            offsets=tuple((moved(f), o) for f, o in self.draft.offsets),
         )
         pose = {moved(j): v for j, v in self._pose_by_name().items()}
         self._change(draft, pose)
@@ -229,9 +249,9 @@ class Session:
         state = self.pose if state is None else state
         report = verify(self.design, state=state)
         solution = self.design.kinematics.solve(np.atleast_2d(state))
-        stable = support(self.design, solution)
+        resting = come_to_rest(self.design, solution)
         colliding = frozenset(m for f in report.by_check("collision") for m in f.modules)
-        return Verdict(report, stable, colliding)
+        return Verdict(report, resting.support, colliding, resting)
 
     # --- behaviors -----------------------------------------------------------------
     def behaviors(self) -> list[str]:
