@@ -52,3 +52,27 @@ def test_names_actuators_and_limits() -> None:
     np.testing.assert_allclose(model.actuator_forcerange[actuator], [-2.3, 2.3])
     assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "column.m2") >= 0
     assert model.body_mass.sum() == pytest.approx(7 * 0.558)
+
+
+def test_the_map_names_the_weld_of_every_connection_and_the_free_bodies() -> None:
+    """The walkbot's ring of palms closes loops: every connection, loop-closing ones too, has its weld;
+    the runner reads loads through this map, not by assuming weld e is connection e."""
+    import xml.etree.ElementTree as ET
+
+    from modcad.export.mjcf import mjcf_element
+
+    config = loading.load("walkbot")
+    element, mapping = mjcf_element(config)
+    model = mujoco.MjModel.from_xml_string(ET.tostring(element, encoding="unicode"))
+    assert len(mapping.held_by) == len(config.connections) == 20
+    for connection, (kind, name) in zip(config.connections, mapping.held_by, strict=True):
+        assert kind == "weld"
+        weld = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, name)
+        assert weld >= 0 and model.eq_type[weld] == mujoco.mjtEq.mjEQ_WELD
+        ids = (model.eq_obj1id[weld], model.eq_obj2id[weld])
+        bodies = {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in ids}
+        owners = {face.rpartition(".")[0] for face in (connection.face_a, connection.face_b)}  # the two modules
+        assert len(bodies) == 2 and all(any(body == m or body.startswith(f"{m}.") for body in bodies) for m in owners)
+    assert mapping.free_bodies == tuple(config.modules)  # every module floats, held to the others by welds
+    for body in mapping.free_bodies:
+        assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"{body}.free") >= 0

@@ -80,3 +80,28 @@ def test_a_collision_between_two_samples_is_found() -> None:
     assert 0.1 < finding.t_start < 0.283 < finding.t_end < 0.5
     assert "collisions lasting ≥ 10 ms cannot be missed" in report.guarantee
     assert report.summary["refined_samples"] > 0
+
+
+def test_legs_side_by_side_swinging_in_their_own_planes_are_certified_apart() -> None:
+    """Two chains joined wheel to wheel at their first modules: tilting turns each about the common
+    axle direction, so each chain's modules stay within their own 0.1 m slab along it and cannot meet;
+    a pan turns the modules beyond it out of that plane, and the certificate no longer holds for them."""
+    chain = loading.load("chain3")
+    legs = compose({"a": chain, "b": chain}, [("a.m1.left", "b.m1.right", 0)], name="legs")
+    model = CollisionModel(legs)
+    index = legs.module_index
+    link_poses = legs.kinematics.solve(np.atleast_2d(legs.default_state), placement="root").link_poses[0]
+    tilts = [j for j in legs.joints if j.endswith(".tilt")]
+    speeds = np.zeros(legs.joint_count)
+    speeds[[legs.joint_index[j] for j in tilts]] = 1.0
+    pairs = [sorted((index[f"a.m{p}"], index[f"b.m{q}"])) for p in (1, 2, 3) for q in (1, 2, 3) if (p, q) != (1, 1)]
+    cross = {(i, j) for i, j in pairs}  # every pair across the legs but the two joined modules
+    assert model.apart_in_plane(link_poses, speeds) == cross
+    speeds[legs.joint_index["a.m2.pan"]] = 1.0
+    assert model.apart_in_plane(link_poses, speeds) == {p for p in cross if index["a.m1"] in p}
+    # And it is true: at random tilts in their whole range, no certified pair overlaps.
+    rng = np.random.default_rng(7)
+    states = np.tile(legs.default_state, (200, 1))
+    states[:, [legs.joint_index[j] for j in tilts]] = rng.uniform(-np.pi / 2, np.pi / 2, (200, len(tilts)))
+    _, _, _, hit, clearance, _ = model.check_states(states, np.array(sorted(cross)))
+    assert not hit.any() and clearance.min() >= 0.0

@@ -165,6 +165,7 @@ class Run:
         out = np.zeros(t.shape + held.shape)
         for record in events:  # records are in order of start
             node = record.node
+            assert isinstance(node, Carry | Drop)
             modules = [index[m] for m in node.modules]
             if isinstance(node, Carry):
                 held[modules] += node.mass / len(modules)

@@ -177,9 +177,7 @@ class Configuration:
         )
         if self.own_offsets:  # joined differently here than in the part: same faces, another turn
             offsets = self.own_offsets
-            inner = tuple(
-                replace(c, offset_deg=offsets.get(c.face_a, offsets.get(c.face_b, c.offset_deg))) for c in inner
-            )
+            inner = tuple(replace(c, offset_deg=offsets.get(c.face_a, offsets.get(c.face_b, c.offset_deg))) for c in inner)
         return inner + self.own_connections
 
     @cached_property

@@ -175,7 +175,10 @@ def _validation_message(exc: ValidationError, origin: str, lines: dict[tuple[Any
     if error["type"] == "missing":
         expected = "this field is required"
     elif error["type"] == "extra_forbidden":
-        expected = "unknown field; fields are modcad, name, description, module, parts, connections, root, rest, offsets, state, behaviors"
+        expected = (
+            "unknown field; fields are modcad, name, description, module, parts, connections, root, rest, offsets, "
+            "state, behaviors"
+        )
     elif error["type"] == "literal_error" and loc == ("modcad",):
         expected = f"format version must be {FORMAT_VERSION}, got {error['input']!r}"
     elif error["type"] == "string_pattern_mismatch":

@@ -288,9 +288,7 @@ def mjcf_text(config: Configuration, props: Sequence[Prop] = ()) -> str:
 
 
 def qpos_of(config: Configuration, model: object, state: NDArray[np.float64]) -> NDArray[np.float64]:
-    """MuJoCo ``qpos`` for a modcad state: free joints at modcad's (ground-placed) poses, hinges at the angles.
-
-    """
+    """MuJoCo ``qpos`` for a modcad state: free joints at modcad's (ground-placed) poses, hinges at the angles."""
     import mujoco
 
     assert isinstance(model, mujoco.MjModel)

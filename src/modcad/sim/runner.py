@@ -33,8 +33,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from modcad.behavior.interpreter import Interpreter
-from modcad.behavior.schedule import ActionRecord
 from modcad.behavior.nodes import Named, Node
+from modcad.behavior.schedule import ActionRecord
 from modcad.configuration.configuration import Configuration, Connection
 from modcad.export.mjcf import MjcfMap, mjcf_element, qpos_of
 from modcad.sim.scene import Prop
@@ -497,4 +497,3 @@ def simulate(
     result = simulation.run(node, name=name, duration=duration, progress=progress, on_step=recorder)
     recorder.write()
     return result
-

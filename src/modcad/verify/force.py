@@ -200,11 +200,21 @@ class LoadModel:
         for e in kinematics.loop_edges:
             a = int(self.offset[e.parent] + e.parent_link)
             b = int(self.offset[e.child] + e.child_link)
-            child_face = next(f for f in (e.connection.face_a, e.connection.face_b) if f.rpartition(".")[0] == config.modules[e.child])
+            faces = (e.connection.face_a, e.connection.face_b)
+            child_face = next(f for f in faces if f.rpartition(".")[0] == config.modules[e.child])
             loops.append((a, b, face_index[child_face]))
             cuts.append(
-                Cut("connector", str(e.connection), (config.modules[e.parent], config.modules[e.child]), None, 0, 0, b,
-                    face_index[child_face], None)
+                Cut(
+                    "connector",
+                    str(e.connection),
+                    (config.modules[e.parent], config.modules[e.child]),
+                    None,
+                    0,
+                    0,
+                    b,
+                    face_index[child_face],
+                    None,
+                )
             )
             on_loop.append(True)
         self.cuts = tuple(cuts)
@@ -331,9 +341,7 @@ class LoadModel:
         )
         return Loads(self.cuts, fraction, detail)
 
-    def _close_loops(
-        self, solution: Solution, force: Array, moment: Array, origin: Array, normal: Array
-    ) -> tuple[Array, Array]:
+    def _close_loops(self, solution: Solution, force: Array, moment: Array, origin: Array, normal: Array) -> tuple[Array, Array]:
         """Share the loads around the design's loops as its elastic parts would: the least strain energy.
 
         Cut at the connections that close loops, the design is a tree whose cuts carry ``force`` and

@@ -68,7 +68,7 @@ def come_to_rest(
     moves = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
     balanced: dict[int, float] = {}
     candidates = np.flatnonzero((stable.kind != "polygon") | (stable.margin <= 0))
-    for k in candidates:
+    for k in candidates.tolist():
         one = _state(solution, k)
         move, angle, outcome, margin = _roll(config, one, _payload_row(payload, k), tolerance)
         moves[k], rolled[k] = move, angle
@@ -80,8 +80,8 @@ def come_to_rest(
     moved = solution.moved(moves)
     found = contacts(config, moved, tolerance)
     stable = support(config, moved, tolerance, found, payload)
-    for k, margin in balanced.items():
-        stable.margin[k], stable.kind[k] = margin, "wheels"
+    for row, margin in balanced.items():
+        stable.margin[row], stable.kind[row] = margin, "wheels"
     return Resting(moved, found, stable, rolled, over)
 
 
@@ -111,9 +111,7 @@ class _Pivot:
         return self.radius > 0
 
 
-def _roll(
-    config: Configuration, state: Solution, payload: Array | None, tolerance: float
-) -> tuple[Array, float, str, float]:
+def _roll(config: Configuration, state: Solution, payload: Array | None, tolerance: float) -> tuple[Array, float, str, float]:
     """How one state moves to where it rests: (transform, angle rolled, outcome, margin if balanced).
 
     Outcomes: "rest" (it stands, after moving or not), "tips" (over an edge it cannot rock back from:
@@ -144,7 +142,8 @@ def _roll(
         else:
             rocked += angle
         if event == "balanced":
-            return move, rolled, "balanced", _along_axle_margin(found, pivot, centre_of_mass(config, state.moved(move[None]), payload)[0])
+            com = centre_of_mass(config, state.moved(move[None]), payload)[0]
+            return move, rolled, "balanced", _along_axle_margin(found, pivot, com)
     return move, rolled, "rest", 0.0
 
 
@@ -217,10 +216,16 @@ def _first_event(
 
     def events(angles: Array) -> tuple[Array, Array]:
         motions = _rolling(axle, axis, angles)
-        moved = Solution(state.kinematics, np.repeat(state.states, len(angles), axis=0),
-                         np.broadcast_to(state.local, (len(angles),) + state.local.shape[1:]),
-                         motions[:, None] @ state.module_poses)
-        lowest = (table.lowest_z(moved.module_poses, moved.local)[:, others] + slack).min(axis=1) if others.size else np.full(len(angles), np.inf)
+        moved = Solution(
+            state.kinematics,
+            np.repeat(state.states, len(angles), axis=0),
+            np.broadcast_to(state.local, (len(angles),) + state.local.shape[1:]),
+            motions[:, None] @ state.module_poses,
+        )
+        if others.size:
+            lowest = (table.lowest_z(moved.module_poses, moved.local)[:, others] + slack).min(axis=1)
+        else:
+            lowest = np.full(len(angles), np.inf)
         com = centre_of_mass(config, moved, None if payload is None else np.repeat(payload, len(angles), axis=0))
         axle_at = motions[:, :3, :3] @ axle.point + motions[:, :3, 3]
         lean = np.einsum("ni,i->n", com - axle_at, ahead)
