@@ -18,12 +18,14 @@ from pathlib import Path
 import modcad.loading as loading
 from modcad.library import library_names
 from modcad.sim import simulate
+from modcad.sim.scene import load_scene
 from modcad.verify import verify
 
 EXAMPLES = Path(__file__).parents[1] / "examples"
 QUESTIONS = ("unstable", "collision", "overload")
-# Inherited behaviors worth a row of their own: the centaur on the walkbot's gait is too heavy.
-EXTRA = [("centaur", "body.walk")]
+# Behaviors run among props as well: the centaur picks the box of this scene up (verify counts the
+# box as the behavior's payload, MuJoCo as a free body between its fingers).
+SCENES = {("centaur", "pick_and_carry"): EXAMPLES / "scenes" / "box_beside.yaml"}
 
 
 def _verify_answers(report) -> dict[str, bool]:  # noqa: ANN001
@@ -40,31 +42,34 @@ def _simulate_answers(result) -> dict[str, bool]:  # noqa: ANN001
     }
 
 
-def cases() -> list[tuple[str, str | None]]:
-    out: list[tuple[str, str | None]] = []
+def cases() -> list[tuple[str, str | None, Path | None]]:
+    """(design, behavior or None for the design standing, scene or None)."""
+    out: list[tuple[str, str | None, Path | None]] = []
     for name in library_names():
-        out.append((name, None))
-        out += [(name, b) for b in loading.load(name).behaviors]
-    out += EXTRA
+        out.append((name, None, None))
+        out += [(name, b, None) for b in loading.load(name).behaviors]
+    out += [(design, behavior, scene) for (design, behavior), scene in SCENES.items()]
     for path in sorted(EXAMPLES.glob("*.yaml")):
         config = loading.load(path)
-        out.append((str(path), None))
-        out += [(str(path), b) for b in config.behaviors]
+        out.append((str(path), None, None))
+        out += [(str(path), b, None) for b in config.behaviors]
     return out
 
 
 def main() -> None:
     rows = []
-    for design, behavior in cases():
+    for design, behavior, scene in cases():
         config = loading.load(design)
         static = _verify_answers(verify(config, behavior))
-        result = simulate(config, behavior, duration=None if behavior else 2.0)
+        props = load_scene(scene) if scene else ()
+        result = simulate(config, behavior, duration=None if behavior else 2.0, props=props)
         physics = _simulate_answers(result)
         differ = [q for q in QUESTIONS if static[q] != physics[q]]
         rows.append(
             {
                 "design": Path(design).stem,
                 "behavior": behavior,
+                "scene": scene.stem if scene else None,
                 "verify": static,
                 "simulate": physics,
                 "disagree": differ,
@@ -80,7 +85,8 @@ def main() -> None:
         for q in QUESTIONS:
             mark = "  <-- differs" if q in row["disagree"] else ""
             cells.append(f"{'yes' if row['verify'][q] else 'no':>3}/{'yes' if row['simulate'][q] else 'no':<3}{mark:>14}")
-        print(f"{row['design']:<24} {str(row['behavior'] or '-'):<20} " + " ".join(cells))
+        behavior = str(row["behavior"] or "-") + (f" in {row['scene']}" if row["scene"] else "")
+        print(f"{row['design']:<24} {behavior:<20} " + " ".join(cells))
     disagreements = sum(bool(r["disagree"]) for r in rows)
     print(f"\n{len(rows)} cases (verify/simulate answers); {disagreements} with a disagreement")
 

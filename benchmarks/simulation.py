@@ -1,10 +1,10 @@
 """Simulation speed: real-time factors of library behaviors in MuJoCo, printed as JSON.
 
-The issue's goal: the centaur's walk at least 10× faster than real time on one core. The centaur
-(24 modules) is too heavy for the walkbot's gait, so its walk (``body.walk``, inherited) breaks hip
-connectors early on; its own ``pick_and_carry`` is timed too. Each figure
-includes modcad's own work per 10 ms control step (the interpreter, connector loads, events);
-the raw MuJoCo stepping rate of the same model is printed beside it as the reference.
+The goal: the centaur's walk (29 modules, its body's crawl) at least 10× faster than real time on
+one core; its ``pick_and_carry`` among the props of ``examples/scenes/box_beside.yaml`` is timed
+too. Each figure includes modcad's own work per 10 ms control step (the interpreter, connector
+loads, events); the raw MuJoCo stepping rate of the same model standing is printed beside it as
+the reference, and their ratio is the share of the time MuJoCo itself takes.
 
     python benchmarks/simulation.py
 """
@@ -13,11 +13,15 @@ from __future__ import annotations
 
 import json
 import time
+from pathlib import Path
 
 import mujoco
 
 import modcad.loading as loading
 from modcad.sim import Simulation, simulate
+from modcad.sim.scene import load_scene
+
+SCENE = Path(__file__).parents[1] / "examples" / "scenes" / "box_beside.yaml"
 
 
 def raw_rate(name: str, seconds: float = 2.0) -> float:
@@ -33,18 +37,20 @@ def raw_rate(name: str, seconds: float = 2.0) -> float:
 def main() -> None:
     rows = []
     cases = (
-        ("car", "drive"),
-        ("walkbot", "walk"),
-        ("centaur", "body.walk"),
-        ("centaur", "pick_and_carry"),
-        ("backhoe", "patrol"),
+        ("car", "drive", None),
+        ("walkbot", "walk", None),
+        ("centaur", "walk", None),
+        ("centaur", "pick_and_carry", SCENE),
+        ("backhoe", "patrol", None),
     )
-    for design, behavior in cases:
-        result = simulate(loading.load(design), behavior)
+    for design, behavior, scene in cases:
+        result = simulate(loading.load(design), behavior, props=load_scene(scene) if scene else ())
         rows.append(
             {
                 "design": design,
                 "behavior": behavior,
+                "scene": scene.stem if scene else None,
+                "travelled_m": round(result.travelled_m, 3),
                 "simulated_s": round(result.duration, 2),
                 "real_time_factor": round(result.real_time_factor, 2),
                 "reference_mujoco_standing_real_time_factor": round(raw_rate(design), 2),

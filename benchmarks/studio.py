@@ -1,4 +1,4 @@
-"""How long the studio takes to show verdicts after a change, for the 24-module centaur, printed as JSON.
+"""How long the studio takes to show verdicts after a change, for the 29-module centaur, printed as JSON.
 
 Measured in a real browser (Debian's Chromium, headless, software WebGL, driven by Playwright),
 by the page itself: from the input event of a new joint angle, or the click on *Attach*, to the
@@ -52,7 +52,7 @@ def main() -> None:
         # Pose changes: type a new angle into the joint's number field.
         page.get_by_role("tab", name="Pose").click()
         page.get_by_label("Joint", exact=True).click()
-        page.get_by_role("option", name="upper_left.tilt", exact=True).click()
+        page.get_by_role("option", name="arm.f1.m1.tilt", exact=True).click()
         row = '//*[normalize-space(text())="Angle (deg)"]/ancestor::div[contains(@class, "mantine-Flex-root")][1]'
         field = page.locator(f'xpath={row}//input[contains(@class, "NumberInput")]').first
         time.sleep(1)
@@ -88,7 +88,7 @@ def main() -> None:
         json.dumps(
             {
                 "design": "centaur",
-                "modules": 24,
+                "modules": 29,
                 "browser": "Chromium headless, software WebGL (no GPU on this machine)",
                 "pose_change_to_verdict_on_screen_ms": _summary(pose),
                 "attach_click_to_verdict_on_screen_ms": _summary(attach),

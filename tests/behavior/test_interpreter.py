@@ -47,3 +47,21 @@ def test_setpoints_ramp_and_interrupts_read_the_sensed_state(module: Configurati
     assert out[left] == pytest.approx(0.0, abs=0.11)
     interpreter.setpoints(7.0, state)
     assert interpreter.done and interpreter.records[-1].reason == "timeout"
+
+
+def test_turns_at_a_speed_go_on_from_their_set_point_so_coupled_wheels_stay_in_step(module: Configuration) -> None:
+    """Two spins of 1 s at 1 rad/s, the wheel sensed 0.1 rad behind its set-point all along: each turn
+    goes on from the set-point the last one held, so the wheel is asked for exactly 2 rad, as the exact
+    schedule says; starting from the lagging wheel would lose 0.1 rad a turn (a car's coupled discs
+    then drift apart and turn the wheel modules' bodies)."""
+    node = behavior(module, "series(spin(module.left, 1rad/s, for=1s), spin(module.left, 1rad/s, for=1s))")
+    interpreter = Interpreter(module, node)
+    left = module.joint_index["module.left"]
+    state = np.zeros(4)
+    out = np.zeros(4)
+    for t in np.arange(0.0, 2.5, 0.01):
+        state[left] = max(out[left] - 0.1, 0.0)  # lags behind what it was asked
+        out = interpreter.setpoints(float(t), state)
+    assert interpreter.done
+    assert out[left] == pytest.approx(2.0, abs=1e-9)
+    assert out[left] == pytest.approx(execute(module, node).final_state[left], abs=1e-9)

@@ -81,6 +81,10 @@ class Interpreter:
             angle = self._sensed_at(j, leaf.start, self._now)  # commands start from where the joint is
             limits = self.limits
             command = resolve(leaf.node, angle, limits.lower[j], limits.upper[j], limits.max_speed[j], self._held_setpoint(j))
+            if command.velocity_mode:
+                # A turn at a speed goes on from the set-point the joint had, not from where it lags: wheels
+                # that turn together (a car's coupled discs) stay in step over a series of drives and turns.
+                angle = self._setpoint_now(j, leaf.start)
             self._ramp_start[leaf.index] = (leaf.start, angle)
             leaf.setpoint = command.goal
             previous = self._commander.get(j)
@@ -194,12 +198,16 @@ class Interpreter:
                 if isinstance(leaf.node, Action):
                     j = self._joint_of[leaf.node.joint]
                     if self._commander.get(j) == leaf.index:
-                        # Hold the last set-point; a velocity action stops where its joint is.
+                        # Hold the last set-point; a velocity action stops its ramp where it was when it ended.
                         if leaf.node.mode == "position" and command is not None:
                             self._hold[j] = command.target
                             t0, q0 = self._ramp_start[leaf.index]
                             if command.rate != 0.0 and self._settling_ramp(t0, q0, command.rate, command.target, t):
                                 self._settling[j] = (t0, q0, command.rate, command.target)
+                        elif command is not None:
+                            t0, q0 = self._ramp_start[leaf.index]
+                            q = q0 + command.rate * max(when - t0, 0.0)
+                            self._hold[j] = min(q, command.target) if command.rate > 0 else max(q, command.target)
                         else:
                             self._hold[j] = self._sensed_at(j, when, t)
                         del self._commander[j]

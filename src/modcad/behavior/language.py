@@ -152,7 +152,10 @@ class _Builder:
         name = str(unit[0]) if unit else None
         if name not in table:
             raise self._error(f"expected {kind}, found {number}{name}", tree)
-        return float(str(number)) * table[name]
+        value = float(str(number)) * table[name]
+        if not math.isfinite(value):
+            raise self._error(f"expected {kind}, found {number}{name or ''}, which is not a finite number", tree)
+        return value
 
     def _describe(self, tree: Tree[Token] | Token) -> str:
         if isinstance(tree, Token):

@@ -274,6 +274,9 @@ class Configuration:
 
     def resolve_face(self, face_path: str) -> tuple[str, str]:
         """``(module path, face)`` of a face path, or a clear error."""
+        if face_path in self.module_index:
+            names = self.module_type_of(face_path).face_names
+            raise UnknownFaceError(f"'{face_path}' is a module, not a face: name one of its faces; faces are {choices(names)}")
         module, face = split_face(face_path)
         if module not in self.module_index:
             raise UnknownModuleError(
@@ -396,6 +399,18 @@ def compose(
         if instance in seen_names:
             raise DuplicateNameError(f"two parts are named '{instance}'; instance names must be unique")
         seen_names.add(instance)
+    if rest is not None and not isinstance(rest, str):
+        raise CompositionError(
+            f"rest: expected the path of the face that lies on the ground (e.g. base.back), got {rest!r}", ("rest",)
+        )
+    if offsets is not None and not (
+        isinstance(offsets, Mapping)
+        and all(isinstance(f, str) and isinstance(o, int | float) and not isinstance(o, bool) for f, o in offsets.items())
+    ):
+        raise CompositionError(
+            f"offsets: expected a mapping {{face path: offset in degrees}} (e.g. {{b.palm.m1.left: 90}}), got {offsets!r}",
+            ("offsets",),
+        )
 
     candidate = Configuration(
         name=name,
@@ -423,6 +438,15 @@ def compose(
     if rest is not None:
         with _located("rest"):
             candidate.resolve_face(rest)
+            joined = next((c for c in candidate.connections if rest in (c.face_a, c.face_b)), None)
+            if joined is not None:
+                module = split_face(rest)[0]
+                used = {f for c in candidate.connections for f in (c.face_a, c.face_b)}
+                free = [f"{module}.{f}" for f in candidate.module_type_of(module).face_names if f"{module}.{f}" not in used]
+                raise CompositionError(
+                    f"rest face '{rest}' is joined ({joined}): a design lies on a free face; "
+                    f"free faces of {module} are {choices(free)}"
+                )
     for joint, value in candidate.own_state.items():
         with _located("state", joint):
             candidate.resolve_joint(joint)

@@ -81,6 +81,12 @@ class DesignSpec(BaseModel):
             raise ValueError("a design needs 'parts' (or, for the single-module design, 'module')")
         if self.module is not None and (self.parts or self.connections):
             raise ValueError("'module' is for the single-module design: it takes no 'parts' or 'connections'")
+        extra = [f for f in ("root", "offsets", "state") if getattr(self, f)]
+        if self.module is not None and extra:
+            raise ValueError(
+                f"'module' is for the single-module design: it takes no {', '.join(repr(f) for f in extra)} "
+                "(its fields are name, description, module, rest, behaviors)"
+            )
         return self
 
 
@@ -185,6 +191,10 @@ def _validation_message(exc: ValidationError, origin: str, lines: dict[tuple[Any
         expected = f"expected a name or dotted path of identifiers, got {error['input']!r}"
     elif error["type"] in ("too_short", "too_long", "tuple_type") and "connections" in loc:
         expected = f"a connection is [face, face, offset in degrees], got {error['input']!r}"
+    elif loc == ("rest",):
+        expected = f"expected the path of the face that lies on the ground (e.g. base.back), got {error['input']!r}"
+    elif loc == ("offsets",):
+        expected = f"expected a mapping {{face path: offset in degrees}} (e.g. {{b.palm.m1.left: 90}}), got {error['input']!r}"
     else:
         expected = error["msg"].removeprefix("Value error, ")
     line = line_of(lines, loc)
