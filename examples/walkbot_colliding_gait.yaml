@@ -4,6 +4,6 @@ description: "The paper's Fig. 5b, a gait whose legs collide: the walkbot lifts 
 parts:
   w: walkbot
 behaviors:
-  lift_front_left: parallel(set(w.b.f1.m1.tilt, 30deg), set(w.b.f1.m2.tilt, -60deg), set(w.b.f1.m3.tilt, 30deg))
+  lift_front_left: parallel(set(w.b.f1.m1.tilt, 30deg, speed=30deg/s), set(w.b.f1.m2.tilt, -60deg, speed=60deg/s), set(w.b.f1.m3.tilt, 30deg, speed=30deg/s))
   swing_back: parallel(set(w.b.f1.m1.tilt, -60deg, speed=60deg/s), set(w.b.f1.m2.tilt, -30deg, speed=30deg/s))
   bad_walk: series(lift_front_left, swing_back)

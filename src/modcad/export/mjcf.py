@@ -125,6 +125,9 @@ def mjcf_element(config: Configuration, props: Sequence[Prop] = ()) -> tuple[ET.
         height="200",
     )
     ET.SubElement(asset, "material", name="grid", texture="grid", texrepeat="10 10", texuniform="true", reflectance="0")
+    ET.SubElement(
+        asset, "texture", type="skybox", builtin="gradient", rgb1="0.75 0.85 0.95", rgb2="0.95 0.97 1", width="64", height="64"
+    )
     world = ET.SubElement(root, "worldbody")
     ET.SubElement(world, "light", pos="0 0 3", dir="0 0 -1", directional="true")
     # The ground: a checker of 0.1 m squares (one module pitch), so motion shows in videos.

@@ -20,8 +20,8 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection  # noq
 from numpy.typing import NDArray  # noqa: E402
 
 from modcad.configuration.configuration import Configuration  # noqa: E402
+from modcad.render.palette import part_colours  # noqa: E402
 
-PALETTE = ["#4C78A8", "#F58518", "#54A24B", "#B279A2", "#E45756", "#72B7B2", "#EECA3B", "#9D755D", "#FF9DA6"]
 _LIGHT = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
 
 
@@ -82,7 +82,7 @@ def _draw(
     solution = config.kinematics.solve(np.atleast_2d(config.default_state if state is None else state))
     links = solution.link_poses[0]
     names = list(config.part_names) or [config.name]
-    colour_of = {name: PALETTE[i % len(PALETTE)] for i, name in enumerate(names)}
+    colour_of = part_colours(names)
     polys: list[NDArray[np.float64]] = []
     colours: list[tuple[float, float, float, float]] = []
     for m, (module, module_type) in enumerate(zip(config.modules, config.module_types)):

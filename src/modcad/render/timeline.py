@@ -19,8 +19,8 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 from modcad.behavior.schedule import Run  # noqa: E402
+from modcad.render.palette import PALETTE  # noqa: E402
 
-PALETTE = ["#4C78A8", "#F58518", "#54A24B", "#B279A2", "#E45756", "#72B7B2", "#EECA3B", "#9D755D", "#FF9DA6"]
 _KIND_COLOUR = {"series": "#9ecae1", "parallel": "#fdae6b", "repeat": "#c7e9c0", "behavior": "#d9d9d9"}
 
 

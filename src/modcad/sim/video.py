@@ -43,16 +43,33 @@ class VideoRecorder:
         self.renderer = mujoco.Renderer(self.model, *SIZE)
         self.camera = mujoco.MjvCamera()
         self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-        # Frame the whole design as it is placed: far enough to see its largest extent, from above
-        # one front corner, looking at its middle.
+        # Frame the whole design as it is placed: far enough to see its largest extent, from a little
+        # above its right side (+x; its +y is forward, so a walk crosses the picture), looking at its middle.
         config = simulation.config
         poses = config.kinematics.solve(config.default_state).module_poses[0, :, :3, 3]
         self.offset = poses.mean(axis=0) - poses[config.module_index[config.root]]
         extent = float(np.ptp(poses, axis=0).max()) + 2 * max(t.pitch for t in config.module_types)
-        self.camera.distance = max(0.8, 2.2 * extent)
-        self.camera.elevation = -20.0
-        self.camera.azimuth = 135.0
+        self.camera.distance = max(0.6, 1.4 * extent)
+        self.camera.elevation = -15.0
+        self.camera.azimuth = 160.0
         self.next_time = 0.0
+        self._colour_parts()
+
+    def _colour_parts(self) -> None:
+        """Each top-level part in its colour (as in ``modcad render``), tyres dark, plates a shade darker."""
+        from modcad.render.palette import part_colours, rgb
+
+        config = self.simulation.config
+        colours = {name: rgb(c) for name, c in part_colours(list(config.part_names) or [config.name]).items()}
+        model = self.model
+        model.vis.headlight.ambient[:] = 0.3  # MuJoCo's default (0.1) leaves the far side of a design black
+        model.vis.headlight.diffuse[:] = 0.6
+        for g, module in enumerate(self.simulation.geom_module):
+            if not module or model.geom_rgba[g, 0] == model.geom_rgba[g, 1]:  # the ground, props, grey tyres
+                continue
+            base = np.array(colours[module.split(".")[0] if config.parts else config.name])
+            shade = 1.0 if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER else 0.75
+            model.geom_rgba[g, :3] = base * shade
 
     def __call__(self, simulation: object) -> None:
         data = self.simulation.data
@@ -63,6 +80,7 @@ class VideoRecorder:
             self.renderer.close()
             self.model = self.simulation.model
             self.renderer = mujoco.Renderer(self.model, *SIZE)
+            self._colour_parts()
         self.camera.lookat[:] = data.xpos[self.simulation.root_body] + self.offset
         self.renderer.update_scene(data, self.camera)
         self.frames.append(self.renderer.render().copy())
