@@ -434,3 +434,11 @@ def test_verify_a_design_with_a_bad_rest_exits_2_with_one_line(tmp_path: Path) -
     assert "Traceback" not in result.stderr
     assert f"{design}:5: rest:" in lines[0]
     assert "module 'p.m2' has no face 'top'; faces are back, front, left, right" in lines[0]
+
+
+def test_a_first_parts_rest_face_that_the_design_joins_is_not_inherited() -> None:
+    grasper, module = loading.load("grasper"), loading.load("module")
+    beside = compose({"g": grasper, "b": module}, [("g.palm.m2.left", "b.back", 0)])
+    assert beside.rest == "g.palm.m2.right"  # free: the design lies on it as the grasper does
+    under = compose({"g": grasper, "b": module}, [("g.palm.m2.right", "b.back", 0)])
+    assert under.rest is None and under.root == "g.palm.m2"  # joined: it stands on its root instead

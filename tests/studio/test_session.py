@@ -130,6 +130,14 @@ def test_two_sessions_share_nothing(tmp_path: Path) -> None:
     assert (first.design.module_count, second.design.module_count) == (18, 9)
 
 
+def test_building_onto_the_face_a_design_lies_on_stands_it_on_its_root(session: Session) -> None:
+    assert session.design.rest == "palm.m2.right"
+    session.attach("palm.m2.right", "grasper", "palm.m2.left", 0)  # under the palm
+    assert session.design.rest is None and session.design.root_module == "palm.m2"
+    session.undo()
+    assert session.design.rest == "palm.m2.right"
+
+
 def test_cli_studio_refuses_bad_options(tmp_path: Path) -> None:
     bad = subprocess.run(
         [sys.executable, "-m", "modcad", "studio", "--port", "0", "--workspace", str(tmp_path)],

@@ -229,12 +229,16 @@ class Configuration:
     def rest(self) -> str | None:
         """The face that lies flat on the ground when the design is placed, or None (the root stands upright).
 
-        A design's own ``rest``; a design that names neither a root nor a rest takes its first part's.
+        A design's own ``rest``; a design that names neither a root nor a rest takes its first part's,
+        unless the design joins something to that face (it then stands on its root, upright).
         """
         if self.rest_face is not None or self.is_module or self.root_module is not None:
             return self.rest_face
         instance, part = self.parts[0]
-        return rename_into(instance, part, part.rest) if part.rest is not None else None
+        if part.rest is None:
+            return None
+        face = rename_into(instance, part, part.rest)
+        return None if any(face in (c.face_a, c.face_b) for c in self.own_connections) else face
 
     @cached_property
     def default_state(self) -> NDArray[np.float64]:

@@ -172,6 +172,7 @@ class Session:
             self.draft,
             parts=(*self.draft.parts, (instance, part)),
             connections=(*self.draft.connections, (face, f"{instance}.{inner}", float(offset))),
+            rest=None if face == self.draft.rest else self.draft.rest,  # built onto: it no longer lies on that face
         )
         self._change(draft, self._pose_by_name())
         return instance
