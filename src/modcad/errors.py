@@ -29,6 +29,10 @@ class DesignFileError(ModcadError):
     """A design file cannot be read: it names the file, line and field."""
 
 
+class NestingError(DesignFileError):
+    """Input nested deeper than modcad's stated bound (part files in part files, YAML, behaviors)."""
+
+
 class CompositionError(ModcadError):
     """A composition request is invalid; nothing was changed.
 

@@ -2,8 +2,9 @@
 
 A design is named by a library name (``car``) or a path to a design file.
 Parts are resolved the same way, relative paths against the directory of the
-file that names them. Loaded configurations are cached by file and
-modification time: they are immutable, so sharing them is safe.
+file that names them. Loaded configurations are cached by file, and a cached
+design is used only while neither its file nor any file of its parts (at any
+depth) has changed: they are immutable, so sharing them is safe.
 """
 
 from __future__ import annotations
@@ -20,13 +21,27 @@ from modcad.errors import (
     DesignFileError,
     ModcadError,
     ModuleTypeError,
+    NestingError,
     UnknownDesignError,
     choices,
 )
 from modcad.library import LIBRARY_DIR, library_names, library_path
 from modcad.modules import load_module_type
 
-_cache: dict[tuple[Path, int], Configuration] = {}
+Stamp = tuple[Path, int, int, int]  # a file, its modification time, change time (ns) and size
+_cache: dict[Path, tuple[Configuration, tuple[Stamp, ...]]] = {}
+
+
+def _stamp(path: Path) -> Stamp:
+    status = path.stat()
+    return (path, status.st_mtime_ns, status.st_ctime_ns, status.st_size)
+
+
+def _current(stamps: tuple[Stamp, ...]) -> bool:
+    try:
+        return all(_stamp(stamp[0]) == stamp for stamp in stamps)
+    except OSError:
+        return False
 
 
 def is_path_like(name: str) -> bool:
@@ -67,21 +82,47 @@ def _source_name(path: Path) -> str:
     return path.stem if path.parent == LIBRARY_DIR.resolve() and path.suffix == ".yaml" else str(path)
 
 
+MAX_PART_DEPTH = 64  # part files inside part files (the library's deepest, the centaur, is 4)
+
+
 def _load_file(path: Path, stack: tuple[Path, ...]) -> Configuration:
+    path = path.resolve()
     if path in stack:
         cycle = " -> ".join(str(p) for p in stack + (path,))
         raise DesignFileError(f"{path}: a design cannot contain itself: {cycle}")
-    key = (path, path.stat().st_mtime_ns)
-    if key in _cache:
-        return _cache[key]
+    if len(stack) >= MAX_PART_DEPTH:
+        raise NestingError(
+            f"{stack[0]}: its parts nest more than {MAX_PART_DEPTH} files deep (at {path}); "
+            "compose fewer levels, each part a design of its own"
+        )
+    cached = _cache.get(path)
+    if cached is not None and _current(cached[1]):
+        return cached[0]
+    stamp = _stamp(path)
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise DesignFileError(f"{path}: cannot read design file: {exc}") from None
     spec, lines = parse_design(text, str(path))
     config = build(spec, str(path), lines, base=path.parent, stack=stack + (path,), source=_source_name(path))
-    _cache[key] = config
+    # The design depends on its own file as read and on every part file it was built from.
+    stamps = {stamp[0]: stamp}
+    for part_path in _part_files(config):
+        stamps.update({stamp[0]: stamp for stamp in _cache[part_path][1]})
+    _cache[path] = (config, tuple(stamps.values()))
     return config
+
+
+def _part_files(config: Configuration) -> list[Path]:
+    """The files of a configuration's direct parts (each loaded, and so cached, while it was built)."""
+    files = []
+    for _, part in config.parts:
+        if part.source is None:
+            continue
+        candidate = library_path(part.source) if part.source in library_names() else Path(part.source)
+        if candidate.resolve() in _cache:
+            files.append(candidate.resolve())
+    return files
 
 
 def loads(text: str, origin: str = "<text>", base: Path | None = None) -> Configuration:
@@ -132,6 +173,8 @@ def build(
             parts.append((instance, _load_file(part_path, stack)))
         except UnknownDesignError as exc:
             raise DesignFileError(located(("parts", instance), str(exc))) from None
+        except NestingError:
+            raise  # one message, not one a level
         except ModcadError as exc:
             raise DesignFileError(located(("parts", instance), f"in part file: {exc}")) from None
     try:

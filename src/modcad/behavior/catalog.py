@@ -12,9 +12,11 @@ import difflib
 from functools import cached_property, partial
 from typing import TYPE_CHECKING
 
-from modcad.behavior.language import KEYWORDS, build
+from modcad.behavior.language import KEYWORDS, MAX_NESTING, build
 from modcad.behavior.nodes import Named
 from modcad.errors import BehaviorError, CompositionError, choices
+
+MAX_NAME_DEPTH = MAX_NESTING  # behaviors naming behaviors, as deep as calls may nest
 
 if TYPE_CHECKING:
     from modcad.configuration.configuration import Configuration
@@ -78,6 +80,11 @@ class BehaviorCatalog:
         if name in self._resolving:
             cycle = " -> ".join(self._resolving[self._resolving.index(name) :] + [name])
             raise BehaviorError(f"behavior '{name}' uses itself: {cycle}", behavior=self._resolving[0])
+        if len(self._resolving) >= MAX_NAME_DEPTH:
+            chain = " -> ".join([*self._resolving[:3], "...", name])
+            raise BehaviorError(
+                f"behaviors use each other by name more than {MAX_NAME_DEPTH} deep ({chain})", behavior=self._resolving[0]
+            )
         self._resolving.append(name)
         try:
             node = build(self.config.behaviors[name], _Resolver(self, name))

@@ -62,6 +62,10 @@ NUMBER: /[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?/
 """
 
 _PARSER = Lark(GRAMMAR, parser="lalr", propagate_positions=True)
+# Stated bounds, so that a behavior asks for no more than can be run and checked.
+MAX_NESTING = 64  # calls inside calls: series(series(...)) (the library's deepest is 5)
+MAX_DURATION = 86_400.0  # s: a wait, a spin's time or a timeout (one day)
+MAX_REPEAT = 10_000
 KEYWORDS = ("series", "parallel", "repeat", "set", "move", "spin", "wait", "carry", "drop")
 _TOKEN_WORDS = {
     "NAME": "a name",
@@ -95,6 +99,15 @@ def parse(text: str) -> Tree[Token]:
     """The syntax tree of a behavior text; a :class:`BehaviorError` says where and what was expected."""
     if not isinstance(text, str):
         raise BehaviorError(f"a behavior is text in the behavior language, got {type(text).__name__}", 1, 1)
+    depth = 0
+    for position, char in enumerate(text):  # before parsing: the parse tree is walked recursively
+        depth += {"(": 1, ")": -1}.get(char, 0)
+        if depth > MAX_NESTING:
+            line = text.count("\n", 0, position) + 1
+            column = position - (text.rfind("\n", 0, position) + 1) + 1
+            raise BehaviorError(
+                f"calls nested more than {MAX_NESTING} deep; name the inner parts as behaviors of their own", line, column
+            )
     try:
         return _PARSER.parse(text)
     except UnexpectedInput as exc:
@@ -201,15 +214,17 @@ class _Builder:
             self._no_keywords(function, keywords, tree)
             self._count(function, positional, 2, tree, "repeat(count, behavior)")
             count = self._quantity(positional[0], "a whole number of repetitions", {None: 1.0})
-            if count < 1 or not count.is_integer():
-                raise self._error(f"repeat() needs a whole number of at least 1, found {count:g}", positional[0])
+            if count < 1 or not count.is_integer() or count > MAX_REPEAT:
+                raise self._error(f"repeat() needs a whole number from 1 to {MAX_REPEAT:,}, found {count:g}", positional[0])
             return Repeat(int(count), self.node(positional[1]))
         if function == "wait":
             self._no_keywords(function, keywords, tree)
             self._count(function, positional, 1, tree, "wait(duration)")
             duration = self._quantity(positional[0], "a duration (s or ms)", _TIME)
-            if duration < 0:
-                raise self._error(f"wait() needs a duration of at least 0 s, found {duration:g} s", positional[0])
+            if not 0 <= duration <= MAX_DURATION:
+                raise self._error(
+                    f"wait() needs a duration from 0 s to {MAX_DURATION:g} s (a day), found {duration:g} s", positional[0]
+                )
             return Wait(duration)
         if function == "carry":
             self._no_keywords(function, keywords, tree)
@@ -273,8 +288,8 @@ class _Builder:
         if key not in keywords:
             return None
         value = self._quantity(keywords[key], "a duration (s or ms)", _TIME)
-        if value < 0:
-            raise self._error(f"'{key}' must be at least 0 s, found {value:g} s", keywords[key])
+        if not 0 <= value <= MAX_DURATION:
+            raise self._error(f"'{key}' must be from 0 s to {MAX_DURATION:g} s (a day), found {value:g} s", keywords[key])
         return value
 
     def _position(self, function: str, positional: list, keywords: dict[str, Tree[Token] | Token], tree: Tree[Token]) -> Action:  # type: ignore[type-arg]

@@ -24,10 +24,11 @@ from numpy.typing import NDArray
 from modcad.behavior.control import Control, EndReason, Leaf, Span
 from modcad.behavior.nodes import Action, Carry, Condition, Drop, Node, Wait
 from modcad.behavior.servo import Command, JointLimits, resolve
-from modcad.errors import ModcadError
+from modcad.errors import BehaviorError, ModcadError
 
 EPS = 1e-12
 MAX_EVENTS = 1_000_000
+MAX_ACTIONS = 100_000  # actions and waits one behavior runs (repeats counted)
 
 if TYPE_CHECKING:
     from modcad.configuration.configuration import Configuration
@@ -218,6 +219,10 @@ def execute(
     name: str = "behavior",
 ) -> Run:
     """Run ``behavior`` on ``config`` under the servo model, exactly; returns a :class:`Run`."""
+    if behavior.action_count > MAX_ACTIONS:
+        raise BehaviorError(
+            f"behavior '{name}' runs {behavior.action_count:,} actions (repeats counted); the most is {MAX_ACTIONS:,}"
+        )
     state = np.array(config.default_state if start_state is None else start_state, dtype=float)
     limits = JointLimits.of(config)
     motions = [_JointMotion(float(q)) for q in state]

@@ -155,11 +155,32 @@ def field_text(field: tuple[Any, ...]) -> str:
     return out or "(top level)"
 
 
+MAX_NESTING = 16  # YAML levels: a design file needs four (parts, behaviors, ... and their entries)
+
+
+def _nesting(node: yaml.Node | None) -> int:
+    """How deep collections nest in a YAML node tree (counted without recursion)."""
+    deepest, stack = 0, [(node, 1)] if node is not None else []
+    while stack:
+        current, depth = stack.pop()
+        deepest = max(deepest, depth)
+        if isinstance(current, yaml.SequenceNode):
+            stack += [(child, depth + 1) for child in current.value]
+        elif isinstance(current, yaml.MappingNode):
+            stack += [(child, depth + 1) for pair in current.value for child in pair]
+    return deepest
+
+
 def parse_design(text: str, origin: str) -> tuple[DesignSpec, Positions]:
     """Validate YAML text as a design file; also return the line of every field."""
+    too_deep = f"{origin}: nested more than {MAX_NESTING} levels deep; a design file is a mapping of short lists and mappings"
     try:
         node = yaml.compose(text, Loader=_Loader)
+        if _nesting(node) > MAX_NESTING:
+            raise DesignFileError(too_deep)
         data = yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader derives from SafeLoader
+    except RecursionError:  # the YAML parser itself recurses: thousands of levels end here
+        raise DesignFileError(too_deep) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = f":{mark.line + 1}" if mark is not None else ""

@@ -1,21 +1,10 @@
 """Run a design (and a behavior) in MuJoCo and report what happened as events.
 
 The behavior is driven by the step-by-step SPAG interpreter (``B(t, X) -> X_set``), whose
-interrupts read the simulated joint angles; its set-points go to the position actuators.
-
-Events:
-- *disconnection*: a connector (weld) whose load passes a limit of the module type: pull-off force
-  along the face normal, shear across it, bending moment across it. Loads are the weld's
-  constraint force and torque, smoothed over :data:`LOAD_SMOOTHING` so that a single contact impulse
-  does not count; a broken weld is switched off and the parts really separate.
-- *tracking*: a joint whose actuator is saturated while it is more than :data:`TRACKING_ERROR`
-  from its set-point for longer than :data:`TRACKING_TIME`.
-- *fall*: the root module tips more than :data:`FALL_ANGLE` from its attitude as placed (the design has
-  left its stance and come to rest on other parts, or not at all; also while it is being set down, as
-  a design that rolls over on its wheels does).
-- *collision*: two modules that are not joined are in contact in MuJoCo while the behavior drives
-  them into each other: their shapes overlap at the set-points (modcad's exact check, the one
-  ``verify`` uses). Modules built face to face that press a little under load are not a collision.
+interrupts read the simulated joint angles; its set-points go to the position actuators. After every
+control period each event monitor of :mod:`modcad.sim.monitors` looks at the simulation: connectors
+that break (*disconnection*), actuators that cannot reach their set-points (*tracking*), a root module
+that tips over (*fall*), modules driven into each other (*collision*).
 """
 
 from __future__ import annotations
@@ -37,44 +26,48 @@ from modcad.behavior.nodes import Named, Node
 from modcad.behavior.schedule import ActionRecord
 from modcad.configuration.configuration import Configuration, Connection
 from modcad.export.mjcf import MjcfMap, mjcf_element, qpos_of
+from modcad.sim.monitors import (
+    FALL_ANGLE,
+    LOAD_SMOOTHING,
+    OVERLAP_CHECK_PERIOD,
+    PENETRATION,
+    TRACKING_ERROR,
+    TRACKING_TIME,
+    CollisionMonitor,
+    DisconnectionMonitor,
+    Event,
+    FallMonitor,
+    Monitor,
+    TrackingMonitor,
+)
 from modcad.sim.scene import Prop
+from modcad.sim.video import VideoRecorder
 from modcad.verify.report import Finding, Report
 
 if TYPE_CHECKING:
     from modcad.verify.collision import CollisionModel
 
+__all__ = [
+    "CONTROL_PERIOD",
+    "FALL_ANGLE",
+    "LOAD_SMOOTHING",
+    "OVERLAP_CHECK_PERIOD",
+    "PENETRATION",
+    "SETTLE_TIME",
+    "TRACKING_ERROR",
+    "TRACKING_TIME",
+    "Event",
+    "Simulation",
+    "SimulationResult",
+    "simulate",
+]
+
 Array = NDArray[np.float64]
-LOAD_SMOOTHING = 0.02  # s: time constant of the low-pass filter on connector loads
-TRACKING_ERROR = math.radians(5.0)
-TRACKING_TIME = 0.3  # s
-FALL_ANGLE = math.radians(30.0)  # from the root's starting attitude: a walking gait rocks by a few degrees
-PENETRATION = 3e-4  # m: MuJoCo contact this deep between two modules is checked against the set-points
-OVERLAP_CHECK_PERIOD = 0.05  # s: at most this often
 # s: gravity ramps up over the first three quarters of it before the run starts. Slowly enough that a
 # design on wheels rolls onto a plate without the momentum to tip over it (0.2 s tipped an arm on two
 # wheels that comes to rest 18 mm inside its support): quasi-static, as verification assumes.
 SETTLE_TIME = 1.0
 CONTROL_PERIOD = 0.01  # s: set-points, connector loads and events are updated every 10 ms (a module's control loop)
-
-
-@dataclass(frozen=True)
-class Event:
-    kind: str  # disconnection, tracking, fall, collision
-    time: float
-    message: str
-    modules: tuple[str, ...] = ()
-    joints: tuple[str, ...] = ()
-    data: dict[str, Any] = field(default_factory=dict, compare=False)
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "kind": self.kind,
-            "time": round(self.time, 4),
-            "message": self.message,
-            "modules": list(self.modules),
-            "joints": list(self.joints),
-            "data": self.data,
-        }
 
 
 @dataclass(frozen=True)
@@ -173,7 +166,7 @@ class Simulation:
         by modcad's exact check."""
         modules, index = self.config.modules, self.config.module_index
         only = None if pairs is None else np.array([sorted(index[m] for m in pair) for pair in pairs], dtype=np.int64)
-        _, i, j, hit, _, _ = self._collision_check_model().check_states(np.atleast_2d(state), only)
+        _, i, j, hit, _, _ = self.collision_check_model().check_states(np.atleast_2d(state), only)
         return {frozenset((modules[a], modules[b])) for a, b in zip(i[hit], j[hit])}
 
     def _hold(self, records: Sequence[ActionRecord], base_mass: Array, base_ipos: Array) -> None:
@@ -195,7 +188,8 @@ class Simulation:
             m.body_mass[body] = base_mass[body] + mass
             m.body_ipos[body] = base_ipos[body] * base_mass[body] / m.body_mass[body]
 
-    def _collision_check_model(self) -> CollisionModel:
+    def collision_check_model(self) -> CollisionModel:
+        """modcad's exact collision model of the configuration (built on first use)."""
         if self._collision_model is None:
             from modcad.verify.collision import CollisionModel
 
@@ -293,7 +287,7 @@ class Simulation:
         carry = (not self.props if payloads is None else payloads) and behavior is not None and _holds_anything(behavior)
         base_mass, base_ipos = np.array(m.body_mass), np.array(m.body_ipos)
         self.reset()
-        placed = self.data.xmat[self.root_body].reshape(3, 3).copy()  # the attitude falls are measured from
+        fall = FallMonitor.start(self)  # falls are measured from the attitude as placed, before settling
         self.settle()
         interpreter = Interpreter(config, behavior, name=name or "behavior") if behavior is not None else None
         kinematic_run = None
@@ -303,126 +297,52 @@ class Simulation:
             kinematic_run = execute(config, behavior)
         if duration is None:
             duration = (kinematic_run.settled if kinematic_run is not None else 0.0) + 1.0
-        # Module pairs the behavior moves only in parallel planes, apart along their normal (legs side by
-        # side): their faces may press where a servo sags, but they can never collide (verification's
-        # certificate), so their contacts need no exact check.
-        apart: set[frozenset[str]] = set()
-        if kinematic_run is not None:
-            collision_model = self._collision_check_model()
-            rooted = config.kinematics.solve(kinematic_run.start_state, placement="root")
-            names = config.modules
-            apart = {
-                frozenset((names[a], names[b]))
-                for a, b in collision_model.apart_in_plane(rooted.link_poses[0], kinematic_run.max_speeds())
-            }
-        events: list[Event] = []
-        handled = 0  # interpreter records seen, for payloads
-        smoothed = np.zeros((len(config.connections), 3))
-        struggling = np.zeros(config.joint_count)  # how long each joint has been saturated and off
-        reported_tracking: set[int] = set()
-        touching: set[frozenset[str]] = set()
-        next_overlap_check = 0.0
-        fallen = False
-        start_pose = d.xpos[self.root_body].copy(), d.xmat[self.root_body].reshape(3, 3).copy()
-        props_start = self.prop_positions()
         steps = int(math.ceil(duration / m.opt.timestep))
         every = max(1, round(CONTROL_PERIOD / m.opt.timestep))
         period = every * m.opt.timestep
-        alpha = period / (LOAD_SMOOTHING + period)
+        # Asked in this order after every control period: the events of one period come in it.
+        monitors: tuple[Monitor, ...] = (
+            DisconnectionMonitor.start(self, period),
+            TrackingMonitor.start(self, period),
+            fall,
+            CollisionMonitor.start(self, kinematic_run),
+        )
+        events: list[Event] = []
+        handled = 0  # interpreter records seen, for payloads
+        start_pose = d.xpos[self.root_body].copy(), d.xmat[self.root_body].reshape(3, 3).copy()
+        props_start = self.prop_positions()
         target = np.array(d.ctrl[self.actuators])
         started = wallclock.perf_counter()
-        limits = self.connector_limits
-        kinds = ("pull", "shear", "bending")
-        intact = np.ones(len(config.connections), dtype=bool)
         periods = int(math.ceil(steps / every))
         for period_index in range(periods):
-            t = d.time
             if interpreter is not None and not interpreter.done:
-                d.ctrl[self.actuators] = target = interpreter.setpoints(t, self.joint_angles())
+                d.ctrl[self.actuators] = target = interpreter.setpoints(d.time, self.joint_angles())
                 if carry and len(interpreter.records) != handled:
                     handled = len(interpreter.records)
                     self._hold(interpreter.records, base_mass, base_ipos)
             mujoco.mj_step(m, d, nstep=min(every, steps - period_index * every))
-            # Connectors.
-            smoothed += alpha * (self.connector_loads() - smoothed)
-            ratios = np.maximum(smoothed, [0.0, -np.inf, -np.inf]) / limits
-            for e in np.flatnonzero(intact & (ratios.max(axis=1, initial=0.0) > 1.0)):
-                connection = config.connections[e]
-                k = int(np.argmax(ratios[e]))
-                intact[e] = False
-                self.break_connection(int(e))
-                unit = "N·m" if kinds[k] == "bending" else "N"
-                events.append(
-                    Event(
-                        "disconnection",
-                        d.time,
-                        f"connector {connection} broke at {d.time:.3f} s: {kinds[k]} {smoothed[e, k]:.2f} ({unit}), "
-                        f"{ratios[e, k]:.2f}× its limit",
-                        modules=(connection.face_a.rpartition(".")[0], connection.face_b.rpartition(".")[0]),
-                        data={"load": float(smoothed[e, k]), "kind": kinds[k], "limit": float(limits[e, k])},
-                    )
-                )
-            # Actuators.
-            force = np.abs(d.actuator_force[self.actuators])
-            error = np.abs(self.joint_angles() - target)
-            bad = (force >= 0.98 * self.force_limit) & (error > TRACKING_ERROR)
-            struggling = np.where(bad, struggling + period, 0.0)
-            for j in np.flatnonzero(struggling > TRACKING_TIME):
-                if j not in reported_tracking:
-                    reported_tracking.add(int(j))
-                    joint = config.joints[j]
-                    events.append(
-                        Event(
-                            "tracking",
-                            d.time - TRACKING_TIME,
-                            f"{joint} cannot reach its set-point: {math.degrees(error[j]):.1f}° off with its actuator at its "
-                            f"{self.force_limit[j]:g} N·m limit",
-                            modules=(joint.rpartition(".")[0],),
-                            joints=(joint,),
-                            data={"error_deg": math.degrees(float(error[j])), "torque": float(force[j])},
-                        )
-                    )
-            # Falling over.
-            up = d.xmat[self.root_body].reshape(3, 3)[:, 2]
-            if not fallen and math.acos(min(1.0, max(-1.0, float(up @ placed[:, 2])))) > FALL_ANGLE:
-                fallen = True
-                events.append(
-                    Event(
-                        "fall",
-                        d.time,
-                        f"the design fell: its root {config.root} tipped more than {math.degrees(FALL_ANGLE):.0f}° "
-                        f"from its attitude as placed at {d.time:.3f} s",
-                        modules=(config.root,),
-                    )
-                )
-            # Parts that should not touch: in contact in MuJoCo while the behavior drives them into each
-            # other (their shapes overlap at the set-points, by modcad's exact check). Neighbours built
-            # face to face press a little where a loaded servo sags; that is contact, not a collision.
-            deep = np.flatnonzero(d.contact.dist[: d.ncon] < -PENETRATION) if d.ncon else ()
-            pressed = set()
-            for contact in deep:
-                a, b = self.geom_module[d.contact.geom1[contact]], self.geom_module[d.contact.geom2[contact]]
-                pair = frozenset((a, b))
-                if a and b and a != b and pair not in self.joined and pair not in touching and pair not in apart:
-                    pressed.add(pair)
-            if pressed and d.time >= next_overlap_check:
-                next_overlap_check = d.time + OVERLAP_CHECK_PERIOD
-                for pair in sorted(self.overlapping(target, pressed), key=sorted):
-                    touching.add(pair)
-                    events.append(
-                        Event(
-                            "collision",
-                            d.time,
-                            f"modules {' and '.join(sorted(pair))} collide at {d.time:.3f} s",
-                            modules=tuple(sorted(pair)),
-                        )
-                    )
+            for monitor in monitors:
+                events.extend(monitor.check(self, d.time, target))
             if on_step is not None:
                 on_step(self)
             if progress is not None and period_index % 50 == 0:
                 progress(period_index / periods)
         wall = wallclock.perf_counter() - started
         self.model.body_mass[:], self.model.body_ipos[:] = base_mass, base_ipos
+        return self._result(name, duration, events, start_pose, props_start, duration / max(wall, 1e-9))
+
+    def _result(
+        self,
+        name: str | None,
+        duration: float,
+        events: Sequence[Event],
+        start_pose: tuple[Array, Array],
+        props_start: dict[str, Array],
+        real_time_factor: float,
+    ) -> SimulationResult:
+        """What a run of ``duration`` s that started with the root at ``start_pose`` (centre, attitude) and the
+        props at ``props_start`` did, from where the simulation is now."""
+        config, d = self.config, self.data
         end_position, end_rotation = d.xpos[self.root_body], d.xmat[self.root_body].reshape(3, 3)
         travelled = float(np.linalg.norm((end_position - start_pose[0])[:2]))
         displacement = start_pose[1].T @ (end_position - start_pose[0])
@@ -447,7 +367,7 @@ class Simulation:
             config.order,
             name,
             findings,
-            f"simulated {duration:g} s in MuJoCo at {m.opt.timestep * 1000:g} ms steps",
+            f"simulated {duration:g} s in MuJoCo at {self.model.opt.timestep * 1000:g} ms steps",
         )
         end_props = self.prop_positions()
         return SimulationResult(
@@ -458,7 +378,7 @@ class Simulation:
             travelled,
             displacement,
             heading,
-            duration / max(wall, 1e-9),
+            real_time_factor,
             report,
             {p: (props_start[p], end_props[p]) for p in props_start},
         )
@@ -491,8 +411,6 @@ def simulate(
     simulation = Simulation(config, props)
     if video is None:
         return simulation.run(node, name=name, duration=duration, progress=progress)
-    from modcad.sim.video import VideoRecorder
-
     recorder = VideoRecorder(simulation, video)
     result = simulation.run(node, name=name, duration=duration, progress=progress, on_step=recorder)
     recorder.write()

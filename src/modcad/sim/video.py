@@ -8,12 +8,16 @@ imageio's bundled ffmpeg.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Protocol
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
 from modcad.errors import ModcadError
+
+if TYPE_CHECKING:
+    from modcad.configuration.configuration import Configuration
 
 FPS = 30
 SIZE = (480, 640)  # height, width
@@ -28,13 +32,29 @@ def check_video_path(path: Path) -> None:
         raise ModcadError(f"video '{path}': folder '{path.resolve().parent}' does not exist")
 
 
+class Filmable(Protocol):
+    """What the recorder reads from a running simulation; a :class:`~modcad.sim.runner.Simulation` is one."""
+
+    @property
+    def config(self) -> Configuration: ...
+
+    @property
+    def model(self) -> mujoco.MjModel: ...  # the model being stepped (it may be replaced between frames)
+
+    @property
+    def data(self) -> mujoco.MjData: ...
+
+    @property
+    def root_body(self) -> int: ...  # the root module's body id: the camera follows it
+
+    @property
+    def geom_module(self) -> NDArray[Any]: ...  # each geom's module path, "" for the ground and props
+
+
 class VideoRecorder:
     """Collects frames from a running :class:`~modcad.sim.runner.Simulation` (use as its ``on_step``)."""
 
-    def __init__(self, simulation: object, path: Path) -> None:
-        from modcad.sim.runner import Simulation
-
-        assert isinstance(simulation, Simulation)
+    def __init__(self, simulation: Filmable, path: Path) -> None:
         check_video_path(path)
         self.simulation = simulation
         self.path = path
@@ -76,7 +96,7 @@ class VideoRecorder:
         if data.time + 1e-9 < self.next_time:
             return
         self.next_time += 1.0 / FPS
-        if self.simulation.model is not self.model:  # a connector broke: the design is now built of welds
+        if self.simulation.model is not self.model:  # the simulation was given a new model (Simulation.bind)
             self.renderer.close()
             self.model = self.simulation.model
             self.renderer = mujoco.Renderer(self.model, *SIZE)

@@ -33,6 +33,7 @@ Progress = Callable[[str, float], None]
 CHUNK = 400  # states per batch: bounds the memory of the per-sample arrays
 STABILITY_WARNING = 0.005  # m: a margin under this is reported as a warning
 LOAD_WARNING = 0.8  # a load above this fraction of its limit is reported as a warning
+MAX_SAMPLES = 2_000_000  # samples of one behavior check: 5.5 hours of behavior at 10 ms, 33 minutes at 1 ms
 
 
 def _chunks(count: int, size: int = CHUNK) -> Iterator[slice]:
@@ -75,6 +76,12 @@ def verify(
     node = config.behavior(behavior) if isinstance(behavior, str) else behavior
     name = behavior if isinstance(behavior, str) else (node.name if isinstance(node, Named) else "behavior")
     run = execute(config, node, state, name=name)
+    samples = run.settled / dt
+    if samples > MAX_SAMPLES:
+        raise ModcadError(
+            f"checking '{name}' ({run.settled:g} s) every {dt:g} s takes {samples:,.0f} samples; the most is "
+            f"{MAX_SAMPLES:,}: sample every {run.settled / MAX_SAMPLES:.2g} s or more"
+        )
     return _verify_run(config, node, name, run, dt, t_max, min_duration or default_min_duration(dt), progress)
 
 
