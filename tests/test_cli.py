@@ -155,3 +155,28 @@ def test_an_output_that_cannot_be_written(args: tuple[str, ...], tmp_path: Path)
     result = modcad(*args, cwd=tmp_path)
     assert result.returncode == 2 and "error: cannot use" in result.stderr and "Traceback" not in result.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_show_lists_own_and_direct_parts_behaviors_and_the_rest_with_all(tmp_path: Path) -> None:
+    """A car and a chain3 (10 modules): 1 own + 4 of the car + 3 of the chain are shown; the 53 of the
+    modules and the car's column inside them only with --all."""
+    design = tmp_path / "ten.yaml"
+    design.write_text(
+        "modcad: 1\nname: ten\nparts:\n  c: car\n  a: chain3\nconnections:\n- [c.column.m3.front, a.m1.back, 0]\n"
+        "behaviors:\n  go: c.drive\n"
+    )
+    shown = modcad("show", str(design))
+    assert shown.returncode == 0
+    rows = [line.split("│")[1].strip() for line in shown.stdout.splitlines() if line.startswith("│") and "│ part " in line]
+    assert rows == ["c.drive", "c.turn_left", "c.turn_right", "c.square", "a.drive", "a.turn_left", "a.turn_right"]
+    names = [line.split("│")[1].strip() for line in shown.stdout.splitlines() if line.startswith("│")]
+    assert "c.column.drive" not in names and "c.fl.drive" not in names  # only in the definitions' text
+    assert "and 53 more of deeper parts" in " ".join(shown.stdout.split())
+    everything = modcad("show", str(design), "--all")
+    assert "c.fl.turn_left" in everything.stdout and "a.m3.backward" in everything.stdout
+    facts = json.loads(modcad("show", str(design), "--json").stdout)
+    assert facts["part_behaviors"] == {
+        "c": ["c.drive", "c.turn_left", "c.turn_right", "c.square"],
+        "a": ["a.drive", "a.turn_left", "a.turn_right"],
+    }
+    assert len(facts["inherited_behaviors"]) == 7 + 53

@@ -100,11 +100,17 @@ def _tree(config: Configuration, label: str) -> Tree:
 
 
 @app.command()
-def show(design: DesignArgument, as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False) -> None:
-    """Show a design: its composition tree, counts, order, connections and behaviors."""
+def show(
+    design: DesignArgument,
+    as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
+    everything: Annotated[bool, typer.Option("--all", help="list the behaviors of parts at every depth")] = False,
+) -> None:
+    """Show a design: its composition tree, counts, order, connections, its own behaviors and its parts'."""
     from modcad.loading import load
 
     config = load(design)
+    catalog = config.behavior_catalog
+    by_part = {instance: [f"{instance}.{name}" for name in part.behavior_catalog.own] for instance, part in config.parts}
     facts = _summary(config) | {
         "mass_kg": round(config.mass, 4),
         "root": config.root,
@@ -113,7 +119,8 @@ def show(design: DesignArgument, as_json: Annotated[bool, typer.Option("--json",
         "loops": [str(e.connection) for e in config.kinematics.loop_edges],
         "free_faces": len(config.free_faces),
         "own_behaviors": {name: config.behaviors[name] for name in config.behavior_catalog.own},
-        "inherited_behaviors": sorted(config.behavior_catalog.inherited),
+        "inherited_behaviors": sorted(catalog.inherited),
+        "part_behaviors": {instance: names for instance, names in by_part.items() if names},
     }
     if as_json:
         print(json.dumps(facts, indent=2))
@@ -124,20 +131,34 @@ def show(design: DesignArgument, as_json: Annotated[bool, typer.Option("--json",
         f"{config.mass:.3f} kg · root {config.root} · {len(config.connections)} connections "
         f"({len(facts['loops'])} closing loops) · {len(config.free_faces)} free faces"
     )
-    catalog = config.behavior_catalog
-    if catalog.all:
-        table = Table(title="behaviors")
-        table.add_column("name")
-        table.add_column("from")
-        table.add_column("actions", justify="right")
-        table.add_column("definition", overflow="fold")
-        for name, node in catalog.own.items():
-            table.add_row(name, "own", str(node.action_count), config.behaviors[name])
-        for name, node in catalog.inherited.items():
-            table.add_row(name, name.rsplit(".", 1)[0], str(node.action_count), node.text())
-        console.print(table)
-    else:
+    if not catalog.all:
         console.print("no behaviors")
+        return
+    table = Table(title="behaviors" if everything else "behaviors: its own and its parts'")
+    table.add_column("name")
+    table.add_column("from")
+    table.add_column("actions", justify="right")
+    table.add_column("definition", overflow="fold")
+    for name, node in catalog.own.items():
+        table.add_row(name, "own", str(node.action_count), config.behaviors[name])
+    shown = set(catalog.own)
+    for instance, names in by_part.items():  # grouped by part, in the design's order of parts
+        if names:
+            table.add_section()
+        for name in names:
+            node = catalog.inherited[name]
+            table.add_row(name, f"part {instance}", str(node.action_count), node.text())
+            shown.add(name)
+    hidden = [name for name in catalog.inherited if name not in shown]
+    if everything:
+        if hidden:
+            table.add_section()
+        for name in hidden:
+            node = catalog.inherited[name]
+            table.add_row(name, name.rsplit(".", 1)[0], str(node.action_count), node.text())
+    console.print(table)
+    if hidden and not everything:
+        console.print(f"and {len(hidden)} more of deeper parts (e.g. {hidden[0]}): modcad show {design} --all lists them")
 
 
 @app.command()
@@ -449,9 +470,12 @@ def import_command(
         err.print(f"[yellow]warning:[/] {warning}", highlight=False)
     if output is None:
         if result.parts:
-            raise ModcadError(
-                f"{file} is composed of {len(result.parts)} part designs; give -o DESIGN.yaml to write them beside it"
+            what = (
+                f"comes apart into {len(result.groups)} unconnected groups, one design each"
+                if len(result.groups) > 1
+                else f"is composed of {len(result.parts)} part designs"
             )
+            raise ModcadError(f"{file} {what}; give -o DESIGN.yaml to write them beside it")
         sys.stdout.write(dumps(result.config, relative_to=Path.cwd()))
         return
     targets = [output] + [output.parent / name for name in result.parts]

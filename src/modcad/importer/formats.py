@@ -9,6 +9,7 @@ resolved by file name (see :func:`locate`).
 
 from __future__ import annotations
 
+import math
 import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -100,6 +101,8 @@ def _numbers(text: str, path: Path, where: str, counts: tuple[int, ...]) -> tupl
         values = tuple(float(v) for v in text.split())
     except ValueError:
         raise LegacyFormatError(f"{path}: {where}: expected numbers, got {text!r}") from None
+    if not all(math.isfinite(v) for v in values):
+        raise LegacyFormatError(f"{path}: {where}: expected finite numbers, got {text!r}")
     if len(values) not in counts:
         raise LegacyFormatError(f"{path}: {where}: expected {' or '.join(map(str, counts))} numbers, got {len(values)}")
     return values

@@ -2,7 +2,9 @@
 
 - ``.conf`` → a configuration of single modules named as in the file (``Module_3``), built from
   its connections and joint angles only; the recorded module positions are then compared with
-  modcad's kinematics (after the best rigid transform of the whole design) as a check.
+  modcad's kinematics (after the best rigid transform of the whole design) as a check. A modcad
+  design is one connected whole, so modules that no connection joins to the first one's group
+  form further designs, one per group (:class:`Group`), each placed by its root's recorded pose.
 - ``.struct`` → a configuration whose parts are the ``.conf`` files it names (``Component_1``).
 - ``.gait`` → a behavior of the design beside it: groups (labels) become parallel blocks, and a
   group runs after the group its trigger names, so chains of triggers are series; ignored
@@ -14,12 +16,15 @@
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from modcad.configuration.configuration import Configuration, compose, module_configuration
+from modcad.configuration.union_find import UnionFind
 from modcad.errors import CompositionError, ModcadError
 from modcad.importer.formats import (
     JOINT_ORDER,
@@ -34,30 +39,57 @@ from modcad.importer.formats import (
     read_gait,
     read_struct,
 )
+from modcad.importer.placement import TOLERANCE, placement, position_deviation
 from modcad.modules import load_module_type
 
 IMPORTABLE = (".conf", ".struct", ".gait", ".control")
-TOLERANCE = 1e-3  # m: recorded positions must be reproduced within this
+
+
+@dataclass(frozen=True, eq=False)
+class Group:
+    """Modules of a ``.conf`` that connections join: one design, and where the original tool put it."""
+
+    config: Configuration
+    placement: NDArray[np.float64]  # 4×4: the design's root body frame in the original tool's world (m)
+    deviation: float = 0.0  # m, as :attr:`Imported.deviation`, for this group alone
+    disagreeing: tuple[str, ...] = ()
+
+    def world_poses(self, state: NDArray[np.float64] | None = None) -> dict[str, NDArray[np.float64]]:
+        """Module body frames in the original tool's world: modcad's kinematics, placed as recorded."""
+        return {m: self.placement @ pose for m, pose in self.config.forward_kinematics(state, placement="root").items()}
 
 
 @dataclass(frozen=True)
 class Imported:
-    """An imported design, the parts it needs written beside it, and how well positions agree."""
+    """An imported design, the designs to write beside it, and how well positions agree."""
 
     config: Configuration
-    parts: dict[str, Configuration] = field(default_factory=dict)  # file name -> part design (for .struct)
+    parts: dict[str, Configuration] = field(default_factory=dict)  # file name -> a .struct's part, or a .conf's other group
     deviation: float = 0.0  # m, the largest distance between a recorded and a computed module position
     disagreeing: tuple[str, ...] = ()
     behavior: str | None = None
+    groups: tuple[Group, ...] = ()  # a .conf's groups of joined modules, config's first (none for a .struct)
 
     @property
     def warnings(self) -> list[str]:
-        if not self.disagreeing:
-            return []
-        return [
-            f"{len(self.disagreeing)} modules are more than {TOLERANCE * 1000:g} mm from their recorded positions "
-            f"(up to {self.deviation * 1000:.1f} mm): {', '.join(self.disagreeing)}"
-        ]
+        out = []
+        if len(self.groups) > 1:
+            listed = ", ".join(f"{g.config.name} ({_modules_text(g.config)})" for g in self.groups)
+            out.append(
+                f"{len(self.groups)} groups of modules that no connection joins; a modcad design is one connected whole, "
+                f"so each group is its own design, its root's recorded pose in its description: {listed}"
+            )
+        if self.disagreeing:
+            out.append(
+                f"{len(self.disagreeing)} modules are more than {TOLERANCE * 1000:g} mm from their recorded positions "
+                f"(up to {self.deviation * 1000:.1f} mm): {', '.join(self.disagreeing)}"
+            )
+        return out
+
+
+def _modules_text(config: Configuration) -> str:
+    count = config.module_count
+    return config.modules[0] if count == 1 else f"{count} modules from {config.root}"
 
 
 def identifier(text: str) -> str:
@@ -69,7 +101,9 @@ def _offset(connection: LegacyConnection) -> float:
     return (-connection.angle) % 360.0  # the tool measures the angle the other way round
 
 
-def conf_configuration(conf: Conf, name: str | None = None, source: str | None = None) -> Configuration:
+def conf_configuration(
+    conf: Conf, name: str | None = None, source: str | None = None, description: str | None = None
+) -> Configuration:
     module = module_configuration(load_module_type("smores"))
     parts = [(m.name, module) for m in conf.modules]
     connections = [
@@ -85,32 +119,67 @@ def conf_configuration(conf: Conf, name: str | None = None, source: str | None =
             name=name or identifier(conf.path.stem),
             state=state,
             root=conf.modules[0].name,
-            description=f"Imported from {conf.path.name} (the SMORES lab's original design tool).",
+            description=description or f"Imported from {conf.path.name} (the SMORES lab's original design tool).",
             source=source,
         )
     except CompositionError as exc:
         raise LegacyFormatError(f"{conf.path}: {exc}") from None
 
 
-def position_deviation(config: Configuration, conf: Conf) -> tuple[float, tuple[str, ...], np.ndarray]:
-    """Largest distance between recorded and computed module centres after the best rigid transform."""
-    fk = config.forward_kinematics(placement="root")
-    computed = np.array([fk[m.name][:3, 3] for m in conf.modules])
-    recorded = np.array([m.position[:3] for m in conf.modules])
-    a, b = computed - computed.mean(axis=0), recorded - recorded.mean(axis=0)
-    u, _, vt = np.linalg.svd(a.T @ b)
-    flip = np.sign(np.linalg.det(vt.T @ u.T))
-    rotation = vt.T @ np.diag([1.0, 1.0, flip]) @ u.T
-    distances = np.linalg.norm(a @ rotation.T - b, axis=1)
-    bad = tuple(m.name for m, d in zip(conf.modules, distances, strict=True) if d > TOLERANCE)
-    return float(distances.max(initial=0.0)), bad, distances
+def split_groups(conf: Conf) -> tuple[Conf, ...]:
+    """The groups of modules that connections join, each with its modules and connections in file order.
+
+    The first module's group comes first, the others in the order of their first modules.
+    """
+    groups = UnionFind(m.name for m in conf.modules)
+    for c in conf.connections:
+        groups.union(c.module1, c.module2)
+    roots = dict.fromkeys(groups.find(m.name) for m in conf.modules)
+    return tuple(
+        Conf(
+            conf.path,
+            tuple(m for m in conf.modules if groups.find(m.name) == root),
+            tuple(c for c in conf.connections if groups.find(c.module1) == root),
+        )
+        for root in roots
+    )
+
+
+def _import_conf(path: Path) -> Imported:
+    """A ``.conf`` as one design per group of joined modules; the first module's group is the design."""
+    conf = read_conf(path)
+    pieces = split_groups(conf)
+    name = identifier(path.stem)
+    names = [name] + [f"{name}_{identifier(piece.modules[0].name)}" for piece in pieces[1:]]
+    groups = []
+    for piece, group_name in zip(pieces, names, strict=True):
+        description = None
+        if len(pieces) > 1:
+            root = piece.modules[0]
+            description = (
+                f"Imported from {path.name} (the SMORES lab's original design tool): one of its {len(pieces)} groups "
+                f"of modules that no connection joins ({', '.join(names)}); {root.name} recorded at "
+                f"{' '.join(f'{v:g}' for v in root.position)}."
+            )
+        config = conf_configuration(piece, group_name, description=description)
+        deviation, bad, _ = position_deviation(config, piece)
+        groups.append(Group(config, placement(config, piece), deviation, bad))
+    return Imported(
+        groups[0].config,
+        parts={f"{g.config.name}.yaml": g.config for g in groups[1:]},
+        deviation=max(g.deviation for g in groups),
+        disagreeing=tuple(m for g in groups for m in g.disagreeing),
+        groups=tuple(groups),
+    )
 
 
 def _number(value: float) -> str:
     return f"{value!r}rad" if value != int(value) else f"{int(value)}rad"
 
 
-def gait_text(commands: tuple[GaitCommand, ...], path: Path, modules: set[str], prefix: str = "") -> str:
+def gait_text(
+    commands: tuple[GaitCommand, ...], path: Path, modules: set[str], prefix: str = "", elsewhere: Mapping[str, str] | None = None
+) -> str:
     """The behavior-language text of a gait table.
 
     A command starts when the group its trigger names has finished (``START``, or no trigger: at
@@ -119,9 +188,17 @@ def gait_text(commands: tuple[GaitCommand, ...], path: Path, modules: set[str], 
     of the layers, each the parallel of its groups. That is the table's own order and grouping; a
     command only waits for its whole layer where the table would let it start a little earlier.
     A trigger that names no group is taken as ``START`` (some files of the set do this).
+    ``elsewhere``: modules of other designs imported from the same file (module -> design), to say so.
     """
+    elsewhere = elsewhere or {}
     labels: dict[str, list[GaitCommand]] = {}
     for command in commands:
+        if command.module in elsewhere:
+            raise LegacyFormatError(
+                f"{path}:{command.line}: module {command.module!r} is in {elsewhere[command.module]}, "
+                "a group of modules that no connection joins to the design this gait applies to; "
+                f"a gait runs on one connected design, whose modules are {', '.join(sorted(modules))}"
+            )
         if command.module not in modules:
             raise LegacyFormatError(
                 f"{path}:{command.line}: module {command.module!r} is not in the design; modules are {', '.join(sorted(modules))}"
@@ -178,16 +255,14 @@ def import_file(path: Path) -> Imported:
         raise LegacyFormatError(f"{path}: no such file")
     suffix = path.suffix
     if suffix == ".conf":
-        conf = read_conf(path)
-        config = conf_configuration(conf)
-        deviation, bad, _ = position_deviation(config, conf)
-        return Imported(config, deviation=deviation, disagreeing=bad)
+        return _import_conf(path)
     if suffix == ".struct":
         return _import_struct(path)
     if suffix == ".gait":
         design = import_file(_single(path.parent, ".conf", path))
         name = identifier(path.name.removesuffix(".gait"))
-        text = gait_text(read_gait(path), path, set(design.config.modules))
+        elsewhere = {m: g.config.name for g in design.groups[1:] for m in g.config.modules}
+        text = gait_text(read_gait(path), path, set(design.config.modules), elsewhere=elsewhere)
         return _finish(design, name, text)
     if suffix == ".control":
         design = _import_struct(_single(path.parent, ".struct", path))
@@ -202,7 +277,8 @@ def _finish(design: Imported, name: str, text: str) -> Imported:
         config.behavior_catalog.own  # noqa: B018 - parse now: a bad gait is reported here
     except ModcadError as exc:
         raise LegacyFormatError(f"behavior {name}: {exc}") from None
-    return Imported(config, design.parts, design.deviation, design.disagreeing, name)
+    groups = (replace(design.groups[0], config=config), *design.groups[1:]) if design.groups else ()
+    return replace(design, config=config, behavior=name, groups=groups)
 
 
 def _import_struct(path: Path) -> Imported:
