@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from modcad.loading import load as load_design
+
 
 def modcad(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "modcad", *args], capture_output=True, text=True, cwd=cwd, timeout=120)
@@ -180,3 +182,20 @@ def test_show_lists_own_and_direct_parts_behaviors_and_the_rest_with_all(tmp_pat
         "a": ["a.drive", "a.turn_left", "a.turn_right"],
     }
     assert len(facts["inherited_behaviors"]) == 7 + 53
+
+
+def test_the_summary_is_typed_and_worded_once_for_the_command_line_and_the_studio() -> None:
+    from modcad.verify import verify
+    from modcad.verify.report import Summary, WorstLoad
+
+    report = verify(load_design("module"))
+    summary = report.summary
+    assert isinstance(summary, Summary) and isinstance(summary.worst_joint, WorstLoad)
+    assert summary.support == "polygon" and summary.duration_s is None and summary.rolled_deg == pytest.approx(2.93)
+    assert summary["stability_margin_m"] == summary.stability_margin_m  # read as its JSON, too
+    assert summary.facts()[0] == "stability margin 10.7 mm where it rests (rolled on its wheels 2.9°)"
+    printed = " ".join(modcad("verify", "module").stdout.split())
+    assert "; ".join(summary.facts()) in printed
+    run = verify(load_design("car"), "drive").summary
+    assert run.duration_s == pytest.approx(3.0) and "min_stability_margin_m" in run and "stability_margin_m" not in run
+    assert run.facts()[0].startswith("smallest stability margin ")

@@ -324,19 +324,7 @@ def _print_report(report: Any) -> None:
     console.print(f"[bold]{title}[/]: {verdict} ({report.modules} modules, order {report.order})")
     if report.guarantee:
         console.print(f"  {report.guarantee}")
-    summary = report.summary
-    margin = summary.get("stability_margin_m", summary.get("min_stability_margin_m"))
-    facts = []
-    if margin is not None:
-        rolled = summary.get("rolled_deg", summary.get("max_rolled_deg", 0.0))
-        where = "" if not rolled else (" where it rests (rolled on its wheels " + f"{rolled:.1f}°" + ")")
-        facts.append(f"stability margin {margin * 1000:.1f} mm{where}")
-    if summary.get("max_payload_kg"):
-        facts.append(f"carrying up to {summary['max_payload_kg'] * 1000:.0f} g")
-    for kind in ("connector", "joint"):
-        worst = summary.get(f"worst_{kind}")
-        if worst:
-            facts.append(f"worst {kind} load {worst['fraction_of_limit'] * 100:.0f}% of its limit ({worst['name']})")
+    facts = report.summary.facts()
     if facts:
         console.print("  " + "; ".join(facts))
     if not report.findings:

@@ -24,7 +24,7 @@ from modcad.errors import ModcadError
 from modcad.verify import checks
 from modcad.verify.collision import CollisionModel, collision_findings_for_run, collision_findings_for_state
 from modcad.verify.force import LoadModel, Loads
-from modcad.verify.report import Finding, Report, Severity
+from modcad.verify.report import Finding, Report, Severity, Summary, WorstLoad
 from modcad.verify.rest import come_to_rest
 from modcad.verify.stability import CONTACT_TOLERANCE, Contacts
 
@@ -105,8 +105,9 @@ def _verify_state(config: Configuration, state: Array) -> Report:
     findings += _stability_state(margin, kind, rolled, bool(resting.rolled_over[0]))
     loads = load_model.loads(resting.solution, *_link_contact(config, resting.contacts))
     findings += _load_findings(loads, np.zeros(1))
-    summary = {"stability_margin_m": round(margin, 6), "support": kind, "rolled_deg": round(math.degrees(rolled), 3)}
-    summary |= _worst_loads(loads)
+    summary = Summary(
+        stability_margin_m=round(margin, 6), support=kind, rolled_deg=round(math.degrees(rolled), 3), **_worst_loads(loads)
+    )
     return Report(config.name, config.module_count, config.order, None, tuple(findings), "", summary)
 
 
@@ -208,18 +209,15 @@ def _load_findings(loads: Loads, times: Array) -> list[Finding]:
     return out
 
 
-def _worst_loads(loads: Loads) -> dict[str, object]:
-    out: dict[str, object] = {}
+def _worst_loads(loads: Loads) -> dict[str, WorstLoad]:
+    out: dict[str, WorstLoad] = {}
     for kind in ("connector", "joint"):
         columns = [c for c, cut in enumerate(loads.cuts) if cut.kind == kind]
         if not columns:
             continue
         values = loads.fraction[:, columns]
         index = np.unravel_index(int(np.argmax(values)), values.shape)
-        out[f"worst_{kind}"] = {
-            "name": loads.cuts[columns[index[1]]].name,
-            "fraction_of_limit": round(float(values[index]), 4),
-        }
+        out[f"worst_{kind}"] = WorstLoad(loads.cuts[columns[index[1]]].name, round(float(values[index]), 4))
     return out
 
 
@@ -295,15 +293,15 @@ def _verify_run(
         f"checked every {dt * 1000:g} ms ({sweep.samples} samples, {sweep.refined_samples} more between them where "
         f"parts came close); self-collisions lasting ≥ {min_duration * 1000:g} ms cannot be missed"
     )
-    summary = {
-        "duration_s": round(run.duration, 6),
-        "samples": sweep.samples,
-        "refined_samples": sweep.refined_samples,
-        "min_stability_margin_m": round(float(margins.min()), 6),
-        "max_rolled_deg": round(math.degrees(float(rolled.max(initial=0.0))), 3),
-    } | _worst_loads(all_loads)
-    if payloads is not None:
-        summary["max_payload_kg"] = round(float(payloads.sum(axis=-1).max()), 6)
+    summary = Summary(
+        duration_s=round(run.duration, 6),
+        samples=sweep.samples,
+        refined_samples=sweep.refined_samples,
+        stability_margin_m=round(float(margins.min()), 6),
+        rolled_deg=round(math.degrees(float(rolled.max(initial=0.0))), 3),
+        max_payload_kg=None if payloads is None else round(float(payloads.sum(axis=-1).max()), 6),
+        **_worst_loads(all_loads),
+    )
     findings.sort(key=lambda f: (f.t_start, f.check))
     return Report(config.name, config.module_count, config.order, name, tuple(findings), guarantee, summary)
 
