@@ -105,8 +105,13 @@ def _verify_state(config: Configuration, state: Array) -> Report:
     findings += _stability_state(margin, kind, rolled, bool(resting.rolled_over[0]))
     loads = load_model.loads(resting.solution, *_link_contact(config, resting.contacts))
     findings += _load_findings(loads, np.zeros(1))
+    worst = _worst_loads(loads)
     summary = Summary(
-        stability_margin_m=round(margin, 6), support=kind, rolled_deg=round(math.degrees(rolled), 3), **_worst_loads(loads)
+        stability_margin_m=round(margin, 6),
+        support=kind,
+        rolled_deg=round(math.degrees(rolled), 3),
+        worst_connector=worst["worst_connector"],
+        worst_joint=worst["worst_joint"],
     )
     return Report(config.name, config.module_count, config.order, None, tuple(findings), "", summary)
 
@@ -209,8 +214,9 @@ def _load_findings(loads: Loads, times: Array) -> list[Finding]:
     return out
 
 
-def _worst_loads(loads: Loads) -> dict[str, WorstLoad]:
-    out: dict[str, WorstLoad] = {}
+def _worst_loads(loads: Loads) -> dict[str, WorstLoad | None]:
+    """``worst_connector`` and ``worst_joint`` of :class:`Summary`."""
+    out: dict[str, WorstLoad | None] = {"worst_connector": None, "worst_joint": None}
     for kind in ("connector", "joint"):
         columns = [c for c, cut in enumerate(loads.cuts) if cut.kind == kind]
         if not columns:
@@ -293,6 +299,7 @@ def _verify_run(
         f"checked every {dt * 1000:g} ms ({sweep.samples} samples, {sweep.refined_samples} more between them where "
         f"parts came close); self-collisions lasting ≥ {min_duration * 1000:g} ms cannot be missed"
     )
+    worst = _worst_loads(all_loads)
     summary = Summary(
         duration_s=round(run.duration, 6),
         samples=sweep.samples,
@@ -300,7 +307,8 @@ def _verify_run(
         stability_margin_m=round(float(margins.min()), 6),
         rolled_deg=round(math.degrees(float(rolled.max(initial=0.0))), 3),
         max_payload_kg=None if payloads is None else round(float(payloads.sum(axis=-1).max()), 6),
-        **_worst_loads(all_loads),
+        worst_connector=worst["worst_connector"],
+        worst_joint=worst["worst_joint"],
     )
     findings.sort(key=lambda f: (f.t_start, f.check))
     return Report(config.name, config.module_count, config.order, name, tuple(findings), guarantee, summary)
