@@ -12,13 +12,17 @@ from __future__ import annotations
 
 import json
 import statistics
+import sys
 import tempfile
 import time
+from pathlib import Path
 
 from playwright.sync_api import sync_playwright
 
 from modcad.studio.app import serve
-from modcad.studio.headless import CHROMIUM, CHROMIUM_ARGS
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the browser set-up is the studio tests'
+from tests.studio.browser import CHROMIUM, CHROMIUM_ARGS  # noqa: E402
 
 PORT = 8097
 WATCH = r"""(event) => {

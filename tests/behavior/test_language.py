@@ -147,3 +147,12 @@ def test_the_grammar_never_evaluates_python(pair: Configuration) -> None:
 def test_a_behavior_that_is_not_text_is_refused() -> None:
     with pytest.raises(BehaviorError, match="a behavior is text in the behavior language, got NoneType"):
         parse(None)  # type: ignore[arg-type]
+
+
+def test_renaming_a_part_rewrites_its_paths_only_and_keeps_the_layout() -> None:
+    from modcad.behavior.language import rename_part
+
+    text = "series(f1.open,  set(f1.m1.tilt, 10deg, until=f1.m2.tilt >= 5deg),\n  f10.open, carry(50g, f1.m3), f1)"
+    assert rename_part(text, "f1", "thumb") == (
+        "series(thumb.open,  set(thumb.m1.tilt, 10deg, until=thumb.m2.tilt >= 5deg),\n  f10.open, carry(50g, thumb.m3), f1)"
+    )  # f10 is another part; a lone 'f1' is an own behavior of that name, not a path into the part

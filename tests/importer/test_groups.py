@@ -19,7 +19,6 @@ pytestmark = pytest.mark.skipif(
 )
 
 
-
 def _without_connection(folder: Path, source: Path, module1: str, module2: str) -> Path:
     """A copy of a lab file, written into ``folder`` (under tmp_path), without the connection between two modules."""
     tree = ET.parse(source)

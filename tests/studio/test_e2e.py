@@ -15,7 +15,7 @@ from typing import Any
 
 import pytest
 
-from modcad.studio.headless import CHROMIUM, CHROMIUM_ARGS
+from tests.studio.browser import CHROMIUM, CHROMIUM_ARGS
 
 ROOT = Path(__file__).parents[2]
 SHOTS = ROOT / "test-output" / "studio"
@@ -33,6 +33,7 @@ def studio(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, Path
 
     workspace = tmp_path_factory.mktemp("workspace")
     (workspace / "broken.yaml").write_text("modcad: 1\nname: broken\nparts: [oops\n")
+    (workspace / "away.yaml").write_text("modcad: 1\nname: away\nparts:\n  a: module\n  b: ../elsewhere/x.yaml\n")
     port = _free_port()
     server = serve(workspace, "grasper", port=port)
     _SERVERS[f"http://127.0.0.1:{port}"] = server
@@ -136,7 +137,9 @@ def test_a_module_on_the_grasper_then_a_lone_module_that_rolls_over(browser: obj
     tab.shot("1-module-on-the-grasper-stable")
     tab.choose("Design", "module")
     tab.click("Open")
-    tab.wait_for("stable after rolling 2.9° on its wheels: margin 10.7 mm")
+    body = tab.wait_for("stable after rolling 2.9° on its wheels: margin 10.7 mm")
+    # A lone module is order 0 in the header, in the verdicts' first line and in the chosen design's line.
+    assert body.count("1 module, order 0") == 3 and "1 modules" not in body and "order 1" not in body
     tab.tab("Pose")
     tab.choose("Joint", "m1.tilt")
     tab.number("Angle (deg)", 45)
@@ -150,7 +153,7 @@ def test_pose_a_joint_until_two_modules_collide(browser: object, studio: tuple[s
     tab.choose("Joint", "palm.m1.tilt")
     tab.number("Angle (deg)", 45)
     body = tab.wait_for("COLLISION: palm.m1 and f1.m3")
-    assert "UNSTABLE" in body or "stable" in body
+    assert "stable: margin 85.0 mm" in body and "UNSTABLE" not in body  # leaning in, it still stands
     tab.shot("3-posed-into-a-collision")
     tab.number("Angle (deg)", 0)
     tab.wait_for("no collisions")
@@ -200,6 +203,10 @@ def test_a_bad_design_file_shows_an_error_and_breaks_nothing(browser: object, st
     body = tab.wait_for("error:.*broken.yaml")
     assert "9 modules, order 2" in body  # the grasper is still the design
     tab.shot("6-bad-file-reported")
+    tab.choose("Design", "away.yaml")
+    tab.click("Open")
+    body = tab.wait_for("error:.*'away.yaml': part 'b' is '../elsewhere/x.yaml', which leads outside the library")
+    assert "9 modules, order 2" in body
     tab.choose("Design", "grasper")
     tab.choose("This face", "palm.m2.left")
     tab.choose("Its face", "palm.m2.right")

@@ -5,8 +5,11 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pytest
 
 import modcad.loading as loading
@@ -153,3 +156,108 @@ def test_cli_studio_refuses_bad_options(tmp_path: Path) -> None:
         timeout=120,
     )
     assert unknown.returncode == 2 and "unknown design 'nope': designs are the library's (" in unknown.stderr
+
+
+def _outside_part(workspace: Path) -> Path:
+    """A design file beside the workspace, and a workspace design that names it as a part."""
+    elsewhere = workspace.parent / "elsewhere"
+    elsewhere.mkdir(exist_ok=True)
+    (elsewhere / "x.yaml").write_text("modcad: 1\nname: x\nmodule: smores\n")
+    away = workspace / "away.yaml"
+    away.write_text(
+        "modcad: 1\nname: away\nparts:\n  a: module\n  b: ../elsewhere/x.yaml\nconnections:\n- [a.front, b.back, 0]\n"
+    )
+    return elsewhere / "x.yaml"
+
+
+def test_a_part_outside_the_workspace_is_refused_unread_and_the_design_stays(
+    session: Session, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    workspace = tmp_path / "workspace"
+    outside = _outside_part(workspace)
+    read: list[Path] = []
+    read_text = Path.read_text
+
+    def recording(path: Path, *args: Any, **kwargs: Any) -> str:
+        read.append(path.resolve())
+        return read_text(path, *args, **kwargs)
+
+    monkeypatch.setattr(Path, "read_text", recording)
+    message = (
+        "'away.yaml': part 'b' is '../elsewhere/x.yaml', which leads outside the library and the workspace; "
+        f"the studio reads only library designs and files in {workspace}"
+    )
+    for refused in (
+        lambda: session.open("away.yaml"),
+        lambda: session.describe("away.yaml"),
+        lambda: session.preview_image("away.yaml"),
+        lambda: session.attach("palm.m2.left", "away.yaml", "a.back", 0),
+    ):
+        with pytest.raises(ModcadError) as error:
+            refused()
+        assert type(error.value) is ModcadError and str(error.value) == message
+    assert outside not in read
+    assert session.design.name == "grasper" and not session.undo_stack
+
+
+def test_a_part_file_that_names_one_outside_is_refused_too(session: Session, tmp_path: Path) -> None:
+    workspace = tmp_path / "workspace"
+    _outside_part(workspace)
+    (workspace / "parts").mkdir()
+    (workspace / "parts" / "inner.yaml").write_text("modcad: 1\nname: inner\nparts:\n  only: ../../elsewhere/x.yaml\n")
+    (workspace / "outer.yaml").write_text("modcad: 1\nname: outer\nparts:\n  p: parts/inner.yaml\n")
+    with pytest.raises(ModcadError, match=r"^'outer.yaml': part 'only' \(in parts/inner.yaml\) is '../../elsewhere/x.yaml', "):
+        session.open("outer.yaml")
+    # Parts in the workspace (in a folder too) and in the library are read as before.
+    (workspace / "parts" / "inner.yaml").write_text("modcad: 1\nname: inner\nparts:\n  only: module\n")
+    session.open("outer.yaml")
+    assert session.design.name == "outer" and session.design.modules == ("p.only",)
+
+
+def test_a_lone_module_is_order_0_in_the_header_the_library_line_and_the_verdicts(tmp_path: Path) -> None:
+    from modcad.studio.panels.verdicts import title_text, verdict_text
+
+    session = Session(tmp_path / "workspace", "module")
+    assert title_text(session) == "### module\n1 module, order 0"
+    assert session.describe("module") == "module: 1 module, order 0, 5 behaviors"
+    assert verdict_text(session.verdict(), session.size_text()).startswith("**module** · 1 module, order 0\n\n")
+    session.rename_part("m1", "solo")  # still the module alone
+    assert session.size_text() == "1 module, order 0"
+    session.attach("solo.front", "module", "module.back", 0)
+    assert session.size_text() == "2 modules, order 1" and session.describe("chain3").startswith("chain3: 3 modules, order 1")
+    session.undo()
+    assert title_text(session) == "### module\n1 module, order 0"
+    grasper = Session(tmp_path / "workspace", "grasper")
+    assert title_text(grasper) == "### grasper\n9 modules, order 2"
+    assert grasper.describe("grasper") == "grasper: 9 modules, order 2, 4 behaviors"
+
+
+def test_preview_and_timeline_pictures(session: Session, tmp_path: Path) -> None:
+    preview = session.preview_image("module")
+    assert preview.dtype == np.uint8 and preview.ndim == 3 and preview.shape[2] == 3
+    assert preview.shape[:2] <= (240, 320) and (preview.shape[0] == 240 or preview.shape[1] == 320)  # fitted in 320 × 240
+    assert session.preview_image("module") is preview  # drawn once while the file is unchanged
+    assert not preview.flags.writeable
+    timeline = session.timeline_image("open")
+    assert timeline.dtype == np.uint8 and timeline.shape[2] == 3 and timeline.shape[1] > timeline.shape[0]
+    assert (timeline < 128).any() and (timeline == 255).any()  # drawn on white
+    with pytest.raises(BehaviorError, match="'grasper' has no behavior 'nope'"):
+        session.timeline_image("nope")
+    assert not list(Path(tempfile.gettempdir()).glob("modcad-studio-*"))  # nothing left behind
+
+
+def test_simulate_records_the_links_for_playback(session: Session) -> None:
+    from modcad.studio.playback import FPS
+
+    simulated = session.simulate("open")
+    assert simulated.behavior == "open" and simulated.result.report.valid and not simulated.result.events
+    frames, modules, links = simulated.link_poses.shape[:3]
+    assert (modules, links) == (9, 5) and simulated.duration == frames / FPS
+    # MuJoCo's links where modcad's kinematics puts them, at the start and after the behavior.
+    run = session.run("open")
+    kinematic = session.design.kinematics.solve(np.stack([session.pose, run.sample(np.array([run.settled]))[0]])).link_poses
+    assert np.abs(simulated.frame_at(0.0)[..., :3, 3] - kinematic[0, ..., :3, 3]).max() < 0.001
+    assert np.abs(simulated.frame_at(1e6)[..., :3, 3] - kinematic[1, ..., :3, 3]).max() < 0.004
+    assert np.array_equal(simulated.frame_at(1e6), simulated.link_poses[-1])
+    with pytest.raises(BehaviorError, match="'grasper' has no behavior 'nope'"):
+        session.simulate("nope")

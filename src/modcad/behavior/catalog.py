@@ -12,9 +12,11 @@ import difflib
 from functools import cached_property, partial
 from typing import TYPE_CHECKING
 
+from modcad import naming
 from modcad.behavior.language import KEYWORDS, MAX_NESTING, build
 from modcad.behavior.nodes import Named
 from modcad.errors import BehaviorError, CompositionError, choices
+from modcad.naming import rename_into
 
 MAX_NAME_DEPTH = MAX_NESTING  # behaviors naming behaviors, as deep as calls may nest
 
@@ -33,13 +35,11 @@ class BehaviorCatalog:
     @cached_property
     def inherited(self) -> dict[str, Named]:
         """The parts' behaviors (their own and inherited), under ``<instance>.<name>``."""
-        from modcad.configuration.configuration import rename_into
-
         out: dict[str, Named] = {}
         for instance, part in self.config.parts:
             rename = partial(rename_into, instance, part)
             for name, behavior in part.behavior_catalog.all.items():
-                out[f"{instance}.{name}"] = behavior.prefixed(instance, rename)
+                out[naming.join(instance, name)] = behavior.prefixed(instance, rename)
         return out
 
     @cached_property

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
-from modcad.behavior.nodes import Action, Named, Node, Parallel, Repeat, Series, Wait
+from modcad.behavior.nodes import Action, Named, Node, Parallel, Repeat, Series, Wait, child_path
 
 EndReason = Literal["reached", "interrupt", "timeout", "preempted"]
 """Why an action ended: its joint reached the target, its interrupt condition held, its timeout
@@ -122,9 +122,7 @@ class Control:
         else:  # pragma: no cover - every node kind is handled above
             raise TypeError(f"not a behavior node: {node!r}")
 
-    @staticmethod
-    def _child_path(path: str, kind: str, index: int, child: Node) -> str:
-        return f"{path}/{child.name}" if isinstance(child, Named) else f"{path}/{kind}[{index}]"
+    _child_path = staticmethod(child_path)
 
     def _child_done(self, instance: _Instance | None, t: float) -> None:
         if instance is None:

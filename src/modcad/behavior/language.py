@@ -114,6 +114,21 @@ def parse(text: str) -> Tree[Token]:
         raise _syntax_error(text, exc) from None
 
 
+def rename_part(text: str, old: str, new: str) -> str:
+    """Behavior text with every path that starts in part ``old`` (``old.m1.tilt``, ``old.open``) starting in
+    ``new`` instead; everything else, spacing and comments of layout included, stays as written."""
+    spans = [
+        (first.start_pos, first.end_pos)
+        for tree in parse(text).iter_subtrees()
+        if tree.data == "name" and len(tree.children) > 1  # a part's path: instance, then more
+        for first in tree.children[:1]
+        if isinstance(first, Token) and str(first) == old and first.start_pos is not None and first.end_pos is not None
+    ]
+    for start, end in sorted(spans, reverse=True):
+        text = text[:start] + new + text[end:]
+    return text
+
+
 def _syntax_error(text: str, exc: UnexpectedInput) -> BehaviorError:
     line, column = max(exc.line, 1), max(exc.column, 1)
     if isinstance(exc, UnexpectedCharacters):

@@ -29,6 +29,8 @@ from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Literal
 
+from modcad import naming
+
 Operator = Literal[">=", "<=", ">", "<"]
 DEFAULT_TOLERANCE = math.radians(1.0)
 
@@ -268,8 +270,13 @@ def _prefix_names(node: Node, instance: str) -> Node:
     """Every behavior name in ``node`` seen from the configuration that holds it as ``instance``."""
     children = tuple(_prefix_names(c, instance) for c in node.children())
     if isinstance(node, Named):
-        return Named(f"{instance}.{node.name}", children[0])
+        return Named(naming.join(instance, node.name), children[0])
     return node.with_children(children)
+
+
+def child_path(parent: str, kind: str, index: int, child: Node) -> str:
+    """The action path of item ``index`` of a ``kind`` node at ``parent`` (see :mod:`modcad.naming`)."""
+    return naming.action_path(parent, kind, index, child.name if isinstance(child, Named) else None)
 
 
 def _ref(node: Node) -> str:

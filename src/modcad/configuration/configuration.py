@@ -24,6 +24,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from modcad import naming
+from modcad.configuration.connection import Connection, ConnectionLike, as_connection
 from modcad.configuration.union_find import UnionFind
 from modcad.errors import (
     CompositionError,
@@ -39,6 +41,7 @@ from modcad.errors import (
     choices,
 )
 from modcad.modules.module_type import ModuleType
+from modcad.naming import rename_into
 
 if TYPE_CHECKING:
     from modcad.behavior.catalog import BehaviorCatalog
@@ -48,31 +51,9 @@ if TYPE_CHECKING:
 IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
-@dataclass(frozen=True)
-class Connection:
-    """Two faces joined, with the offset (degrees) about the face normal."""
-
-    face_a: str
-    face_b: str
-    offset_deg: float = 0.0
-
-    def __str__(self) -> str:
-        return f"{self.face_a} : {self.face_b} ({self.offset_deg:g} deg)"
-
-
-ConnectionLike = Connection | tuple[str, str] | tuple[str, str, float]
-
-
-def _as_connection(item: ConnectionLike) -> Connection:
-    if isinstance(item, Connection):
-        return item
-    return Connection(*item)
-
-
 def split_face(face_path: str) -> tuple[str, str]:
     """``'a.b.front'`` → ``('a.b', 'front')``."""
-    module, _, face = face_path.rpartition(".")
-    return module, face
+    return naming.split(face_path)
 
 
 @dataclass(frozen=True, eq=False)
@@ -270,7 +251,7 @@ class Configuration:
         """Index of a joint path in the state vector, or a clear error."""
         if joint in self.joint_index:
             return self.joint_index[joint]
-        module, _, name = joint.rpartition(".")
+        module, name = naming.split(joint)
         if module in self.module_index:
             names = self.module_type_of(module).joint_names
             raise UnknownJointError(f"module '{module}' has no joint '{name}'; joints are {choices(names)}")
@@ -350,17 +331,6 @@ class Configuration:
         return np.atleast_2d(values), values.ndim == 2
 
 
-def rename_into(instance: str, part: Configuration, path: str) -> str:
-    """A path inside ``part`` as seen from the configuration that holds it as ``instance``."""
-    if part.is_module:
-        if path == part.name:
-            return instance
-        if path.startswith(part.name + "."):
-            return instance + path[len(part.name) :]
-        raise UnknownModuleError(f"'{path}' is not a path of module '{part.name}'")
-    return f"{instance}.{path}"
-
-
 def module_configuration(module_type: ModuleType, name: str = "module", description: str = "") -> Configuration:
     """The order-0 configuration: a single module of ``module_type``."""
     if not IDENTIFIER.match(name):
@@ -420,7 +390,7 @@ def compose(
         name=name,
         description=description,
         parts=tuple(pairs),
-        own_connections=tuple(_as_connection(c) for c in connections),
+        own_connections=tuple(as_connection(c) for c in connections),
         own_state=dict(state or {}),
         behaviors=dict(behaviors or {}),
         root_module=root,

@@ -19,7 +19,8 @@ import networkx as nx
 import numpy as np
 from numpy.typing import NDArray
 
-from modcad.configuration.configuration import Connection
+from modcad import naming
+from modcad.configuration.connection import Connection
 from modcad.configuration.shapes import ShapeTable
 from modcad.configuration.union_find import UnionFind
 from modcad.modules.kinematics import link_poses
@@ -102,15 +103,15 @@ class Kinematics:
             self._type_groups.append((types.index(t), [i for i, u in enumerate(types) if u is t]))
 
     def _module(self, face_path: str) -> int:
-        return self.config.module_index[face_path.rpartition(".")[0]]
+        return self.config.module_index[naming.owner(face_path)]
 
     def _edge(self, connection: Connection, parent: int) -> _Edge:
         config = self.config
         a, b = connection.face_a, connection.face_b
         if self._module(a) != parent:
             a, b = b, a
-        parent_module, parent_face = a.rpartition(".")[::2]
-        child_module, child_face = b.rpartition(".")[::2]
+        parent_module, parent_face = naming.split(a)
+        child_module, child_face = naming.split(b)
         pt, ct = config.module_type_of(parent_module), config.module_type_of(child_module)
         pf, cf = pt.face(parent_face), ct.face(child_face)
         return _Edge(

@@ -53,6 +53,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from modcad import naming
 from modcad.configuration.configuration import Configuration
 from modcad.modules.inertia import link_mass_properties
 from modcad.modules.module_type import LinkSpec, ModuleType
@@ -166,12 +167,12 @@ def mjcf_element(config: Configuration, props: Sequence[Prop] = ()) -> tuple[ET.
         for la, lb in itertools.combinations(module_type.link_names, 2):
             ET.SubElement(contact, "exclude", body1=link_name(module, la), body2=link_name(module, lb))
     for c in config.connections:
-        (ma, fa), (mb, fb) = (c.face_a.rpartition(".")[::2]), (c.face_b.rpartition(".")[::2])
+        (ma, fa), (mb, fb) = naming.split(c.face_a), naming.split(c.face_b)
         ta, tb = config.module_type_of(ma), config.module_type_of(mb)
         for la, lb in itertools.product(ta.link_names, tb.link_names):
             ET.SubElement(contact, "exclude", body1=link_name(ma, la), body2=link_name(mb, lb))
     for c in config.connections:
-        (ma, fa), (mb, fb) = (c.face_a.rpartition(".")[::2]), (c.face_b.rpartition(".")[::2])
+        (ma, fa), (mb, fb) = naming.split(c.face_a), naming.split(c.face_b)
         ta, tb = config.module_type_of(ma), config.module_type_of(mb)
         face_a, face_b = ta.face(fa), tb.face(fb)
         relative = face_a.frame() @ joining_transform(np.deg2rad(c.offset_deg)) @ rigid_inverse(face_b.frame())
@@ -211,12 +212,12 @@ def _module_bodies(
                 continue
             moving = links[other] if forward else links[current]
             sign = 1.0 if forward else -1.0
-            name = module if other == module_type.link_names[0] else f"{module}.{other}"
+            name = naming.link_name(module, other, module_type.link_names[0])
             body = ET.SubElement(bodies[current], "body", name=name, pos=_numbers(sign * np.asarray(moving.origin)))
             if moving.joint is not None:
                 spec = module_type.joint(moving.joint)
                 attributes = {
-                    "name": f"{module}.{moving.joint}",
+                    "name": naming.join(module, moving.joint),
                     "type": "hinge",
                     "axis": _numbers(sign * np.asarray(moving.axis or (1.0, 0.0, 0.0))),
                 }
@@ -228,8 +229,8 @@ def _module_bodies(
                 ET.SubElement(
                     actuators,
                     "position",
-                    name=f"{module}.{moving.joint}",
-                    joint=f"{module}.{moving.joint}",
+                    name=naming.join(module, moving.joint),
+                    joint=naming.join(module, moving.joint),
                     kp=str(SERVO_GAIN),
                     forcerange=f"{-torque:g} {torque:g}",
                 )
@@ -275,7 +276,7 @@ def _link_contents(body: ET.Element, module_type: ModuleType, link: LinkSpec) ->
 def _link_names(config: Configuration) -> Callable[[str, str], str]:
     def name(module: str, link: str) -> str:
         module_type = config.module_type_of(module)
-        return module if link == module_type.link_names[0] else f"{module}.{link}"
+        return naming.link_name(module, link, module_type.link_names[0])
 
     return name
 
@@ -300,7 +301,7 @@ def qpos_of(config: Configuration, model: object, state: NDArray[np.float64]) ->
     link_of = {}
     for m, (module, module_type) in enumerate(zip(config.modules, config.module_types, strict=True)):
         for li, link in enumerate(module_type.link_names):
-            link_of[module if li == 0 else f"{module}.{link}"] = links[m, li]
+            link_of[naming.link_name(module, link, module_type.link_names[0])] = links[m, li]
     for j in range(model.njnt):
         if model.jnt_type[j] != mujoco.mjtJoint.mjJNT_FREE:
             continue

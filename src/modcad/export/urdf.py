@@ -17,6 +17,7 @@ from collections import deque
 import numpy as np
 from numpy.typing import NDArray
 
+from modcad import naming
 from modcad.configuration.configuration import Configuration
 from modcad.modules.inertia import link_mass_properties
 from modcad.modules.module_type import ModuleType, ShapeSpec
@@ -45,7 +46,7 @@ def _origin(parent: ET.Element, transform: NDArray[np.float64]) -> None:
 
 
 def _link_name(module: str, module_type: ModuleType, link: str) -> str:
-    return module if link == module_type.link_names[0] else f"{module}.{link}"
+    return naming.link_name(module, link, module_type.link_names[0])
 
 
 def _geometry(parent: ET.Element, tag: str, shape: ShapeSpec) -> None:
@@ -103,13 +104,13 @@ def _add_module_joints(robot: ET.Element, module: str, module_type: ModuleType, 
             origin = np.asarray(moving.origin) * (1.0 if forward else -1.0)
             axis = np.asarray(moving.axis if moving.axis is not None else (1.0, 0.0, 0.0)) * (1.0 if forward else -1.0)
             if moving.joint is None:
-                joint = ET.SubElement(robot, "joint", name=f"{module}.{moving.name}.fixed", type="fixed")
+                joint = ET.SubElement(robot, "joint", name=naming.join(module, moving.name, "fixed"), type="fixed")
             else:
                 spec = module_type.joint(moving.joint)
                 joint = ET.SubElement(
                     robot,
                     "joint",
-                    name=f"{module}.{spec.name}",
+                    name=naming.join(module, spec.name),
                     type="revolute" if spec.kind == "revolute" else "continuous",
                 )
             ET.SubElement(joint, "parent", link=_link_name(module, module_type, current))

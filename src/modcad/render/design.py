@@ -19,6 +19,7 @@ from mpl_toolkits.mplot3d import Axes3D  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
 
+from modcad import naming  # noqa: E402
 from modcad.configuration.configuration import Configuration  # noqa: E402
 from modcad.render.palette import part_colours  # noqa: E402
 
@@ -87,7 +88,7 @@ def _draw(
     colours: list[tuple[float, float, float, float]] = []
     for m, (module, module_type) in enumerate(zip(config.modules, config.module_types)):
         colour = (
-            "#D62728" if highlight and module in highlight else colour_of[module.split(".")[0] if config.parts else config.name]
+            "#D62728" if highlight and module in highlight else colour_of[naming.top(module) if config.parts else config.name]
         )
         link = {name: links[m, i] for i, name in enumerate(module_type.link_names)}
         pieces = [

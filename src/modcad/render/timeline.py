@@ -19,15 +19,10 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 from modcad.behavior.schedule import Run  # noqa: E402
+from modcad.naming import innermost_behavior  # noqa: E402
 from modcad.render.palette import PALETTE  # noqa: E402
 
 _KIND_COLOUR = {"series": "#9ecae1", "parallel": "#fdae6b", "repeat": "#c7e9c0", "behavior": "#d9d9d9"}
-
-
-def _owner(path: str) -> str:
-    """The innermost named behavior of an action's path (its last segment that is a name)."""
-    names = [p for p in path.split("/") if "[" not in p]
-    return names[-1] if names else path
 
 
 def plot_timeline(run: Run, path: str | os.PathLike[str], title: str | None = None) -> None:
@@ -63,7 +58,7 @@ def plot_timeline(run: Run, path: str | os.PathLike[str], title: str | None = No
         title="node",
         title_fontsize=7,
     )
-    owners = sorted({_owner(r.path) for r in run.records if r.joint is not None})
+    owners = sorted({innermost_behavior(r.path) for r in run.records if r.joint is not None})
     palette = PALETTE if len(owners) <= len(PALETTE) else [matplotlib.colormaps["tab20"](i % 20) for i in range(20)]
     colour = {o: palette[i % len(palette)] for i, o in enumerate(owners)}
     row = {j: i for i, j in enumerate(used)}
@@ -76,7 +71,7 @@ def plot_timeline(run: Run, path: str | os.PathLike[str], title: str | None = No
             width,
             left=record.start,
             height=0.7,
-            color=colour[_owner(record.path)],
+            color=colour[innermost_behavior(record.path)],
             hatch="//" if record.reason == "interrupt" else None,
             edgecolor="#D62728" if record.reason == "preempted" else "#333333",
             linewidth=1.5 if record.reason == "preempted" else 0.4,

@@ -28,6 +28,8 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from modcad import naming
+
 if TYPE_CHECKING:
     from modcad.behavior.schedule import Run
     from modcad.sim.runner import Simulation
@@ -103,7 +105,7 @@ class DisconnectionMonitor:
                     time,
                     f"connector {connection} broke at {time:.3f} s: {kind} {smoothed[e, k]:.2f} ({unit}), "
                     f"{ratios[e, k]:.2f}× its limit",
-                    modules=(connection.face_a.rpartition(".")[0], connection.face_b.rpartition(".")[0]),
+                    modules=(naming.owner(connection.face_a), naming.owner(connection.face_b)),
                     data={"load": float(smoothed[e, k]), "kind": kind, "limit": float(limits[e, k])},
                 )
             )
@@ -141,7 +143,7 @@ class TrackingMonitor:
                     time - TRACKING_TIME,  # when it started struggling
                     f"{joint} cannot reach its set-point: {math.degrees(error[j]):.1f}° off with its actuator at its "
                     f"{simulation.force_limit[j]:g} N·m limit",
-                    modules=(joint.rpartition(".")[0],),
+                    modules=(naming.owner(joint),),
                     joints=(joint,),
                     data={"error_deg": math.degrees(float(error[j])), "torque": float(force[j])},
                 )

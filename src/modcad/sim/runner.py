@@ -21,10 +21,12 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from modcad import naming
 from modcad.behavior.interpreter import Interpreter
 from modcad.behavior.nodes import Named, Node
 from modcad.behavior.schedule import ActionRecord
-from modcad.configuration.configuration import Configuration, Connection
+from modcad.configuration.configuration import Configuration
+from modcad.configuration.connection import Connection
 from modcad.export.mjcf import MjcfMap, mjcf_element, qpos_of
 from modcad.sim.monitors import (
     FALL_ANGLE,
@@ -113,7 +115,7 @@ class Simulation:
         element, mapping = mjcf_element(config, self.props)
         self.bind(mujoco.MjModel.from_xml_string(ET.tostring(element, encoding="unicode")), mapping)
         self._collision_model: CollisionModel | None = None
-        self.joined = {frozenset((c.face_a.rpartition(".")[0], c.face_b.rpartition(".")[0])) for c in config.connections}
+        self.joined = {frozenset((naming.owner(c.face_a), naming.owner(c.face_b))) for c in config.connections}
         limits = np.array(
             [
                 [
@@ -141,7 +143,7 @@ class Simulation:
         welded = []
         for k, (connection, (_, name)) in enumerate(zip(config.connections, mapping.held_by, strict=True)):
             e = name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, name)
-            module, face = connection.face_a.rpartition(".")[::2]
+            module, face = naming.split(connection.face_a)
             welded.append((k, e, int(m.eq_obj1id[e]), np.asarray(config.module_type_of(module).face(face).normal, dtype=float)))
         self._welded = welded
         self._weld_index = np.array([w[0] for w in welded], dtype=int)
@@ -204,7 +206,7 @@ class Simulation:
         name = self.model.body(body).name
         if name in self.config.module_index:
             return name
-        module = name.rpartition(".")[0]
+        module = naming.owner(name)
         return module if module in self.config.module_index else ""
 
     def reset(self, state: Array | None = None) -> None:

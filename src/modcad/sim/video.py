@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from modcad import naming
 from modcad.errors import ModcadError
 
 if TYPE_CHECKING:
@@ -87,7 +88,7 @@ class VideoRecorder:
         for g, module in enumerate(self.simulation.geom_module):
             if not module or model.geom_rgba[g, 0] == model.geom_rgba[g, 1]:  # the ground, props, grey tyres
                 continue
-            base = np.array(colours[module.split(".")[0] if config.parts else config.name])
+            base = np.array(colours[naming.top(module) if config.parts else config.name])
             shade = 1.0 if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER else 0.75
             model.geom_rgba[g, :3] = base * shade
 

@@ -1,10 +1,12 @@
 """One studio session: the design being built, its pose, its behaviors, and their verdicts.
 
 Everything a browser tab does goes through a :class:`Session`, so it can be tested without a
-browser. A session reads designs from the standard library and from its workspace folder, and
-writes only into the workspace; a path that leads anywhere else is refused. A change that fails
-(a face already used, a file that does not load, a behavior with a syntax error) raises a
-:class:`~modcad.errors.ModcadError` and leaves the session as it was.
+browser: building, posing, behaviors, their checks, the pictures the page shows and the MuJoCo
+simulation it plays back. A session reads designs from the standard library and from its
+workspace folder, and writes only into the workspace; a path that leads anywhere else (the file
+named, or a part file it names) is refused. A change that fails (a face already used, a file that
+does not load, a behavior with a syntax error) raises a :class:`~modcad.errors.ModcadError` and
+leaves the session as it was.
 """
 
 from __future__ import annotations
@@ -17,11 +19,16 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from modcad import naming
+from modcad.behavior import language
 from modcad.behavior.schedule import Run, execute
 from modcad.configuration.configuration import Configuration, compose
+from modcad.configuration.design_file import parse_design
 from modcad.errors import ModcadError
-from modcad.library import library_names, library_path
-from modcad.loading import load, save
+from modcad.library import LIBRARY_DIR, library_names, library_path
+from modcad.loading import is_path_like, load, save
+from modcad.studio.pictures import Picture, design_preview, timeline_picture
+from modcad.studio.playback import Simulated, simulate_for_playback
 from modcad.verify import verify
 from modcad.verify.report import Report
 from modcad.verify.rest import Resting, come_to_rest
@@ -30,6 +37,23 @@ from modcad.verify.stability import Support
 Array = NDArray[np.float64]
 NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 OFFSETS = (0, 90, 180, 270)
+
+
+def size_text(modules: int, order: int) -> str:
+    """A design's size as the studio states it everywhere: ``1 module, order 0``, ``9 modules, order 2``."""
+    return f"{_count(modules, 'module')}, order {order}"
+
+
+def _headline(config: Configuration) -> str:
+    """A loaded design's name and size, ``module: 1 module, order 0``."""
+    return f"{config.name}: {size_text(config.module_count, config.order)}"
+
+
+def _count(number: int, noun: str) -> str:
+    return f"{number} {noun}" if number == 1 else f"{number} {noun}s"
+
+
+_PREVIEWS: dict[tuple[Path, int], Picture] = {}  # by file and modification time; shared, as pictures are read-only
 
 
 @dataclass(frozen=True)
@@ -45,11 +69,14 @@ class Draft:
     description: str = ""
     rest: str | None = None  # the face down on the ground (None: the root upright, or the first part's rest)
     offsets: tuple[tuple[str, float], ...] = ()  # connections inside parts joined at another turn
+    # A single module opened as it is: the studio holds it as part m1 (so its joints read m1.tilt and
+    # it can be renamed), but it is the module, of order 0, until something is attached to it.
+    lone_module: bool = False
 
     @classmethod
     def of(cls, config: Configuration) -> Draft:
         if config.is_module:
-            return cls(name=config.name, parts=(("m1", config),))
+            return cls(name=config.name, parts=(("m1", config),), lone_module=True)
         return cls(
             name=config.name,
             parts=tuple(config.parts),
@@ -136,12 +163,58 @@ class Session:
         return candidate
 
     def load_design(self, name: str) -> Configuration:
-        return load(self.path_of(name))
+        """A design of the library or the workspace; a workspace file with a part outside both is refused unread."""
+        path = self.path_of(name)
+        if path.parent == self.workspace:  # library designs name library designs
+            self._check_parts(name, path, {path})
+        return load(path)
+
+    def _check_parts(self, name: str, path: Path, seen: set[Path]) -> None:
+        """Refuse ``path`` (the file of design ``name``) if a part it names, or theirs, is a file outside the
+        library and the workspace. Parts are resolved as loading resolves them: a library name, or a path
+        relative to the file that names it; only files inside the workspace are read to follow them."""
+        try:
+            spec, _ = parse_design(path.read_text(encoding="utf-8"), str(path))
+        except (ModcadError, OSError, UnicodeDecodeError):
+            return  # a file that does not load: loading reports it, in its own words
+        for instance, reference in spec.parts.items():
+            if not is_path_like(reference):
+                continue  # a library name
+            target = (path.parent / reference).resolve()
+            if target.is_relative_to(LIBRARY_DIR.resolve()):
+                continue
+            if not target.is_relative_to(self.workspace):
+                where = "" if path == self.path_of(name) else f" (in {path.relative_to(self.workspace)})"
+                raise ModcadError(
+                    f"'{name}': part '{instance}'{where} is '{reference}', which leads outside the library and the "
+                    f"workspace; the studio reads only library designs and files in {self.workspace}"
+                )
+            if target.is_file() and target not in seen:  # a missing file or a cycle: loading reports it
+                seen.add(target)
+                self._check_parts(name, target, seen)
 
     def describe(self, name: str) -> str:
         """A line about a design for the library panel."""
         config = self.load_design(name)
-        return f"{config.name}: {config.module_count} modules, order {config.order}, {len(config.behaviors)} behaviors"
+        return f"{_headline(config)}, {_count(len(config.behaviors), 'behavior')}"
+
+    def preview_image(self, name: str) -> Picture:
+        """A small picture of a library or workspace design (kept while its file is unchanged)."""
+        config = self.load_design(name)  # refuses what the studio does not read, even if pictured before
+        path = self.path_of(name)
+        key = (path, path.stat().st_mtime_ns)
+        if key not in _PREVIEWS:
+            _PREVIEWS[key] = design_preview(config, title=_headline(config))
+        return _PREVIEWS[key]
+
+    @property
+    def order(self) -> int:
+        """The order of the design being built: 0 for a lone module, else its composition's."""
+        return 0 if self.draft.lone_module else self.design.order
+
+    def size_text(self) -> str:
+        """The size of the design being built, ``1 module, order 0``."""
+        return size_text(self.design.module_count, self.order)
 
     # --- building -----------------------------------------------------------
     def open(self, name: str) -> None:
@@ -173,6 +246,7 @@ class Session:
             parts=(*self.draft.parts, (instance, part)),
             connections=(*self.draft.connections, (face, f"{instance}.{inner}", float(offset))),
             rest=None if face == self.draft.rest else self.draft.rest,  # built onto: it no longer lies on that face
+            lone_module=False,
         )
         self._change(draft, self._pose_by_name())
         return instance
@@ -187,15 +261,14 @@ class Session:
             raise ModcadError(f"a part is already named '{new}'")
 
         def moved(path: str) -> str:
-            return f"{new}{path[len(old) :]}" if path == old or path.startswith(f"{old}.") else path
+            return naming.replace_prefix(path, old, new)
 
-        pattern = re.compile(rf"(?<![\w.]){re.escape(old)}(?=\.)")
         draft = replace(
             self.draft,
             parts=tuple((new if name == old else name, config) for name, config in self.draft.parts),
             connections=tuple((moved(a), moved(b), o) for a, b, o in self.draft.connections),
             state=tuple((moved(j), v) for j, v in self.draft.state),
-            behaviors=tuple((n, pattern.sub(new, text)) for n, text in self.draft.behaviors),
+            behaviors=tuple((n, language.rename_part(text, old, new)) for n, text in self.draft.behaviors),
             root=moved(self.draft.root) if self.draft.root else None,
             rest=moved(self.draft.rest) if self.draft.rest else None,
             offsets=tuple((moved(f), o) for f, o in self.draft.offsets),
@@ -285,6 +358,19 @@ class Session:
 
     def behavior_report(self, behavior: str) -> Report:
         return verify(self.design, behavior)
+
+    def timeline_image(self, behavior: str) -> Picture:
+        """The Gantt timeline of a behavior run from the pose."""
+        return timeline_picture(self.run(behavior), title=f"{self.design.name} · {behavior}")
+
+    def simulate(self, behavior: str) -> Simulated:
+        """Run a behavior in MuJoCo from the design's default state (seconds of work: a tab runs it in a thread).
+
+        The design is taken when called; changing the session meanwhile does not change the run.
+        """
+        design = self.design
+        design.behavior(behavior)  # an unknown behavior is refused before MuJoCo starts
+        return simulate_for_playback(design, behavior)
 
     # --- files --------------------------------------------------------------------------
     def save(self, name: str, *, overwrite: bool = False) -> Path:

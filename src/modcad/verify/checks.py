@@ -8,7 +8,8 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from modcad.behavior.nodes import Action, Named, Node, Parallel, Repeat, Series
+from modcad import naming
+from modcad.behavior.nodes import Action, Named, Node, Parallel, Repeat, Series, child_path
 from modcad.behavior.schedule import ActionRecord, Run
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import LoopClosure
@@ -25,9 +26,6 @@ GROUND_ERROR = 0.01  # m: a part this far below would lift the robot onto itself
 def _branches(node: Node, path: str) -> list[tuple[Parallel, str, list[tuple[str, Node]]]]:
     """Every parallel node with the paths of its children."""
     out: list[tuple[Parallel, str, list[tuple[str, Node]]]] = []
-
-    def child_path(parent: str, kind: str, index: int, child: Node) -> str:
-        return f"{parent}/{child.name}" if isinstance(child, Named) else f"{parent}/{kind}[{index}]"
 
     def walk(n: Node, p: str) -> None:
         if isinstance(n, Parallel):
@@ -63,7 +61,7 @@ def static_conflicts(node: Node, name: str) -> list[Finding]:
                         f"parallel branches {pa} and {pb} can both command {', '.join(shared)}; "
                         "give each joint to one branch, or run them in series",
                         joints=tuple(shared),
-                        modules=tuple(sorted({j.rpartition(".")[0] for j in shared})),
+                        modules=tuple(sorted({naming.owner(j) for j in shared})),
                         data={"branches": [pa, pb]},
                     )
                 )
@@ -92,7 +90,7 @@ def dynamic_conflicts(run: Run) -> list[Finding]:
                         t_start=overlap_start,
                         t_end=max(overlap_end, overlap_start),
                         joints=(joint,),
-                        modules=(joint.rpartition(".")[0],),
+                        modules=(naming.owner(joint),),
                         data={"actions": [a.path, b.path]},
                     )
                 )
@@ -112,7 +110,7 @@ def state_limits(config: Configuration, state: Array) -> list[Finding]:
                 f"{joint} is at {math.degrees(state[j]):.1f}°, outside its range "
                 f"[{math.degrees(limits[j, 0]):.0f}°, {math.degrees(limits[j, 1]):.0f}°]; set it inside the range",
                 joints=(joint,),
-                modules=(joint.rpartition(".")[0],),
+                modules=(naming.owner(joint),),
             )
         )
     return out
@@ -140,7 +138,7 @@ def behavior_limits(config: Configuration, run: Run) -> list[Finding]:
                     t_start=record.start,
                     t_end=record.end,
                     joints=(node.joint,),
-                    modules=(node.joint.rpartition(".")[0],),
+                    modules=(naming.owner(node.joint),),
                 )
             )
         if node.speed is not None and abs(node.speed) > speeds[j] + 1e-9:
@@ -153,7 +151,7 @@ def behavior_limits(config: Configuration, run: Run) -> list[Finding]:
                     t_start=record.start,
                     t_end=record.end,
                     joints=(node.joint,),
-                    modules=(node.joint.rpartition(".")[0],),
+                    modules=(naming.owner(node.joint),),
                 )
             )
     return out
@@ -177,7 +175,7 @@ def loop_findings(closures: tuple[LoopClosure, ...], times: Array | None = None)
                     "move together so the faces stay joined",
                     t_start=0.0 if times is None else float(times[start]),
                     t_end=0.0 if times is None else float(times[end]),
-                    modules=(connection.face_a.rpartition(".")[0], connection.face_b.rpartition(".")[0]),
+                    modules=(naming.owner(connection.face_a), naming.owner(connection.face_b)),
                     data={
                         "position_error_m": float(closure.position_error[worst]),
                         "angle_error_deg": math.degrees(float(closure.angle_error[worst])),

@@ -32,6 +32,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
+from modcad import naming
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.shapes import ShapeTable
 from modcad.modules.module_type import ModuleType
@@ -71,7 +72,7 @@ class CollisionModel:
         self.module_radius = np.array([radius_of[t] for t in config.module_types])
         self._paths: dict[tuple[int, int], tuple[list[int], int]] = {}
         self.joined = {
-            tuple(sorted((config.module_index[c.face_a.rpartition(".")[0]], config.module_index[c.face_b.rpartition(".")[0]])))
+            tuple(sorted((config.module_index[naming.owner(c.face_a)], config.module_index[naming.owner(c.face_b)])))
             for c in config.connections
         }
 

@@ -41,6 +41,7 @@ import networkx as nx
 import numpy as np
 from numpy.typing import NDArray
 
+from modcad import naming
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import Solution
 
@@ -201,7 +202,7 @@ class LoadModel:
             a = int(self.offset[e.parent] + e.parent_link)
             b = int(self.offset[e.child] + e.child_link)
             faces = (e.connection.face_a, e.connection.face_b)
-            child_face = next(f for f in faces if f.rpartition(".")[0] == config.modules[e.child])
+            child_face = next(f for f in faces if naming.owner(f) == config.modules[e.child])
             loops.append((a, b, face_index[child_face]))
             cuts.append(
                 Cut(
@@ -431,9 +432,9 @@ class LoadModel:
             "bending": min(t.spec.connector.bending_moment.value for t in config.module_types),
         }
         for joint in config.joint_index:
-            module = joint.rpartition(".")[0]
+            module = naming.owner(joint)
             module_type = config.module_type_of(module)
-            out[joint] = float(module_type.max_torques[module_type.joint_names.index(joint.rpartition(".")[2])])
+            out[joint] = float(module_type.max_torques[module_type.joint_names.index(naming.leaf(joint))])
         return out
 
 

@@ -1,4 +1,7 @@
-"""Debian's Chromium, headless, as the studio's tests and benchmarks drive it (never a downloaded browser)."""
+"""Debian's Chromium, headless, as the studio's browser tests and ``benchmarks/studio.py`` drive it (never a
+downloaded browser)."""
+
+from __future__ import annotations
 
 from pathlib import Path
 

@@ -1,0 +1,103 @@
+"""The *Build* panel: a design of the library or the workspace (its size and picture), *Open* it or
+*Attach* it at a face of the current design; undo and redo, rename a part, save to the workspace."""
+
+# viser declares its widgets' value setter apart from the getter, which mypy reads as read-only:
+# mypy: disable-error-code="misc"
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from modcad.studio.panels import NONE
+from modcad.studio.session import OFFSETS
+
+if TYPE_CHECKING:
+    from modcad.studio.app import Tab
+
+
+class BuildPanel:
+    def __init__(self, tab: Tab, start: str) -> None:
+        self.tab = tab
+        gui, s = tab.client.gui, tab.session
+        gui.add_markdown("**Library and workspace**")
+        self.designs = gui.add_dropdown("Design", s.designs(), initial_value=start if start in s.designs() else None)
+        self.design_info = gui.add_markdown("")
+        self.preview = gui.add_image(np.full((10, 10, 3), 255, dtype=np.uint8), label="Preview")
+        open_button = gui.add_button("Open")
+        gui.add_markdown("**Attach** a design at a face of this one")
+        self.face = gui.add_dropdown("This face", s.free_faces() or [NONE])
+        self.other_face = gui.add_dropdown("Its face", ["(choose a design)"])
+        self.offset = gui.add_dropdown("Offset", [f"{o}°" for o in OFFSETS], initial_value="0°")
+        attach_button = gui.add_button("Attach")
+        with gui.add_folder("Edit"):
+            undo_button = gui.add_button("Undo")
+            redo_button = gui.add_button("Redo")
+            self.part = gui.add_dropdown("Part", [name for name, _ in s.draft.parts])
+            self.new_name = gui.add_text("New name", "")
+            rename_button = gui.add_button("Rename part")
+        with gui.add_folder("File"):
+            self.file = gui.add_text("Save as", "my_design")
+            self.overwrite = gui.add_checkbox("Overwrite", False)
+            save_button = gui.add_button("Save to workspace")
+
+        self.designs.on_update(tab.guarded(self.describe_chosen))
+        open_button.on_click(tab.guarded(self.open))
+        attach_button.on_click(tab.guarded(self.attach))
+        self.face.on_update(lambda _: tab.choose_face(self.face.value))
+        undo_button.on_click(tab.guarded(self.undo))
+        redo_button.on_click(tab.guarded(self.redo))
+        rename_button.on_click(tab.guarded(self.rename))
+        save_button.on_click(tab.guarded(self.save))
+
+    def refill(self) -> None:
+        """The lists, after a change of design."""
+        s = self.tab.session
+        faces = s.free_faces()
+        self.face.options = faces or [NONE]
+        if self.tab.chosen_face in faces:
+            self.face.value = self.tab.chosen_face
+        self.part.options = [name for name, _ in s.draft.parts]
+        self.designs.options = s.designs()
+
+    def show_face(self, face: str) -> None:
+        """Show ``face`` (chosen in the 3D view) as this face."""
+        if face in self.face.options and self.face.value != face:
+            self.face.value = face
+
+    def describe_chosen(self) -> None:
+        """The chosen design's size, faces and picture."""
+        s, name = self.tab.session, self.designs.value
+        self.design_info.content = s.describe(name)
+        self.other_face.options = s.free_faces(name) or [NONE]
+        self.preview.image = s.preview_image(name)
+
+    def open(self) -> None:
+        self.tab.session.open(self.designs.value)
+        self.tab.chosen_face = None
+        self.tab.refresh()
+
+    def attach(self) -> None:
+        offset = float(self.offset.value.rstrip("°"))
+        part = self.tab.session.attach(self.face.value, self.designs.value, self.other_face.value, offset)
+        self.tab.chosen_face = None
+        self.tab.refresh()
+        self.tab.status(f"attached {self.designs.value} as part '{part}'")
+
+    def undo(self) -> None:
+        if self.tab.session.undo():
+            self.tab.refresh()
+
+    def redo(self) -> None:
+        if self.tab.session.redo():
+            self.tab.refresh()
+
+    def rename(self) -> None:
+        self.tab.session.rename_part(self.part.value, self.new_name.value.strip())
+        self.tab.refresh()
+
+    def save(self) -> None:
+        path = self.tab.session.save(self.file.value.strip(), overwrite=self.overwrite.value)
+        self.tab.refill()
+        self.tab.status(f"saved {path.name} in the workspace")
