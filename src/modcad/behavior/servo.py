@@ -31,9 +31,8 @@ class JointLimits:
 
     @staticmethod
     def of(config: Configuration) -> JointLimits:
-        limits = np.concatenate([t.joint_limits for t in config.module_types]) if config.module_types else np.zeros((0, 2))
-        speeds = np.concatenate([t.max_speeds for t in config.module_types]) if config.module_types else np.zeros(0)
-        return JointLimits(limits[:, 0].copy(), limits[:, 1].copy(), speeds)
+        tables = config.tables
+        return JointLimits(tables.joint_lower, tables.joint_upper, tables.max_speed)
 
 
 @dataclass(frozen=True)

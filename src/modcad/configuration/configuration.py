@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 
 from modcad import naming
 from modcad.configuration.connection import Connection, ConnectionLike, as_connection
+from modcad.configuration.tables import DesignTables
 from modcad.configuration.union_find import UnionFind
 from modcad.errors import (
     CompositionError,
@@ -291,6 +292,11 @@ class Configuration:
     def behavior(self, name: str) -> Named:
         """A behavior by name (own, or a part's as ``<instance>.<name>``)."""
         return self.behavior_catalog.get(name)
+
+    @cached_property
+    def tables(self) -> DesignTables:
+        """Joint limits, speeds and torques, link masses, connector limits: once per design."""
+        return DesignTables.of(self)
 
     # --- kinematics ----------------------------------------------------
     @cached_property

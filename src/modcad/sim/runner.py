@@ -116,16 +116,7 @@ class Simulation:
         self.bind(mujoco.MjModel.from_xml_string(ET.tostring(element, encoding="unicode")), mapping)
         self._collision_model: CollisionModel | None = None
         self.joined = {frozenset((naming.owner(c.face_a), naming.owner(c.face_b))) for c in config.connections}
-        limits = np.array(
-            [
-                [
-                    min(t.spec.connector.normal_force.value for t in config.module_types),
-                    min(t.spec.connector.shear_force.value for t in config.module_types),
-                    min(t.spec.connector.bending_moment.value for t in config.module_types),
-                ]
-            ]
-        )
-        self.connector_limits = np.repeat(limits, len(config.connections), axis=0)  # (connections, 3): pull, shear, bending
+        self.connector_limits = config.tables.connector_limits  # (connections, 3): pull, shear, bending
 
     def bind(self, model: mujoco.MjModel, mapping: MjcfMap) -> None:
         """Use ``model`` (built by :func:`~modcad.export.mjcf.mjcf_element` as ``mapping`` says, perhaps edited

@@ -281,7 +281,7 @@ class Session:
         if joint not in self.design.joint_index:
             raise ModcadError(f"no joint '{joint}'")
         j = self.design.joint_index[joint]
-        lower, upper = np.concatenate([t.joint_limits for t in self.design.module_types])[j]
+        lower, upper = self.design.tables.joint_limits[j]
         self.pose = self.pose.copy()
         self.pose[j] = float(np.clip(angle, lower, upper))
 

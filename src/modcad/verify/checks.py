@@ -99,7 +99,7 @@ def dynamic_conflicts(run: Run) -> list[Finding]:
 
 # --- limits --------------------------------------------------------------------
 def state_limits(config: Configuration, state: Array) -> list[Finding]:
-    limits = np.concatenate([t.joint_limits for t in config.module_types])
+    limits = config.tables.joint_limits
     out = []
     for j in np.flatnonzero((state < limits[:, 0] - 1e-9) | (state > limits[:, 1] + 1e-9)):
         joint = config.joints[j]
@@ -117,8 +117,7 @@ def state_limits(config: Configuration, state: Array) -> list[Finding]:
 
 
 def behavior_limits(config: Configuration, run: Run) -> list[Finding]:
-    limits = np.concatenate([t.joint_limits for t in config.module_types])
-    speeds = np.concatenate([t.max_speeds for t in config.module_types])
+    limits, speeds = config.tables.joint_limits, config.tables.max_speed
     out = []
     for record in run.records:
         node = record.node

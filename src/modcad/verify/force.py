@@ -234,12 +234,8 @@ class LoadModel:
 
     @cached_property
     def _mass(self) -> tuple[Array, Array]:
-        masses, coms = [], []
-        for module_type in self.config.module_types:
-            for link in module_type.spec.links:
-                masses.append(link.mass.value)
-                coms.append(link.centre_of_mass.value)
-        return np.array(masses), np.array(coms)
+        tables = self.config.tables
+        return tables.link_mass, tables.link_centre_of_mass
 
     def loads(
         self,
@@ -330,9 +326,9 @@ class LoadModel:
         moment_along = np.einsum("nci,nci->nc", moment_on_far, normal)
         bending = np.linalg.norm(moment_on_far - moment_along[..., None] * normal, axis=-1)
         torque = np.abs(moment_along)
-        limits = self._limits
+        limits = t["connector_limits"]  # (cuts, 3): pull, shear, bending (joint cuts: never read)
         connector_fraction = np.maximum.reduce(
-            [np.maximum(pull, 0.0) / limits["normal"], shear / limits["shear"], bending / limits["bending"]]
+            [np.maximum(pull, 0.0) / limits[:, 0], shear / limits[:, 1], bending / limits[:, 2]]
         )
         fraction = np.where(connector[None], connector_fraction, torque / t["torque_limit"][None])
         detail = np.where(
@@ -412,7 +408,8 @@ class LoadModel:
     @cached_property
     def _cut_arrays(self) -> dict[str, NDArray]:  # type: ignore[type-arg]
         cuts = self.cuts
-        limits = self._limits
+        tables = self.config.tables
+        connection_of = {str(c): k for k, c in enumerate(self.config.connections)}
         return {
             "first": np.array([c.first for c in cuts], dtype=int),
             "last": np.array([c.last for c in cuts], dtype=int),
@@ -420,22 +417,14 @@ class LoadModel:
             "face": np.array([c.face if c.face is not None else 0 for c in cuts], dtype=int),
             "link": np.array([c.link for c in cuts], dtype=int),
             "axis": np.array([c.axis if c.axis is not None else (0.0, 0.0, 1.0) for c in cuts], dtype=float),
-            "torque_limit": np.array([limits[c.joint] if c.joint else np.inf for c in cuts], dtype=float),
+            "torque_limit": np.array(
+                [tables.max_torque[self.config.joint_index[c.joint]] if c.joint else np.inf for c in cuts], dtype=float
+            ),
+            "connector_limits": np.array(
+                [tables.connector_limits[connection_of[c.name]] if c.kind == "connector" else (np.inf,) * 3 for c in cuts],
+                dtype=float,
+            ).reshape(-1, 3),
         }
-
-    @cached_property
-    def _limits(self) -> dict[str, float]:
-        config = self.config
-        out = {
-            "normal": min(t.spec.connector.normal_force.value for t in config.module_types),
-            "shear": min(t.spec.connector.shear_force.value for t in config.module_types),
-            "bending": min(t.spec.connector.bending_moment.value for t in config.module_types),
-        }
-        for joint in config.joint_index:
-            module = naming.owner(joint)
-            module_type = config.module_type_of(module)
-            out[joint] = float(module_type.max_torques[module_type.joint_names.index(naming.leaf(joint))])
-        return out
 
 
 def ground_support(
