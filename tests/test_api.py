@@ -33,6 +33,7 @@ def test_execute_samples_a_run_and_lists_its_events() -> None:
     assert modcad.execute(car, car.behavior("drive")).duration == run.duration  # a node works too
 
 
+@pytest.mark.slow
 def test_verify_gives_a_report_with_json() -> None:
     centaur = modcad.load("centaur")
     report = modcad.verify(centaur, "pick_and_carry", dt=0.02)

@@ -44,6 +44,7 @@ def test_an_edited_part_file_is_read_again_by_the_design_that_uses_it(tmp_path: 
     assert loading.load(tmp_path / "top.yaml").module_count == 4
 
 
+@pytest.mark.slow
 def test_parts_nested_past_the_bound_are_one_message(tmp_path: Path) -> None:
     (tmp_path / "p0.yaml").write_text(ONE_MODULE.format(name="p0"))
     for i in range(1, loading.MAX_PART_DEPTH + 2):
@@ -54,6 +55,7 @@ def test_parts_nested_past_the_bound_are_one_message(tmp_path: Path) -> None:
         _refused(_cli(command, str(deepest)), f"its parts nest more than {loading.MAX_PART_DEPTH} files deep")
 
 
+@pytest.mark.slow
 def test_yaml_nested_thousands_deep_is_one_message(tmp_path: Path) -> None:
     design = tmp_path / "deep.yaml"
     design.write_text(ONE_MODULE.format(name="deep") + "state: " + "[" * 5000 + "]" * 5000 + "\n")
@@ -64,6 +66,7 @@ def test_yaml_nested_thousands_deep_is_one_message(tmp_path: Path) -> None:
         loading.load(shallow)
 
 
+@pytest.mark.slow
 def test_behaviors_nested_thousands_deep_are_one_message(tmp_path: Path) -> None:
     design = tmp_path / "deep.yaml"
     design.write_text(ONE_MODULE.format(name="deep") + "behaviors:\n  deep: " + "series(" * 3000 + "wait(1s)" + ")" * 3000 + "\n")
@@ -84,6 +87,7 @@ def test_names_using_names_past_the_bound_are_one_message() -> None:
         modcad.load("module").with_behaviors(chain).behavior("b0")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("behavior", "words"),
     [

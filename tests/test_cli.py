@@ -12,6 +12,7 @@ import pytest
 from modcad.loading import load as load_design
 
 
+# Each call starts the command afresh (about a second): a quick few run in test-fast, the rest are marked slow.
 def modcad(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "modcad", *args], capture_output=True, text=True, cwd=cwd, timeout=120)
 
@@ -26,11 +27,13 @@ def test_library_json() -> None:
     assert rows["module"]["joints"] == 4
 
 
+@pytest.mark.slow
 def test_library_table() -> None:
     result = modcad("library")
     assert result.returncode == 0 and "walkbot" in result.stdout and "order" in result.stdout
 
 
+@pytest.mark.slow
 def test_show_json_and_text() -> None:
     result = modcad("show", "walkbot", "--json")
     assert result.returncode == 0, result.stderr
@@ -41,6 +44,7 @@ def test_show_json_and_text() -> None:
     assert "column: chain3" in text and "fl: module" in text and "7 modules" in text
 
 
+@pytest.mark.slow
 def test_export_yaml_round_trips(tmp_path: Path) -> None:
     out = tmp_path / "car.yaml"
     assert modcad("export", "car", "--format", "yaml", "-o", str(out)).returncode == 0
@@ -49,6 +53,7 @@ def test_export_yaml_round_trips(tmp_path: Path) -> None:
     assert data["parts"]["column"] == "chain3" and data["connections"][0] == ["column.m3.left", "fl.right", 0.0]
 
 
+@pytest.mark.slow
 def test_export_urdf(tmp_path: Path) -> None:
     out = tmp_path / "walkbot.urdf"
     result = modcad("export", "walkbot", "--format", "urdf", "-o", str(out))
@@ -56,6 +61,7 @@ def test_export_urdf(tmp_path: Path) -> None:
     assert '<link name="a.palm.m2">' in out.read_text()
 
 
+@pytest.mark.slow
 def test_schema() -> None:
     result = modcad("schema")
     assert result.returncode == 0 and json.loads(result.stdout)["title"] == "modcad design file"
@@ -72,10 +78,14 @@ def test_render(tmp_path: Path) -> None:
     ("args", "message"),
     [
         (("show", "carr"), "unknown design 'carr': not a library design and not a file; library designs are backhoe"),
-        (("show", "missing.yaml"), "design file 'missing.yaml' does not exist"),
-        (("export", "car", "--format", "step"), "'step' is not one of"),
-        (("render", "car", "-o", "car.txt"), "choose an image file ending in .png"),
-        (("export", "car", "--format", "yaml", "-o", "no/such/dir/car.yaml"), "cannot write 'no/such/dir/car.yaml'"),
+        pytest.param(("show", "missing.yaml"), "design file 'missing.yaml' does not exist", marks=pytest.mark.slow),
+        pytest.param(("export", "car", "--format", "step"), "'step' is not one of", marks=pytest.mark.slow),
+        pytest.param(("render", "car", "-o", "car.txt"), "choose an image file ending in .png", marks=pytest.mark.slow),
+        pytest.param(
+            ("export", "car", "--format", "yaml", "-o", "no/such/dir/car.yaml"),
+            "cannot write 'no/such/dir/car.yaml'",
+            marks=pytest.mark.slow,
+        ),
     ],
 )
 def test_bad_input_gives_one_message_and_exit_2(args: tuple[str, ...], message: str, tmp_path: Path) -> None:
@@ -86,6 +96,7 @@ def test_bad_input_gives_one_message_and_exit_2(args: tuple[str, ...], message: 
     assert list(tmp_path.iterdir()) == []  # nothing written
 
 
+@pytest.mark.slow
 def test_a_broken_design_file(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text("modcad: 1\nname: bad\nparts:\n  a: module\n  b: module\nconnections:\n- [a.front, b.back, 45]\n")
@@ -103,11 +114,13 @@ def test_run_json_lists_events_and_the_final_state() -> None:
     assert data["final_state"]["column.m2.left"] < -7
 
 
+@pytest.mark.slow
 def test_run_text() -> None:
     result = modcad("run", "walkbot", "-b", "stride")
     assert result.returncode == 0 and "reached" in result.stdout and "final state" in result.stdout
 
 
+@pytest.mark.slow
 def test_plot(tmp_path: Path) -> None:
     out = tmp_path / "walk.png"
     result = modcad("plot", "walkbot", "--behavior", "walk", "-o", str(out))
@@ -115,6 +128,7 @@ def test_plot(tmp_path: Path) -> None:
     assert out.read_bytes()[:4] == b"\x89PNG"
 
 
+@pytest.mark.slow
 def test_show_lists_own_and_inherited_behaviors() -> None:
     facts = json.loads(modcad("show", "backhoe", "--json").stdout)
     assert set(facts["own_behaviors"]) == {"drive", "turn", "scan", "square", "patrol", "corner_scan"}
@@ -126,8 +140,10 @@ def test_show_lists_own_and_inherited_behaviors() -> None:
     ("args", "message"),
     [
         (("run", "car", "--behavior", "fly"), "'car' has no behavior 'fly'; its behaviors are drive, square, turn_left"),
-        (("plot", "car", "-b", "drive", "-o", "x.txt"), "choose an image file ending in .png"),
-        (("run", "car"), "Missing option '--behavior'"),
+        pytest.param(
+            ("plot", "car", "-b", "drive", "-o", "x.txt"), "choose an image file ending in .png", marks=pytest.mark.slow
+        ),
+        pytest.param(("run", "car"), "Missing option '--behavior'", marks=pytest.mark.slow),
     ],
 )
 def test_bad_behavior_input(args: tuple[str, ...], message: str, tmp_path: Path) -> None:
@@ -136,6 +152,7 @@ def test_bad_behavior_input(args: tuple[str, ...], message: str, tmp_path: Path)
     assert "Traceback" not in result.stderr
 
 
+@pytest.mark.slow
 def test_a_bad_behavior_in_a_design_file_names_file_line_and_column(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text("modcad: 1\nname: bad\nparts:\n  c: car\nbehaviors:\n  go: series(c.drive, c.fly)\n")
@@ -145,6 +162,7 @@ def test_a_bad_behavior_in_a_design_file_names_file_line_and_column(tmp_path: Pa
     assert f"{bad}:6:23: behaviors.go: unknown behavior 'c.fly'; behaviors are c.column.drive" in message, message
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "args",
     [
@@ -159,6 +177,7 @@ def test_an_output_that_cannot_be_written(args: tuple[str, ...], tmp_path: Path)
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_show_lists_own_and_direct_parts_behaviors_and_the_rest_with_all(tmp_path: Path) -> None:
     """A car and a chain3 (10 modules): 1 own + 4 of the car + 3 of the chain are shown; the 53 of the
     modules and the car's column inside them only with --all."""

@@ -13,7 +13,21 @@ from modcad.library import library_names
 from tests.behavior.helpers import behavior
 
 DT = 0.001
-CASES = [(name, b) for name in library_names() for b in loading.load(name).behaviors]
+# The long behaviors of the big designs (about a second each) run with the slow tests; the rest stay quick.
+SLOW = {
+    ("backhoe", "corner_scan"),
+    ("backhoe", "patrol"),
+    ("backhoe", "square"),
+    ("car", "square"),
+    ("centaur", "pick_and_carry"),
+    ("centaur", "walk"),
+    ("walkbot", "walk"),
+}
+CASES = [
+    pytest.param(name, b, marks=[pytest.mark.slow] if (name, b) in SLOW else [])
+    for name in library_names()
+    for b in loading.load(name).behaviors
+]
 
 
 @pytest.mark.parametrize(("design", "name"), CASES)

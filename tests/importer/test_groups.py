@@ -166,6 +166,7 @@ def test_bad_placements(tmp_path: Path) -> None:
         assert str(path) in str(info.value) and message in str(info.value), str(info.value)
 
 
+@pytest.mark.slow
 def test_cli_bad_placement_exits_2_without_traceback(tmp_path: Path) -> None:
     path = _missing_position(tmp_path / "in")
     (tmp_path / "out").mkdir()

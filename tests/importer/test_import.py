@@ -165,6 +165,7 @@ def modcad(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "modcad", *args], capture_output=True, text=True, cwd=cwd, timeout=300)
 
 
+@pytest.mark.slow
 def test_cli_import_writes_an_ordinary_design_file(tmp_path: Path) -> None:
     result = modcad("import", str(DATA / "snake" / "snake.control"), "-o", "snake.yaml", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
@@ -176,6 +177,7 @@ def test_cli_import_writes_an_ordinary_design_file(tmp_path: Path) -> None:
     assert direct.returncode in (0, 1) and '"design": "pumaArm"' in direct.stdout
 
 
+@pytest.mark.slow
 def test_cli_import_failure_writes_nothing(tmp_path: Path) -> None:
     result = modcad("import", str(DATA / "walkbot" / "walkbot.struct"), "-o", "walkbot.yaml", cwd=tmp_path)
     assert result.returncode == 2 and "vleg.conf' is missing" in " ".join(result.stderr.split())

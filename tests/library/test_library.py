@@ -97,6 +97,7 @@ def test_only_the_walkbot_body_closes_loops() -> None:
         assert all(c.agrees()[0] for c in config.kinematics.loop_closures(np.atleast_2d(config.default_state)))
 
 
+@pytest.mark.slow
 def test_renders_every_design(tmp_path) -> None:  # noqa: ANN001
     from modcad.render import render_design
 

@@ -91,6 +91,7 @@ def test_every_library_design_stands(name: str) -> None:
     assert result.events == () and result.travelled < 0.005
 
 
+@pytest.mark.slow
 def test_the_walkbot_walks_forward() -> None:
     """Four strides of 5 cm over its feet (examples/crawl_gait.py): 0.2 m, straight on."""
     result = simulate(loading.load("walkbot"), "walk")
@@ -98,6 +99,7 @@ def test_the_walkbot_walks_forward() -> None:
     assert result.events == ()
 
 
+@pytest.mark.slow
 def test_the_centaur_walks_with_its_body_s_walk() -> None:
     """The 29-module centaur, its hooks stowed over its back, walks its body's crawl: at least 0.15 m,
     nothing breaks, it does not fall."""
@@ -106,6 +108,7 @@ def test_the_centaur_walks_with_its_body_s_walk() -> None:
     assert result.events == ()
 
 
+@pytest.mark.slow
 def test_the_backhoe_patrols() -> None:
     """Its cars drive a square while the arm sweeps."""
     result = simulate(loading.load("backhoe"), "patrol")
@@ -113,6 +116,7 @@ def test_the_backhoe_patrols() -> None:
     assert [e for e in result.events if e.kind in ("disconnection", "fall")] == []
 
 
+@pytest.mark.slow
 def test_the_centaur_picks_up_a_box_and_carries_it() -> None:
     """The box stands on a stand at the centaur's right side, between its hooks. The centaur grips it,
     swings it up over its back and walks: the box ends at least 0.15 m further on, high over the body
@@ -126,6 +130,7 @@ def test_the_centaur_picks_up_a_box_and_carries_it() -> None:
     assert result.events == ()
 
 
+@pytest.mark.slow
 def test_the_colliding_gait_collides_in_physics_as_verify_says() -> None:
     design = loading.load(ROOT / "examples" / "walkbot_colliding_gait.yaml")
     checked = verify(design, "bad_walk").by_check("collision")
@@ -137,6 +142,7 @@ def test_the_colliding_gait_collides_in_physics_as_verify_says() -> None:
         assert finding.t_start - 0.2 <= event.time <= finding.t_end
 
 
+@pytest.mark.slow
 def test_sliding_neighbours_are_not_a_collision() -> None:
     """The walkbot's left and right legs are built side by side, wheel to wheel; as they swing in their
     own planes they slide along each other (and press a little where a loaded servo sags), but the
@@ -151,6 +157,7 @@ def test_displacement_is_measured_in_the_roots_frame() -> None:
     assert result.displacement[1] > 0.05 and math.isclose(result.heading_change, 0.0, abs_tol=0.05)
 
 
+@pytest.mark.slow
 def test_cli_simulate_with_a_scene() -> None:
     import json
     import subprocess
@@ -175,13 +182,18 @@ def test_cli_simulate_with_a_scene() -> None:
             "props:\n  - {name: box, size: [0.1, 0.1], position: [0, 0, 0], mass: 1}\n",
             "'size' must be three numbers in metres [x, y, z]",
         ),
-        (
+        pytest.param(
             "props:\n  - {name: box, size: [0.1, 0.1, 0.1], position: [0, 0, 0]}\n",
             "give either 'fixed: true' or a 'mass' in kg, not neither",
+            marks=pytest.mark.slow,
         ),
-        ("props:\n  - {name: box, size: [0.1, 0.1, 0.1], position: [0, 0, 0], mass: 1, colour: red}\n", "unknown key(s) colour"),
-        ("props: 3\n", "expected a mapping with one key 'props'"),
-        ("props: [\n", "not valid YAML"),
+        pytest.param(
+            "props:\n  - {name: box, size: [0.1, 0.1, 0.1], position: [0, 0, 0], mass: 1, colour: red}\n",
+            "unknown key(s) colour",
+            marks=pytest.mark.slow,
+        ),
+        pytest.param("props: 3\n", "expected a mapping with one key 'props'", marks=pytest.mark.slow),
+        pytest.param("props: [\n", "not valid YAML", marks=pytest.mark.slow),
     ],
 )
 def test_a_broken_scene_gets_one_message_and_exit_2(tmp_path: Path, text: str, message: str) -> None:

@@ -64,6 +64,7 @@ def test_the_flipped_walkbot_falls() -> None:
     assert not result.report.valid
 
 
+@pytest.mark.slow
 def test_cli_simulate() -> None:
     import json
     import subprocess
@@ -85,6 +86,7 @@ def test_cli_simulate() -> None:
     assert bad.returncode == 2 and "--duration must be" in bad.stderr and "Traceback" not in bad.stderr
 
 
+@pytest.mark.slow
 def test_a_video_is_filmed(tmp_path: Path) -> None:
     from PIL import Image
 

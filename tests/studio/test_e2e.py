@@ -17,6 +17,8 @@ import pytest
 
 from tests.studio.browser import CHROMIUM, CHROMIUM_ARGS
 
+pytestmark = pytest.mark.slow  # a real browser: about 3 minutes in all
+
 ROOT = Path(__file__).parents[2]
 SHOTS = ROOT / "test-output" / "studio"
 

@@ -141,6 +141,7 @@ def test_building_onto_the_face_a_design_lies_on_stands_it_on_its_root(session: 
     assert session.design.rest == "palm.m2.right"
 
 
+@pytest.mark.slow
 def test_cli_studio_refuses_bad_options(tmp_path: Path) -> None:
     bad = subprocess.run(
         [sys.executable, "-m", "modcad", "studio", "--port", "0", "--workspace", str(tmp_path)],

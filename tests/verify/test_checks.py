@@ -84,6 +84,7 @@ def modcad(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "modcad", *args], capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.slow
 def test_cli_exit_codes() -> None:
     ok = modcad("verify", "car", "--json")
     assert ok.returncode == 0 and json.loads(ok.stdout)["valid"] is True
@@ -104,11 +105,17 @@ def test_cli_exit_codes() -> None:
     ("args", "message"),
     [
         (("verify", "nothing"), "unknown design 'nothing'"),
-        (("verify", "car", "--behavior", "fly"), "'car' has no behavior 'fly'"),
-        (("verify", "car", "--behavior", "drive", "--dt", "0"), "--dt must be a time step in seconds"),
-        (("verify", "car", "--dt", "fast"), "Invalid value for '--dt'"),
-        (("verify", "car", "--behavior", "drive", "--all-behaviors"), "give --behavior NAME or --all-behaviors"),
-        (("verify", "car", "--t-max", "-1"), "--t-max must be a time in seconds"),
+        pytest.param(("verify", "car", "--behavior", "fly"), "'car' has no behavior 'fly'", marks=pytest.mark.slow),
+        pytest.param(
+            ("verify", "car", "--behavior", "drive", "--dt", "0"), "--dt must be a time step in seconds", marks=pytest.mark.slow
+        ),
+        pytest.param(("verify", "car", "--dt", "fast"), "Invalid value for '--dt'", marks=pytest.mark.slow),
+        pytest.param(
+            ("verify", "car", "--behavior", "drive", "--all-behaviors"),
+            "give --behavior NAME or --all-behaviors",
+            marks=pytest.mark.slow,
+        ),
+        pytest.param(("verify", "car", "--t-max", "-1"), "--t-max must be a time in seconds", marks=pytest.mark.slow),
     ],
 )
 def test_cli_bad_input(args: tuple[str, ...], message: str) -> None:
@@ -117,6 +124,7 @@ def test_cli_bad_input(args: tuple[str, ...], message: str) -> None:
     assert message in " ".join(result.stderr.split()) and "Traceback" not in result.stderr
 
 
+@pytest.mark.slow
 def test_the_papers_demonstrations() -> None:
     flipped = verify(loading.load(EXAMPLES / "walkbot_flipped_legs.yaml"))
     (unstable,) = flipped.by_check("stability")

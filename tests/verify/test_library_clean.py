@@ -8,8 +8,29 @@ import modcad.loading as loading
 from modcad.library import library_names
 from modcad.verify import verify
 
+# The long behaviors of the big designs take seconds each, a lone module's rolling on its wheels most of a
+# second: these run with the slow tests; the rest (module forward among them) stay quick.
+SLOW = {
+    ("backhoe", "corner_scan"),
+    ("backhoe", "drive"),
+    ("backhoe", "patrol"),
+    ("backhoe", "square"),
+    ("car", "square"),
+    ("centaur", "pick_and_carry"),
+    ("centaur", "pick_up"),
+    ("centaur", "put_down"),
+    ("centaur", "reach"),
+    ("centaur", "walk"),
+    ("module", "backward"),
+    ("module", "drive"),
+    ("module", "turn_left"),
+    ("module", "turn_right"),
+    ("walkbot", "walk"),
+}
 CASES = [(name, None) for name in library_names()] + [
-    (name, behavior) for name in library_names() for behavior in loading.load(name).behaviors
+    pytest.param(name, behavior, marks=[pytest.mark.slow] if (name, behavior) in SLOW else [])
+    for name in library_names()
+    for behavior in loading.load(name).behaviors
 ]
 
 

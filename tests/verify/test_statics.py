@@ -107,6 +107,7 @@ def test_two_module_cantilever_loads(pair: Configuration) -> None:
     assert not report.valid and report.by_check("stability")  # with nothing under b, the pair tips forward
 
 
+@pytest.mark.slow
 def test_a_long_cantilever_is_overloaded(module: Configuration) -> None:
     from pathlib import Path
 
