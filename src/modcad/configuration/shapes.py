@@ -1,8 +1,10 @@
 """Collision shapes of a configuration as flat arrays, and their lowest points.
 
-Shapes come from the module types (cylinders about an axis, boxes), each on
-one link of one module. Gathering them into arrays once lets placement,
-rendering and the checks work on every shape of every state at once.
+Shapes come from the module types, each of a kind that owns its geometry
+(:mod:`modcad.modules.shape_kinds`), each on one link of one module. Gathering
+them into arrays once lets placement, rendering and the checks work on every
+shape of every state at once; whatever depends on the kind is asked of the
+kind, a group of rows at a time.
 """
 
 from __future__ import annotations
@@ -12,36 +14,27 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from modcad.modules.module_type import ModuleType, ShapeSpec
+from modcad.modules.module_type import ModuleType
+from modcad.modules.shape_kinds import KINDS, ShapeKind, ShapeSpec, by_kind
 
-_AXES = {"x": 0, "y": 1, "z": 2}
-
-
-def _label(link: str, shape: ShapeSpec) -> str:
-    """A short name for a shape: the link it is on, and 'plate' for a box off the body's centre."""
-    name = link.replace("_", " ")
-    if shape.kind == "box" and link == "body":
-        return "back plate"
-    return name if shape.kind == "cylinder" or "plate" in name else f"{name} box"
+Array = NDArray[np.float64]
 
 
 def _invariant_carrier(module_type: ModuleType, link_index: int, shape: ShapeSpec) -> tuple[int, tuple[float, ...]]:
     """The link that can carry ``shape`` unchanged, and the shape's centre in that link's frame.
 
-    A cylinder whose axis is its link's joint axis, centred on that axis (a
-    wheel), looks the same at every angle of the joint: it can ride on the
-    parent link instead, which spares computing the joint's rotation. Applied
-    up the tree while it holds.
+    A shape that looks the same turned about its link's joint axis, centred on that axis (a wheel
+    about its axle), looks the same at every angle of the joint: it can ride on the parent link
+    instead, which spares computing the joint's rotation. Applied up the tree while it holds.
     """
     centre = np.asarray(shape.centre, dtype=float)
-    while link_index > 0 and shape.kind == "cylinder":
+    size, frame = np.asarray(shape.size()), shape.frame()
+    while link_index > 0:
         link = module_type.spec.links[link_index]
-        axis = np.zeros(3)
-        axis[_AXES[shape.axis or "x"]] = 1.0
         if (
             link.axis is None
-            or abs(abs(np.dot(axis, link.axis)) - 1.0) > 1e-12
             or np.linalg.norm(np.cross(centre, link.axis)) > 1e-12
+            or not type(shape).symmetric_about(size, frame.T @ np.asarray(link.axis))
         ):
             break
         centre = centre + np.asarray(link.origin)
@@ -51,22 +44,22 @@ def _invariant_carrier(module_type: ModuleType, link_index: int, shape: ShapeSpe
 
 @dataclass(frozen=True)
 class ShapeTable:
-    """One row a shape: which module and link carries it, and its dimensions.
+    """One row a shape: which module and link carries it, its kind, centre, frame and size.
 
-    ``kind`` is 0 for a cylinder (``axis`` index, ``radius``, ``half_length``)
-    and 1 for a box (``half_extents``). Positions are in the link frame.
+    ``kind`` is the kind's code (an index into :data:`~modcad.modules.shape_kinds.KINDS`);
+    ``frame`` holds the shape's axes in its link's frame and ``size`` the kind's three numbers.
+    Positions are in the frame of the carrying link ``link``.
     """
 
     module: NDArray[np.int64]
     link: NDArray[np.int64]
     kind: NDArray[np.int64]
-    centre: NDArray[np.float64]
-    axis: NDArray[np.int64]
-    radius: NDArray[np.float64]
-    half_length: NDArray[np.float64]
-    half_extents: NDArray[np.float64]
+    centre: Array
+    frame: Array  # (S, 3, 3)
+    size: Array  # (S, 3)
     per_module: int | None = None  # shapes per module when every module has the same type (rows module-major)
     labels: tuple[str, ...] = ()  # what each shape is, for messages: "front plate"
+    looks: tuple[str, ...] = ()  # how each is drawn: "part", "shade" or "rubber"
     owner_link: NDArray[np.int64] | None = None  # the link a shape belongs to (``link`` may be an ancestor)
 
     @property
@@ -75,52 +68,79 @@ class ShapeTable:
 
     @staticmethod
     def build(module_types: tuple[ModuleType, ...]) -> ShapeTable:
-        rows: list[tuple[int, int, int, tuple[float, ...], int, float, float, tuple[float, ...]]] = []
-        labels: list[str] = []
-        owners: list[int] = []
-        for m, module_type in enumerate(module_types):
-            for li, link in enumerate(module_type.spec.links):
-                for shape in link.shapes:
-                    labels.append(_label(link.name, shape))
-                    owners.append(li)
-                    carrier, centre = _invariant_carrier(module_type, li, shape)
-                    if shape.kind == "cylinder":
-                        rows.append(
-                            (
-                                m,
-                                carrier,
-                                0,
-                                centre,
-                                _AXES[shape.axis or "x"],
-                                shape.radius or 0.0,
-                                shape.half_length or 0.0,
-                                (0.0, 0.0, 0.0),
-                            )
-                        )
-                    else:
-                        rows.append((m, carrier, 1, centre, 0, 0.0, 0.0, shape.half_extents or (0.0, 0.0, 0.0)))
-        columns = list(zip(*rows)) if rows else [()] * 8
-        uniform = len(set(module_types)) == 1 and rows
+        per_type = {t: _rows_of(t) for t in dict.fromkeys(module_types)}
+        rows = [(m, row) for m, t in enumerate(module_types) for row in per_type[t]]
+        uniform = len(per_type) == 1 and rows
         return ShapeTable(
             per_module=len(rows) // len(module_types) if uniform else None,
-            labels=tuple(labels),
-            owner_link=np.array(owners, dtype=np.int64),
-            module=np.array(columns[0], dtype=np.int64),
-            link=np.array(columns[1], dtype=np.int64),
-            kind=np.array(columns[2], dtype=np.int64),
-            centre=np.array(columns[3], dtype=float).reshape(-1, 3),
-            axis=np.array(columns[4], dtype=np.int64),
-            radius=np.array(columns[5], dtype=float),
-            half_length=np.array(columns[6], dtype=float),
-            half_extents=np.array(columns[7], dtype=float).reshape(-1, 3),
+            labels=tuple(row[5] for _, row in rows),
+            looks=tuple(row[6] for _, row in rows),
+            owner_link=np.array([row[7] for _, row in rows], dtype=np.int64),
+            module=np.array([m for m, _ in rows], dtype=np.int64),
+            link=np.array([row[0] for _, row in rows], dtype=np.int64),
+            kind=np.array([row[1] for _, row in rows], dtype=np.int64),
+            centre=np.array([row[2] for _, row in rows], dtype=float).reshape(-1, 3),
+            frame=np.array([row[3] for _, row in rows], dtype=float).reshape(-1, 3, 3),
+            size=np.array([row[4] for _, row in rows], dtype=float).reshape(-1, 3),
         )
 
-    def world_frames(self, link_poses: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Centres ``(N, S, 3)`` and rotations ``(N, S, 3, 3)`` of every shape in the world."""
-        poses = link_poses[:, self.module, self.link]
-        rotations = poses[..., :3, :3]
-        centres = np.einsum("nsij,sj->nsi", rotations, self.centre) + poses[..., :3, 3]
-        return centres, rotations
+    def kinds(self, rows: NDArray[np.int64] | None = None) -> list[tuple[ShapeKind, NDArray[np.int64]]]:
+        """Each kind among ``rows`` (default all) with the positions in ``rows`` that have it."""
+        return list(by_kind(self.kind if rows is None else self.kind[rows]))
+
+    def bounding_radius(self) -> Array:
+        """How far any point of each shape is from its centre, (S,)."""
+        out = np.empty(self.count)
+        for kind, at in self.kinds():
+            out[at] = kind.bounding_radius(self.size[at])
+        return out
+
+    def reach(self, rows: NDArray[np.int64], direction: Array) -> Array:
+        """How far each shape of ``rows`` reaches from its centre along ``direction`` (…, R, 3),
+        given in each shape's own frame."""
+        out = np.empty(direction.shape[:-1])
+        for kind, at in self.kinds(rows):
+            out[..., at] = kind.reach(direction[..., at, :], self.size[rows[at]])
+        return out
+
+    def ground_points(self, rotations: Array, centres: Array, rows: NDArray[np.int64]) -> tuple[Array, NDArray[np.int64]]:
+        """Candidate ground contact points (N, C, 3) of the shapes ``rows`` posed at world rotations
+        (N, R, 3, 3) and centres (N, R, 3), and the shape row of each point."""
+        n = centres.shape[0]
+        points, owners = [], []
+        for kind, at in self.kinds(rows):
+            found = kind.ground_points(rotations[:, at], centres[:, at], self.size[rows[at]])
+            points.append(found.reshape(n, -1, 3))
+            owners.append(np.repeat(rows[at], found.shape[2]))
+        if not points:
+            return np.zeros((n, 0, 3)), np.zeros(0, dtype=np.int64)
+        return np.concatenate(points, axis=1), np.concatenate(owners)
+
+    def rolling_radius(self, rows: NDArray[np.int64], rotations: Array, direction: Array) -> Array:
+        """The radius each shape of ``rows`` (world rotations (R, 3, 3)) rolls with about a line through
+        its centre along ``direction``; 0 where it cannot roll."""
+        out = np.zeros(len(rows))
+        for kind, at in self.kinds(rows):
+            out[at] = kind.rolling_radius(rotations[at], self.size[rows[at]], direction)
+        return out
+
+    def outline(self, row: int) -> tuple[Array, float]:
+        """Points of one shape in its carrying link's frame, and the slack no point of it goes beyond
+        (see :meth:`~modcad.modules.shape_kinds.Cylinder.outline`)."""
+        points, slack = KINDS[int(self.kind[row])].outline(self.size[row])
+        return self.centre[row] + points @ self.frame[row].T, slack
+
+    def world_frames(self, link_poses: Array, rows: NDArray[np.int64] | None = None) -> tuple[Array, Array]:
+        """Centres ``(N, S, 3)`` and rotations ``(N, S, 3, 3)`` (the shapes' axes) of every shape in the
+        world, or of the shapes ``rows``."""
+        if rows is None:
+            module, link, centre, frame = self.module, self.link, self.centre, self.frame
+        else:
+            module, link, centre, frame = self.module[rows], self.link[rows], self.centre[rows], self.frame[rows]
+        poses = link_poses[:, module, link]
+        links = poses[..., :3, :3]
+        centres = np.einsum("nsij,sj->nsi", links, centre) + poses[..., :3, 3]
+        return centres, links @ frame
 
     def lowest_z(self, module_poses: NDArray[np.float64], local: NDArray[np.float64]) -> NDArray[np.float64]:
         """The lowest z of every shape, ``(N, S)``, from world module poses ``(N, M, 4, 4)`` and
@@ -140,12 +160,8 @@ class ShapeTable:
             z = np.einsum("nsj,nsjk->nsk", module_z[:, modules], local[:, modules, link])
             axes_z = z[..., :3]  # z components of the link's axes in the world
             centre_z = np.einsum("nsi,si->ns", axes_z, self.centre[rows]) + z[..., 3]
-            cylinder_axis_z = np.take_along_axis(axes_z, self.axis[rows][None, :, None], axis=2)[..., 0]
-            cylinder_drop = np.abs(cylinder_axis_z) * self.half_length[rows] + self.radius[rows] * np.sqrt(
-                np.clip(1.0 - cylinder_axis_z**2, 0.0, 1.0)
-            )
-            box_drop = np.einsum("nsi,si->ns", np.abs(axes_z), self.half_extents[rows])
-            out[:, rows] = centre_z - np.where(self.kind[rows] == 0, cylinder_drop, box_drop)
+            down = -np.einsum("nsi,sij->nsj", axes_z, self.frame[rows])  # world -z in each shape's frame
+            out[:, rows] = centre_z - self.reach(rows, down)
         return out
 
     def _lowest_z_uniform(self, module_z: NDArray[np.float64], local: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -160,10 +176,20 @@ class ShapeTable:
                 link_z[link] = module_z if link == 0 else np.einsum("nmj,nmjk->nmk", module_z, local[:, :, link])
             z = link_z[link]
             centre_z = z[..., :3] @ self.centre[k] + z[..., 3]
-            if self.kind[k] == 0:
-                axis_z = z[..., self.axis[k]]
-                drop = np.abs(axis_z) * self.half_length[k] + self.radius[k] * np.sqrt(np.clip(1.0 - axis_z**2, 0.0, 1.0))
-            else:
-                drop = np.abs(z[..., :3]) @ self.half_extents[k]
-            out[:, :, k] = centre_z - drop
+            down = -(z[..., :3] @ self.frame[k])  # world -z in the shape's frame, (N, M, 3)
+            out[:, :, k] = centre_z - KINDS[int(self.kind[k])].reach(down, self.size[k])
         return out.reshape(n, count * per)
+
+
+_Row = tuple[int, int, tuple[float, ...], Array, tuple[float, ...], str, str, int]
+
+
+def _rows_of(module_type: ModuleType) -> list[_Row]:
+    """A module type's shapes as rows: carrying link, kind code, centre, frame, size, label, look, own link."""
+    rows: list[_Row] = []
+    for li, link in enumerate(module_type.spec.links):
+        for shape in link.shapes:
+            carrier, centre = _invariant_carrier(module_type, li, shape)
+            label = shape.name or link.name.replace("_", " ")
+            rows.append((carrier, type(shape).code, centre, shape.frame(), shape.size(), label, shape.look, li))
+    return rows

@@ -57,6 +57,7 @@ from modcad import naming
 from modcad.configuration.configuration import Configuration
 from modcad.modules.inertia import link_mass_properties
 from modcad.modules.module_type import LinkSpec, ModuleType
+from modcad.modules.shape_kinds import Box
 from modcad.transforms import joining_transform, rigid_inverse
 
 if TYPE_CHECKING:
@@ -67,6 +68,7 @@ SOLVER_ITERATIONS = 10  # Newton iterations a step; the servos and welds converg
 SERVO_GAIN = 100.0  # N·m/rad: a stiff geared servo (1.7 N·m per degree of error); the torque limit caps it
 JOINT_DAMPING = 0.05  # N·m·s/rad
 ARMATURE = 0.002  # kg·m²: the gearbox's reflected inertia, estimated
+_LOOKS = {"part": "0.3 0.5 0.8 1", "shade": "0.2 0.35 0.6 1", "rubber": "0.25 0.25 0.25 1"}  # a shape's look: rgba
 
 
 def _numbers(values: NDArray[np.float64] | tuple[float, ...]) -> str:
@@ -136,14 +138,12 @@ def mjcf_element(config: Configuration, props: Sequence[Prop] = ()) -> tuple[ET.
     # grips with the tyre's friction and a plate slides with the body's (the module type's numbers).
     ET.SubElement(world, "geom", name="ground", type="plane", size="0 0 0.05", friction="0 0 0", condim="3", material="grid")
     for prop in props:  # objects of a scene: fixed ones belong to the world, the rest move freely
-        geom_attributes = {
-            "type": "box",
-            "size": _numbers(np.asarray(prop.size) / 2),
-            "friction": f"{prop.friction:g} 0.005 0.0001",
-            "rgba": _numbers(prop.rgba),
-        }
+        centre = prop.position if prop.fixed else (0.0, 0.0, 0.0)
+        half = tuple(float(v) / 2 for v in prop.size)
+        box = Box.of(centre=centre, half_extents=half, source=f"scene prop {prop.name}")
+        geom_attributes = box.mjcf_geom() | {"friction": f"{prop.friction:g} 0.005 0.0001", "rgba": _numbers(prop.rgba)}
         if prop.fixed:
-            ET.SubElement(world, "geom", attrib={"name": f"prop:{prop.name}", "pos": _numbers(prop.position)} | geom_attributes)
+            ET.SubElement(world, "geom", attrib={"name": f"prop:{prop.name}"} | geom_attributes)
         else:
             body = ET.SubElement(world, "body", name=f"prop:{prop.name}", pos=_numbers(prop.position))
             ET.SubElement(body, "freejoint", name=f"prop:{prop.name}.free")
@@ -242,7 +242,7 @@ def _module_bodies(
 
 def _link_contents(body: ET.Element, module_type: ModuleType, link: LinkSpec) -> None:
     """A link's mass and collision shapes, in its own frame."""
-    tyre = set(module_type.spec.tyre_links)
+    tyre = set(module_type.spec.tyre_links)  # friction; the colours follow each shape's look
     mass_props = link_mass_properties(link)
     values, vectors = np.linalg.eigh(mass_props.inertia)
     if np.linalg.det(vectors) < 0:
@@ -258,19 +258,9 @@ def _link_contents(body: ET.Element, module_type: ModuleType, link: LinkSpec) ->
     friction = module_type.spec.friction.tyre.value if link.name in tyre else module_type.spec.friction.body.value
     for shape in link.shapes:
         geom = ET.SubElement(body, "geom", friction=f"{friction:g} 0.005 0.0001", condim="1")
-        if shape.kind == "cylinder":
-            axis = np.zeros(3)
-            axis["xyz".index(shape.axis or "x")] = 1.0
-            ends = [np.asarray(shape.centre) + sign * axis * (shape.half_length or 0.0) for sign in (-1, 1)]
-            geom.set("type", "cylinder")
-            geom.set("fromto", _numbers(np.concatenate(ends)))
-            geom.set("size", f"{shape.radius:.10g}")
-            geom.set("rgba", "0.25 0.25 0.25 1" if link.name in tyre else "0.3 0.5 0.8 1")
-        else:
-            geom.set("type", "box")
-            geom.set("pos", _numbers(shape.centre))
-            geom.set("size", _numbers(shape.half_extents or (0, 0, 0)))
-            geom.set("rgba", "0.2 0.35 0.6 1")
+        for key, value in shape.mjcf_geom().items():
+            geom.set(key, value)
+        geom.set("rgba", _LOOKS[shape.look])
 
 
 def _link_names(config: Configuration) -> Callable[[str, str], str]:

@@ -20,9 +20,8 @@ from numpy.typing import NDArray
 from modcad import naming
 from modcad.configuration.configuration import Configuration
 from modcad.modules.inertia import link_mass_properties
-from modcad.modules.module_type import ModuleType, ShapeSpec
-
-_CYLINDER_RPY = {"x": (0.0, np.pi / 2, 0.0), "y": (-np.pi / 2, 0.0, 0.0), "z": (0.0, 0.0, 0.0)}
+from modcad.modules.module_type import ModuleType
+from modcad.modules.shape_kinds import ShapeSpec
 
 
 def _numbers(values: NDArray[np.float64] | tuple[float, ...]) -> str:
@@ -51,14 +50,9 @@ def _link_name(module: str, module_type: ModuleType, link: str) -> str:
 
 def _geometry(parent: ET.Element, tag: str, shape: ShapeSpec) -> None:
     element = ET.SubElement(parent, tag)
-    if shape.kind == "cylinder":
-        ET.SubElement(element, "origin", xyz=_numbers(shape.centre), rpy=_numbers(_CYLINDER_RPY[shape.axis or "x"]))
-        geometry = ET.SubElement(element, "geometry")
-        ET.SubElement(geometry, "cylinder", radius=f"{shape.radius:.12g}", length=f"{2 * (shape.half_length or 0):.12g}")
-    else:
-        ET.SubElement(element, "origin", xyz=_numbers(shape.centre), rpy="0 0 0")
-        geometry = ET.SubElement(element, "geometry")
-        ET.SubElement(geometry, "box", size=_numbers(2 * np.asarray(shape.half_extents)))
+    ET.SubElement(element, "origin", xyz=_numbers(shape.centre), rpy=_numbers(_rpy(shape.frame())))
+    kind, attributes = shape.urdf_geometry()
+    ET.SubElement(ET.SubElement(element, "geometry"), kind, attributes)
 
 
 def _add_links(robot: ET.Element, module: str, module_type: ModuleType) -> None:

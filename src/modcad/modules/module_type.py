@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from modcad.errors import ModuleTypeError
+from modcad.modules.shape_kinds import ShapeSpec
 
 _IDENT = r"^[A-Za-z_][A-Za-z0-9_]*$"
 LIBRARY_FILE = Path(__file__).with_name("smores.yaml")
@@ -75,26 +76,6 @@ class JointSpec(_Frozen):
     @property
     def max_speed_rad_s(self) -> float:
         return _to_rad_s(self.max_speed)
-
-
-class ShapeSpec(_Frozen):
-    """A collision shape in its link's frame: a cylinder about an axis or a box."""
-
-    kind: Literal["cylinder", "box"]
-    centre: tuple[float, float, float]
-    axis: Literal["x", "y", "z"] | None = None
-    radius: float | None = Field(default=None, gt=0)
-    half_length: float | None = Field(default=None, gt=0)
-    half_extents: tuple[float, float, float] | None = None
-    source: str = Field(min_length=3)
-
-    @model_validator(mode="after")
-    def _fields_match_kind(self) -> ShapeSpec:
-        if self.kind == "cylinder" and None in (self.axis, self.radius, self.half_length):
-            raise ValueError("a cylinder needs 'axis', 'radius' and 'half_length'")
-        if self.kind == "box" and self.half_extents is None:
-            raise ValueError("a box needs 'half_extents'")
-        return self
 
 
 class LinkSpec(_Frozen):

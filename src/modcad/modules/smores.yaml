@@ -33,15 +33,17 @@ joints:            # the order of this list is the order of the state vector
     max_torque: {value: 2.3, unit: N*m, source: "lab's Gazebo model (SMORES6Uriah SMORE.sdf)"}
 
 # Rigid parts. Each link hangs from its parent through at most one joint:
-# pose = parent · T(origin) · R(axis, joint angle).
+# pose = parent · T(origin) · R(axis, joint angle). Its collision shapes are
+# convex (kind: cylinder, box or sphere), each with a name for messages and a
+# look for pictures (part: its part's colour; shade: darker; rubber: tyres).
 links:
   - name: body
     mass: {value: 0.310, unit: kg, source: "lab's Gazebo model (SMORES6Uriah SMORE.sdf)"}
     centre_of_mass: {value: [0.0, 0.0, 0.0], unit: m, source: "estimated: symmetric body"}
     shapes:
-      - {kind: cylinder, axis: x, centre: [0.0, 0.0, 0.0], radius: 0.042, half_length: 0.040,
+      - {kind: cylinder, name: body, axis: x, centre: [0.0, 0.0, 0.0], radius: 0.042, half_length: 0.040,
          source: "estimated: round about the axle, just inside the wheels (DESIGN.md section 2)"}
-      - {kind: box, centre: [0.0, -0.046, 0.0], half_extents: [0.040, 0.004, 0.0425],
+      - {kind: box, name: back plate, centre: [0.0, -0.046, 0.0], half_extents: [0.040, 0.004, 0.0425],
          source: "estimated: back connector plate, 2.5 mm above the wheels' lowest point"}
   - name: left_wheel
     parent: body
@@ -51,7 +53,7 @@ links:
     mass: {value: 0.037, unit: kg, source: "lab's Gazebo model (SMORES6Uriah SMORE.sdf)"}
     centre_of_mass: {value: [0.005, 0.0, 0.0], unit: m, source: "estimated: middle of the disc"}
     shapes:
-      - {kind: cylinder, axis: x, centre: [0.005, 0.0, 0.0], radius: 0.045, half_length: 0.005,
+      - {kind: cylinder, name: left wheel, look: rubber, axis: x, centre: [0.005, 0.0, 0.0], radius: 0.045, half_length: 0.005,
          source: "wheel radius from the lab's Gazebo model; thickness estimated"}
   - name: right_wheel
     parent: body
@@ -61,7 +63,7 @@ links:
     mass: {value: 0.037, unit: kg, source: "lab's Gazebo model (SMORES6Uriah SMORE.sdf)"}
     centre_of_mass: {value: [-0.005, 0.0, 0.0], unit: m, source: "estimated: middle of the disc"}
     shapes:
-      - {kind: cylinder, axis: x, centre: [-0.005, 0.0, 0.0], radius: 0.045, half_length: 0.005,
+      - {kind: cylinder, name: right wheel, look: rubber, axis: x, centre: [-0.005, 0.0, 0.0], radius: 0.045, half_length: 0.005,
          source: "wheel radius from the lab's Gazebo model; thickness estimated"}
   - name: hinge
     parent: body
@@ -79,7 +81,7 @@ links:
     mass: {value: 0.046, unit: kg, source: "lab's Gazebo model (SMORES6Uriah SMORE.sdf)"}
     centre_of_mass: {value: [0.0, -0.004, 0.0], unit: m, source: "estimated: middle of the plate"}
     shapes:
-      - {kind: box, centre: [0.0, -0.004, 0.0], half_extents: [0.040, 0.004, 0.0425],
+      - {kind: box, name: front plate, look: shade, centre: [0.0, -0.004, 0.0], half_extents: [0.040, 0.004, 0.0425],
          source: "estimated: front connector plate, 2.5 mm above the wheels' lowest point"}
 
 # Attachment points: origin on a link, outward normal, and the face's x axis

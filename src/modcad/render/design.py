@@ -1,8 +1,8 @@
-"""A design drawn in 3D: modules as shaded boxes, wheels as discs, faces marked, on the ground.
+"""A design drawn in 3D: every module's collision shapes, shaded, faces marked, on the ground.
 
-Colours: one per top-level part (legend); wheels dark grey; the front plate
-(tilt and pan) a darker shade of its module; a free face is a white dot, a
-joined face is hidden between its two modules.
+Colours: one per top-level part (legend), by each shape's look in the module
+type's data: its part's colour, a darker shade of it, or rubber grey (tyres);
+a free face is a white dot, a joined face is hidden between its two modules.
 """
 
 from __future__ import annotations
@@ -21,32 +21,10 @@ from numpy.typing import NDArray  # noqa: E402
 
 from modcad import naming  # noqa: E402
 from modcad.configuration.configuration import Configuration  # noqa: E402
+from modcad.modules.shape_kinds import KINDS  # noqa: E402
 from modcad.render.palette import part_colours  # noqa: E402
 
 _LIGHT = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
-
-
-def _box(half: tuple[float, float, float], centre: tuple[float, float, float] = (0, 0, 0)) -> list[NDArray[np.float64]]:
-    hx, hy, hz = half
-    c = np.asarray(centre)
-    corners = np.array([[sx * hx, sy * hy, sz * hz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) + c
-    faces = [(0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5)]
-    return [corners[list(f)] for f in faces]
-
-
-def _disc(radius: float, x0: float, x1: float, sides: int = 20) -> list[NDArray[np.float64]]:
-    a = np.linspace(0, 2 * np.pi, sides, endpoint=False)
-    ring = np.stack([np.zeros(sides), radius * np.cos(a), radius * np.sin(a)], axis=1)
-    left, right = ring + [x0, 0, 0], ring + [x1, 0, 0]
-    polys = [left, right]
-    for i in range(sides):
-        j = (i + 1) % sides
-        polys.append(np.array([left[i], left[j], right[j], right[i]]))
-    return polys
-
-
-def _transform(pose: NDArray[np.float64], polys: list[NDArray[np.float64]]) -> list[NDArray[np.float64]]:
-    return [p @ pose[:3, :3].T + pose[:3, 3] for p in polys]
 
 
 def _shade(polys: list[NDArray[np.float64]], colour: str) -> list[tuple[float, float, float, float]]:
@@ -81,27 +59,25 @@ def _draw(
     highlight: set[str] | None,
 ) -> None:
     solution = config.kinematics.solve(np.atleast_2d(config.default_state if state is None else state))
-    links = solution.link_poses[0]
     names = list(config.part_names) or [config.name]
     colour_of = part_colours(names)
     polys: list[NDArray[np.float64]] = []
     colours: list[tuple[float, float, float, float]] = []
-    for m, (module, module_type) in enumerate(zip(config.modules, config.module_types)):
-        colour = (
-            "#D62728" if highlight and module in highlight else colour_of[naming.top(module) if config.parts else config.name]
-        )
-        link = {name: links[m, i] for i, name in enumerate(module_type.link_names)}
-        pieces = [
-            (link["body"], _box((0.040, 0.042, 0.042)), colour),
-            (link["body"], _box((0.040, 0.004, 0.0425), (0, -0.046, 0)), colour),
-            (link["front_plate"], _box((0.040, 0.004, 0.0425), (0, -0.004, 0)), _darker(colour)),
-            (link["left_wheel"], _disc(0.045, 0.0, 0.010), "#444444"),
-            (link["right_wheel"], _disc(0.045, -0.010, 0.0), "#444444"),
-        ]
-        for pose, shape, c in pieces:
-            placed = _transform(pose, shape)
-            polys += placed
-            colours += _shade(placed, c)
+    table = config.kinematics.shapes
+    centres, rotations = table.world_frames(solution.link_poses)
+    meshes: dict[tuple[float, ...], tuple[NDArray[np.float64], list[tuple[int, ...]]]] = {}
+    for s in range(table.count):
+        module = config.modules[table.module[s]]
+        part = naming.top(module) if config.parts else config.name
+        colour = "#D62728" if highlight and module in highlight else colour_of[part]
+        key = (float(table.kind[s]), *table.size[s].tolist())
+        if key not in meshes:
+            meshes[key] = KINDS[int(table.kind[s])].mesh_of(table.size[s], 20)
+        vertices, faces = meshes[key]
+        world = vertices @ rotations[0, s].T + centres[0, s]
+        placed = [world[list(face)] for face in faces]
+        polys += placed
+        colours += _shade(placed, {"part": colour, "shade": _darker(colour), "rubber": "#444444"}[table.looks[s]])
     figure = plt.figure(figsize=(8, 6.5), dpi=110)
     axes = figure.add_subplot(projection="3d")
     axes.computed_zorder = False

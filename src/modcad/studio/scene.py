@@ -1,6 +1,6 @@
 """The 3D view of one tab: the design, its free faces as dots, the support polygon and the centre of mass.
 
-One batched mesh per kind of shape and one for the free faces' markers keeps a pose change to a
+One batched mesh per kind, size and look of shape and one for the free faces' markers keeps a pose change to a
 handful of messages however many modules there are. Colliding modules turn red; the support
 polygon and the centre of mass are green when the design stands, red when not.
 """
@@ -16,11 +16,13 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from modcad.configuration.configuration import Configuration
+from modcad.modules.shape_kinds import KINDS, Sphere, triangles
 from modcad.studio.session import Verdict
 
 Array = NDArray[np.float64]
 BLUE = (70, 110, 180)
 DARK = (60, 60, 60)
+LOOKS = {"part": BLUE, "shade": (50, 80, 140), "rubber": DARK}  # a shape's look: its colour
 RED = (220, 40, 40)
 GREEN = (30, 160, 60)
 FACE = (250, 200, 40)
@@ -49,25 +51,22 @@ class Scene:
             group.remove()
         self.shapes, self.markers, self.design, self.free = [], None, design, list(free_faces)
         table = design.kinematics.shapes
-        groups: dict[tuple[Any, ...], list[int]] = {}
+        groups: dict[tuple[Any, ...], list[int]] = {}  # shapes of one kind, size and look share a mesh
         for s in range(table.count):
-            if table.kind[s] == 1:
-                key: tuple[Any, ...] = ("box", *np.round(table.half_extents[s], 6))
-            else:
-                key = ("cylinder", round(float(table.radius[s]), 6), round(float(table.half_length[s]), 6))
-            groups.setdefault((*key, "wheel" in table.labels[s]), []).append(s)
+            groups.setdefault((int(table.kind[s]), *np.round(table.size[s], 6), table.looks[s]), []).append(s)
         identity = np.tile([1.0, 0.0, 0.0, 0.0], (1, 1))
         for g, (key, rows) in enumerate(groups.items()):
-            vertices, faces = _box(np.array(key[1:4])) if key[0] == "box" else _cylinder(key[1], key[2])
-            base = np.array([_instance(DARK if key[-1] else BLUE)] * len(rows), dtype=np.uint8)
+            kind = KINDS[key[0]]
+            vertices, faces = kind.mesh_of(table.size[rows[0]], 24)
+            base = np.array([_instance(LOOKS[key[-1]])] * len(rows), dtype=np.uint8)
             handle = scene.add_batched_meshes_simple(
                 f"/design/g{g}",
                 vertices,
-                faces,
+                triangles(faces),
                 batched_wxyzs=np.repeat(identity, len(rows), axis=0),
                 batched_positions=np.zeros((len(rows), 3)),
                 batched_colors=base,
-                flat_shading=key[0] == "box",
+                flat_shading=kind.flat_shaded,
                 cast_shadow=False,
                 receive_shadow=False,
             )
@@ -77,11 +76,11 @@ class Scene:
             handle.shown = base.copy()  # type: ignore[attr-defined]
             self.shapes.append(handle)
         if self.free:
-            vertices, faces = _sphere(0.012)
+            vertices, faces = Sphere.mesh_of(np.array([0.012, 0.0, 0.0]), 12)
             self.markers = scene.add_batched_meshes_simple(
                 "/faces",
                 vertices,
-                faces,
+                triangles(faces),
                 batched_wxyzs=np.repeat(identity, len(self.free), axis=0),
                 batched_positions=np.zeros((len(self.free), 3)),
                 batched_colors=np.array([_instance(FACE)] * len(self.free), dtype=np.uint8),
@@ -108,7 +107,7 @@ class Scene:
         else:
             face_poses = None
         centres, rotations = table.world_frames(link_poses)
-        x, y, z, w = Rotation.from_matrix(rotations[0] @ _AXIS_TO_Z[table.axis]).as_quat().T
+        x, y, z, w = Rotation.from_matrix(rotations[0]).as_quat().T
         wxyz = np.stack([w, x, y, z], axis=1)
         with self.client.atomic():
             for handle in self.shapes:
@@ -157,55 +156,3 @@ def _instance(colour: tuple[int, int, int]) -> tuple[int, int, int]:
     """A colour for a batched mesh instance: the page takes these as linear, the others as sRGB."""
     r, g, b = (round(255 * (c / 255) ** 2.2) for c in colour)
     return (r, g, b)
-
-
-_AXIS_TO_Z = np.stack(
-    [
-        Rotation.from_euler("y", 90, degrees=True).as_matrix(),  # a cylinder along x: viser's is along z
-        Rotation.from_euler("x", -90, degrees=True).as_matrix(),
-        np.eye(3),
-    ]
-)
-
-
-def _cylinder(radius: float, half_length: float, segments: int = 24) -> tuple[Array, NDArray[np.int32]]:
-    """A closed cylinder along z, centred at the origin."""
-    angles = np.linspace(0, 2 * np.pi, segments, endpoint=False)
-    ring = np.stack([radius * np.cos(angles), radius * np.sin(angles)], axis=1)
-    vertices = np.concatenate(
-        [
-            np.c_[ring, np.full(segments, -half_length)],
-            np.c_[ring, np.full(segments, half_length)],
-            [[0, 0, -half_length], [0, 0, half_length]],
-        ]
-    )
-    faces = []
-    for i in range(segments):
-        j = (i + 1) % segments
-        faces += [[i, j, segments + j], [i, segments + j, segments + i]]  # the side
-        faces += [[2 * segments, j, i], [2 * segments + 1, segments + i, segments + j]]  # the ends
-    return vertices, np.array(faces, dtype=np.int32)
-
-
-def _box(half: Array) -> tuple[Array, NDArray[np.int32]]:
-    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=float) * half
-    faces = [
-        [0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
-        [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3],
-    ]  # fmt: skip
-    return corners, np.array(faces, dtype=np.int32)
-
-
-def _sphere(radius: float) -> tuple[Array, NDArray[np.int32]]:
-    """An icosahedron (a face marker needs no more)."""
-    t = (1 + 5**0.5) / 2
-    vertices = np.array(
-        [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t], [0, 1, -t],
-         [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]], dtype=float
-    )  # fmt: skip
-    faces = [
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6],
-        [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10],
-        [8, 6, 7], [9, 8, 1],
-    ]  # fmt: skip
-    return vertices / np.linalg.norm(vertices[0]) * radius, np.array(faces, dtype=np.int32)

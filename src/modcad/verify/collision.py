@@ -64,9 +64,7 @@ class CollisionModel:
         count = config.module_count
         self.shape_start = np.searchsorted(table.module, np.arange(count))
         self.shape_stop = np.searchsorted(table.module, np.arange(count), side="right")
-        self.shape_radius = np.where(
-            table.kind == 1, np.linalg.norm(table.half_extents, axis=1), np.hypot(table.radius, table.half_length)
-        )
+        self.shape_radius = table.bounding_radius()
         # A module's bounding sphere about its body origin, computed once per module type.
         radius_of = {t: _module_radius(t) for t in dict.fromkeys(config.module_types)}
         self.module_radius = np.array([radius_of[t] for t in config.module_types])
@@ -146,8 +144,8 @@ class CollisionModel:
             unclear = close[bound <= 0.0]
             if unclear.size:
                 keep = bound <= 0.0
-                sa_u = self._subset(sa, keep)
-                sb_u = self._subset(sb, keep)
+                sa_u = sa.subset(keep)
+                sb_u = sb.subset(keep)
                 hit[unclear] = intersect(sa_u, sb_u)
         best_clearance = np.full(len(i), np.inf)
         np.minimum.at(best_clearance, owner, clearance)
@@ -160,21 +158,7 @@ class CollisionModel:
 
     def _shapes(self, centres: Array, rotations: Array, s: NDArray[np.int64], rows: NDArray[np.int64]) -> Shapes:
         table = self.table
-        return Shapes(
-            kind=table.kind[rows],
-            centre=centres[s, rows],
-            rotation=rotations[s, rows],
-            axis=table.axis[rows],
-            radius=table.radius[rows],
-            half_length=table.half_length[rows],
-            half_extents=table.half_extents[rows],
-        ).shrunk(TOUCH)
-
-    @staticmethod
-    def _subset(shapes: Shapes, keep: NDArray[np.bool_]) -> Shapes:
-        return Shapes(
-            *(getattr(shapes, f)[keep] for f in ("kind", "centre", "rotation", "axis", "radius", "half_length", "half_extents"))
-        )
+        return Shapes(table.kind[rows], centres[s, rows], rotations[s, rows], table.size[rows]).shrunk(TOUCH)
 
     # --- whole batches of states -----------------------------------------
     def check_states(
@@ -295,45 +279,30 @@ class CollisionModel:
 
 def _extent(table: ShapeTable, centres: Array, rotations: Array, rows: range, n: Array) -> tuple[float, float]:
     """The interval a module's shapes (rows of the table, posed) cover along the unit direction ``n``."""
-    low, high = np.inf, -np.inf
-    for row in rows:
-        local = rotations[row].T @ n  # n in the shape's frame
-        if table.kind[row] == 1:
-            reach = float(np.abs(local) @ table.half_extents[row])
-        else:
-            along = abs(float(local[table.axis[row]]))
-            reach = along * float(table.half_length[row]) + float(table.radius[row]) * float(np.sqrt(max(1.0 - along**2, 0.0)))
-        centre = float(centres[row] @ n)
-        low, high = min(low, centre - reach), max(high, centre + reach)
-    return low, high
+    index = np.arange(rows.start, rows.stop)
+    if index.size == 0:
+        return np.inf, -np.inf
+    reach = table.reach(index, np.einsum("kji,j->ki", rotations[index], n))  # n in each shape's frame
+    along = centres[index] @ n
+    return float((along - reach).min()), float((along + reach).max())
 
 
 def _module_radius(module_type: ModuleType) -> float:
     """How far any point of a module's shapes can be from its body origin, at any joint angles.
 
-    Points: box corners and points around cylinder rims, over a grid of the angles of the (at most
-    two) joints on the way to each shape; the grid's step and the rim's chord add their worst case
-    (step × lever per joint, radius × (1 − cos half-step)), so the result is an upper bound. Joints
+    Points: each shape's outline (its kind's: box corners, points around cylinder rims), over a grid
+    of the angles of the (at most two) joints on the way to each shape; the grid's step and the
+    outline's slack add their worst case (step × lever per joint, the slack), so the result is an
+    upper bound. Joints
     that only turn a shape about its own axis were already folded away (see ShapeTable).
     """
     table = ShapeTable.build((module_type,))
     links = module_type.link_names
     step = np.deg2rad(2.0)
-    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
-    rim = np.linspace(0, 2 * np.pi, 24, endpoint=False)
     best = 0.0
     for row in range(table.count):
         chain = [spec for spec in module_type.link_chain(links[table.link[row]])]
-        if table.kind[row] == 1:
-            points = table.centre[row] + corners * table.half_extents[row]
-            slack = 0.0
-        else:
-            a = np.zeros(3)
-            a[table.axis[row]] = 1.0
-            u, v = np.roll(a, 1), np.roll(a, 2)
-            ring = table.radius[row] * (np.cos(rim)[:, None] * u + np.sin(rim)[:, None] * v)
-            points = np.concatenate([ring + table.half_length[row] * a, ring - table.half_length[row] * a]) + table.centre[row]
-            slack = float(table.radius[row] * (1 - np.cos(np.pi / 24)))
+        points, slack = table.outline(row)
         moving = [spec for spec in chain if spec.joint is not None]
         if len(moving) > 2:  # too many joints for a grid: the triangle inequality along the chain
             reach = sum(float(np.linalg.norm(spec.origin)) for spec in chain)

@@ -1,7 +1,7 @@
 """Convex shapes through their support functions, for many pairs at once.
 
-Each shape is a cylinder (centre, unit axis, radius, half-length) or a box
-(centre, rotation, half extents). Two queries on pairs, vectorised over the
+Each shape is of a kind (:mod:`~modcad.modules.shape_kinds`) that gives its
+support point; the shapes here are posed (centre, rotation) and sized. Two queries on pairs, vectorised over the
 pairs with masks (no Python loop over pairs):
 
 - :func:`intersect`: do two shapes overlap? Minkowski portal refinement
@@ -16,55 +16,46 @@ pairs with masks (no Python loop over pairs):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
+
+from modcad.modules.shape_kinds import ShapeKind, by_kind
 
 Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
 class Shapes:
-    """``K`` convex shapes (one per pair side): ``kind`` 0 cylinder, 1 box."""
+    """``K`` convex shapes (one per pair side), each of a kind (its code) with its own frame and size."""
 
-    kind: NDArray[np.int64]
+    kind: NDArray[np.int64]  # (K,) codes of :data:`~modcad.modules.shape_kinds.KINDS`
     centre: Array  # (K, 3)
-    rotation: Array  # (K, 3, 3); a cylinder's axis is column ``axis`` of it
-    axis: NDArray[np.int64]  # (K,) which column is a cylinder's axis
-    radius: Array  # (K,)
-    half_length: Array  # (K,)
-    half_extents: Array  # (K, 3)
+    rotation: Array  # (K, 3, 3): the shape's axes in the world
+    size: Array  # (K, 3): the kind's numbers
+
+    @cached_property
+    def _groups(self) -> list[tuple[ShapeKind, NDArray[np.int64], Array, Array]]:
+        return [(kind, at, self.rotation[at], self.size[at]) for kind, at in by_kind(self.kind)]
 
     def support(self, d: Array) -> Array:
         """The point of each shape farthest along ``d`` (K, 3)."""
-        # Box: centre + R · (sign(Rᵀ d) · e).
-        local = np.einsum("kji,kj->ki", self.rotation, d)
-        box = self.centre + np.einsum("kij,kj->ki", self.rotation, np.sign(local) * self.half_extents)
-        # Cylinder: centre + sign(d·a) h a + r · (d − (d·a) a)/|…|.
-        a = np.take_along_axis(self.rotation, self.axis[:, None, None], axis=2)[..., 0]
-        along = np.einsum("ki,ki->k", d, a)
-        across = d - along[:, None] * a
-        norm = np.linalg.norm(across, axis=1)
-        radial = np.where(norm[:, None] > 1e-15, across / np.maximum(norm, 1e-300)[:, None], 0.0)
-        cylinder = self.centre + (np.sign(along) * self.half_length)[:, None] * a + self.radius[:, None] * radial
-        return np.where((self.kind == 1)[:, None], box, cylinder)
+        out = np.empty_like(d)
+        for kind, at, rotation, size in self._groups:
+            local = np.einsum("kji,kj->ki", rotation, d[at])  # d in the shape's frame
+            out[at] = np.einsum("kij,kj->ki", rotation, kind.support_point(local, size))
+        return self.centre + out
 
     def shrunk(self, amount: float) -> Shapes:
         """Every shape eroded by ``amount`` (so that touching shapes do not count as overlapping)."""
-        return Shapes(
-            self.kind,
-            self.centre,
-            self.rotation,
-            self.axis,
-            np.maximum(self.radius - amount, 0.0),
-            np.maximum(self.half_length - amount, 0.0),
-            np.maximum(self.half_extents - amount, 0.0),
-        )
+        size = np.empty_like(self.size)
+        for kind, at, _, own in self._groups:
+            size[at] = kind.eroded(own, amount)
+        return Shapes(self.kind, self.centre, self.rotation, size)
 
-    def bounding_radius(self) -> Array:
-        cylinder = np.hypot(self.radius, self.half_length)
-        box = np.linalg.norm(self.half_extents, axis=1)
-        return np.where(self.kind == 1, box, cylinder)
+    def subset(self, keep: NDArray[np.bool_]) -> Shapes:
+        return Shapes(self.kind[keep], self.centre[keep], self.rotation[keep], self.size[keep])
 
 
 def _dot(a: Array, b: Array) -> Array:

@@ -38,7 +38,6 @@ ROCK_LIMIT = math.radians(2.0)  # as far as a design may tip over a non-round ed
 ROLL_STEP = math.radians(0.25)
 ROLL_PRECISION = 1e-7  # rad
 MAX_ROLLS = 4  # moves in a row (a roll or rock that lands on a shape the design then moves on again)
-_ALIGNED = 1e-6  # |1 - cos| within which two directions are parallel
 _ON_LINE = 1e-4  # m: how far a contact or an axle may be from the line it is taken to be on
 
 
@@ -167,16 +166,15 @@ def _pivot(config: Configuration, state: Solution, found: Contacts, stable: Supp
     on_edge = np.abs(offset[:, 0] * direction[1] - offset[:, 1] * direction[0]) < _ON_LINE
     rows = np.unique(owners[on_edge])
     edge = _Pivot(direction, np.array([a[0], a[1], float(points[on_edge, 2].mean())]), 0.0, rows)
+    if rows.size == 0:
+        return edge
     table = config.kinematics.shapes
-    if rows.size == 0 or np.any(table.kind[rows] != 0):
+    centres, rotations = table.world_frames(state.link_poses, rows)
+    radius = table.rolling_radius(rows, rotations[0], direction)
+    if np.any(radius <= 0) or np.ptp(radius) > 1e-9:
         return edge
-    centres, rotations = table.world_frames(state.link_poses)
-    axes = rotations[0, rows, :, table.axis[rows]]  # each cylinder's axis in the world, (R, 3)
-    radius = table.radius[rows]
-    if np.any(np.abs(np.abs(axes @ direction) - 1.0) > _ALIGNED) or np.ptp(radius) > 1e-9:
-        return edge
-    point = centres[0, rows[0]]
-    across = centres[0, rows] - point
+    point = centres[0, 0]
+    across = centres[0] - point
     if np.any(np.linalg.norm(across - np.outer(across @ direction, direction), axis=1) > _ON_LINE):
         return edge
     return _Pivot(direction, point, float(radius[0]), rows)

@@ -26,8 +26,6 @@ Array = NDArray[np.float64]
 # m: a point this close to the lowest one is in contact (numerical slack, not a stance: a plate 2.5 mm
 # above the wheels is not support; the design rolls onto it, see modcad.verify.rest).
 CONTACT_TOLERANCE = 1e-3
-RIM_POINTS = 12
-FLAT_DISC = float(np.cos(np.radians(1.0)))  # |axis·z| from which a cylinder stands on an end disc
 
 
 @dataclass(frozen=True)
@@ -45,11 +43,12 @@ def centre_of_mass(config: Configuration, solution: Solution, payload: Array | N
 
     ``payload`` (N, modules), kg: masses the modules hold at their centres (a carried box), counted too.
     """
-    masses, local = _mass_table(config)
+    tables = config.tables
     poses = solution.link_poses  # (N, M, L, 4, 4)
     n = poses.shape[0]
     total = np.zeros((n, 3))
-    for m, (module_masses, module_com) in enumerate(zip(masses, local)):
+    for m in range(config.module_count):
+        module_masses, module_com = tables.module_link_masses(m), tables.module_link_centres(m)
         rotation = poses[:, m, : len(module_masses), :3, :3]
         origin = poses[:, m, : len(module_masses), :3, 3]
         world = np.einsum("nlij,lj->nli", rotation, module_com) + origin
@@ -60,64 +59,14 @@ def centre_of_mass(config: Configuration, solution: Solution, payload: Array | N
     return total / (config.mass + payload.sum(axis=1))[:, None]
 
 
-def _mass_table(config: Configuration) -> tuple[list[Array], list[Array]]:
-    masses, coms = [], []
-    for module_type in config.module_types:
-        masses.append(np.array([link.mass.value for link in module_type.spec.links]))
-        coms.append(np.array([link.centre_of_mass.value for link in module_type.spec.links]))
-    return masses, coms
-
-
 def contact_points(
     config: Configuration, solution: Solution, rows: NDArray[np.int64] | None = None
 ) -> tuple[Array, NDArray[np.int64]]:
     """Candidate contact points of the shapes ``rows`` (default all), (N, C, 3), and the shape row of each."""
     table = config.kinematics.shapes
     rows = np.arange(table.count) if rows is None else rows
-    poses = solution.link_poses[:, table.module[rows], table.link[rows]]
-    rotations = poses[..., :3, :3]
-    centres = np.einsum("nsij,sj->nsi", rotations, table.centre[rows]) + poses[..., :3, 3]
-    n = centres.shape[0]
-    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
-    angles = np.linspace(0, 2 * np.pi, RIM_POINTS, endpoint=False)
-    points, owners = [], []
-    kind = table.kind[rows]
-    boxes = np.flatnonzero(kind == 1)
-    if boxes.size:
-        local = corners[None, :, :] * table.half_extents[rows[boxes]][:, None, :]  # (B, 8, 3)
-        world = np.einsum("nbij,bkj->nbki", rotations[:, boxes], local) + centres[:, boxes, None, :]
-        points.append(world.reshape(n, -1, 3))
-        owners.append(np.repeat(rows[boxes], 8))
-    cylinders = np.flatnonzero(kind == 0)
-    if cylinders.size:
-        shape = rows[cylinders]
-        count = len(cylinders)
-        index = np.arange(count)
-        axis, across_u, across_v = np.zeros((count, 3)), np.zeros((count, 3)), np.zeros((count, 3))
-        axis[index, table.axis[shape]] = 1.0
-        across_u[index, (table.axis[shape] + 1) % 3] = 1.0
-        across_v[index, (table.axis[shape] + 2) % 3] = 1.0
-        radius = table.radius[shape][:, None, None]
-        half = table.half_length[shape][:, None, None]
-        ring = radius * (np.cos(angles)[None, :, None] * across_u[:, None] + np.sin(angles)[None, :, None] * across_v[:, None])
-        rims = np.concatenate([ring + half * axis[:, None], ring - half * axis[:, None]], axis=1)  # (C, 2R, 3)
-        world = np.einsum("ncij,ckj->ncki", rotations[:, cylinders], rims) + centres[:, cylinders, None, :]
-        # The exact lowest point of each end disc's rim (the ring points may straddle it).
-        down = -rotations[:, cylinders, 2, :]  # world -z in each shape's frame
-        down_across = down - np.einsum("nci,ci->nc", down, axis)[..., None] * axis[None]
-        norm = np.linalg.norm(down_across, axis=2, keepdims=True)
-        low = np.where(norm > 1e-9, down_across / np.maximum(norm, 1e-12), 0.0) * radius[None, :, :, 0]
-        exact = np.stack([low + half[None, :, :, 0] * axis[None], low - half[None, :, :, 0] * axis[None]], axis=2)
-        exact_world = np.einsum("ncij,nckj->ncki", rotations[:, cylinders], exact) + centres[:, cylinders, None, :]
-        # A cylinder on its side touches along the line of its two exact lowest points: points around its
-        # rims near the bottom are not support (they would widen it by up to √(2·r·tolerance)). Only an end
-        # disc lying flat stands on its whole rim.
-        flat = np.abs(np.einsum("ncj,cj->nc", rotations[:, cylinders, 2, :], axis)) >= FLAT_DISC
-        ends = np.repeat(exact_world, RIM_POINTS, axis=2)  # each end's exact point in place of its rim points
-        world = np.where(flat[..., None, None], world, ends)
-        points.append(np.concatenate([world, exact_world], axis=2).reshape(n, -1, 3))
-        owners.append(np.repeat(shape, 2 * RIM_POINTS + 2))
-    return np.concatenate(points, axis=1), np.concatenate(owners)
+    centres, rotations = table.world_frames(solution.link_poses, rows)
+    return table.ground_points(rotations, centres, rows)
 
 
 @dataclass(frozen=True)
