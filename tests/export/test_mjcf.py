@@ -76,3 +76,61 @@ def test_the_map_names_the_weld_of_every_connection_and_the_free_bodies() -> Non
     assert mapping.free_bodies == tuple(config.modules)  # every module floats, held to the others by welds
     for body in mapping.free_bodies:
         assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"{body}.free") >= 0
+
+
+def test_the_map_gives_the_ids_of_joints_servos_links_and_welds_in_any_order_of_the_model() -> None:
+    """Ids come from the map by name: with the model's bodies, joints, servos and welds built in another
+    order than the design's (a shuffled copy of the XML), every id still points at the right thing."""
+    import xml.etree.ElementTree as ET
+
+    from modcad.export.mjcf import mjcf_element
+
+    config = loading.load("car")
+    element, mapping = mjcf_element(config)
+    for parent in (element.find("worldbody"), element.find("actuator"), element.find("equality")):
+        assert parent is not None
+        children = list(parent)
+        for child in children:
+            parent.remove(child)
+        for child in reversed(children):
+            parent.append(child)
+    model = mujoco.MjModel.from_xml_string(ET.tostring(element, encoding="unicode"))
+    ids = mapping.ids(model)
+    for j, joint in enumerate(config.joints):
+        assert model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint)] == ids.joint_qpos[j]
+        assert model.actuator(int(ids.actuators[j])).name == joint
+    for m, module in enumerate(config.modules):
+        names = [model.body(int(b)).name for b in ids.link_bodies[m] if b >= 0]
+        assert names[0] == module and all(n.startswith(f"{module}.") for n in names[1:])
+        assert len(names) == len(config.module_types[m].link_names)
+    for c, weld in zip(config.connections, ids.welds, strict=True):
+        assert model.equality(int(weld)).name == f"{c.face_a}={c.face_b}"
+    data = mujoco.MjData(model)
+    state = np.linspace(-0.5, 0.5, config.joint_count)
+    data.qpos[:] = qpos_of(config, model, state, ids)
+    mujoco.mj_kinematics(model, data)
+    expected = config.kinematics.solve(state[None]).module_poses[0]
+    np.testing.assert_allclose(data.xpos[ids.module_bodies], expected[:, :3, 3], atol=1e-9)
+    np.testing.assert_allclose(data.qpos[ids.joint_qpos], state)
+
+
+def test_servo_settings_and_the_timestep_come_from_the_module_types_data() -> None:
+    """SMORES: 100 N·m/rad on 0.002 kg·m² swings in 2π√(0.002/100) = 28.1 ms; 7 steps of it, to the
+    millisecond below, is 4 ms. The ball test module (50 N·m/rad): 39.7 ms, so 5 ms."""
+    from pathlib import Path
+
+    from modcad import module_configuration
+    from modcad.export.mjcf import timestep
+    from modcad.modules import load_module_type_file
+
+    car = loading.load("car")
+    model = mujoco.MjModel.from_xml_string(mjcf_text(car))
+    servo = car.module_types[0].spec.simulation
+    assert servo.servo_period == pytest.approx(0.0281, abs=1e-4) and model.opt.timestep == pytest.approx(0.004)
+    hinges = model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE
+    dofs = model.jnt_dofadr[hinges]
+    np.testing.assert_allclose(model.dof_damping[dofs], servo.joint_damping.value)
+    np.testing.assert_allclose(model.dof_armature[dofs], servo.armature.value)
+    np.testing.assert_allclose(model.actuator_gainprm[:, 0], servo.servo_gain.value)
+    ball = module_configuration(load_module_type_file(Path(__file__).parents[1] / "modules" / "data" / "ball.yaml"), "ball")
+    assert timestep(ball) == pytest.approx(0.005)

@@ -22,10 +22,13 @@ added as boxes, fixed or free.
 
 Settings, and why:
 
-- Timestep 4 ms with the implicit-fast integrator: 7 steps per period of the stiffest servo
-  (100 N·m/rad on 0.002 kg·m² of armature, 28 ms). Measured against 3 ms steps the runs agree (the
-  centaur walks 0.216 m in both, the walkbot 0.201 / 0.198 m, the centaur's carried box ends at the
-  same place to 1 mm), and 3 ms costs a third more time.
+- Timestep: 7 steps per period of the stiffest servo among the design's module types (their
+  data's servo gain on the joint's armature), to a whole millisecond below, with the implicit-fast
+  integrator. For SMORES (100 N·m/rad on 0.002 kg·m², 28 ms) that is 4 ms. Measured against 3 ms
+  steps the runs agree (the centaur walks 0.216 m in both, the walkbot 0.201 / 0.198 m, the
+  centaur's carried box ends at the same place to 1 mm), and 3 ms costs a third more time.
+- Each joint's servo gain, damping and armature are the module type's (``simulation`` in its data
+  file, each with its reason).
 - Contacts between modules are frictionless (``condim`` 1; MuJoCo takes the larger of two geoms'):
   legs built side by side slide along each other's wheels without dragging, and each such contact
   costs one constraint row instead of four. With the ground and with objects a module keeps its
@@ -45,7 +48,6 @@ from __future__ import annotations
 
 import itertools
 import xml.etree.ElementTree as ET
-from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -63,11 +65,8 @@ from modcad.transforms import joining_transform, rigid_inverse
 if TYPE_CHECKING:
     from modcad.sim.scene import Prop
 
-TIMESTEP = 0.004  # s: 7 steps per period of the stiffest servo (100 N·m/rad on 0.002 kg·m² of armature: 28 ms)
+STEPS_PER_SERVO_PERIOD = 7  # timesteps in the period of the stiffest servo
 SOLVER_ITERATIONS = 10  # Newton iterations a step; the servos and welds converge in a few
-SERVO_GAIN = 100.0  # N·m/rad: a stiff geared servo (1.7 N·m per degree of error); the torque limit caps it
-JOINT_DAMPING = 0.05  # N·m·s/rad
-ARMATURE = 0.002  # kg·m²: the gearbox's reflected inertia, estimated
 _LOOKS = {"part": "0.3 0.5 0.8 1", "shade": "0.2 0.35 0.6 1", "rubber": "0.25 0.25 0.25 1"}  # a shape's look: rgba
 
 
@@ -90,31 +89,96 @@ def _pose(element: ET.Element, transform: NDArray[np.float64]) -> None:
 
 @dataclass(frozen=True)
 class MjcfMap:
-    """How a MuJoCo model built from a configuration is made, by modcad's names: ``held_by[c]`` is
-    ``("weld", name)``, the equality that holds connection ``c`` (in :attr:`Configuration.connections`
-    order); ``free_bodies`` are the bodies with a free joint (named ``<body>.free``)."""
+    """How a MuJoCo model built from a configuration is made, by name, so that readers look ids up
+    instead of assuming an order.
+
+    ``held_by[c]`` is ``("weld", name)``, the equality that holds connection ``c`` (in
+    :attr:`Configuration.connections` order); ``free_bodies`` are the bodies with a free joint
+    (named ``<body>.free``); ``joints[j]`` and ``actuators[j]`` are the hinge and the position servo
+    of design joint ``j`` (:attr:`Configuration.joints` order); ``link_bodies[m]`` the bodies of
+    module ``m``'s links in its type's link order (the first is the module's own body);
+    ``props`` the bodies of the scene's moving objects.
+    """
 
     held_by: tuple[tuple[str, str], ...]
     free_bodies: tuple[str, ...]
+    joints: tuple[str, ...] = ()
+    actuators: tuple[str, ...] = ()
+    link_bodies: tuple[tuple[str, ...], ...] = ()
+    props: tuple[str, ...] = ()
+
+    def ids(self, model: object) -> MjcfIds:
+        """The ids of everything in the map in ``model`` (built from it, perhaps edited since)."""
+        import mujoco
+
+        assert isinstance(model, mujoco.MjModel)
+
+        def find(kind: mujoco.mjtObj, name: str) -> int:
+            found = mujoco.mj_name2id(model, kind, name)
+            if found < 0:
+                raise KeyError(f"the MuJoCo model has no {kind.name.removeprefix('mjOBJ_').lower()} '{name}'")
+            return int(found)
+
+        body, joint = mujoco.mjtObj.mjOBJ_BODY, mujoco.mjtObj.mjOBJ_JOINT
+        links = max((len(b) for b in self.link_bodies), default=0)
+        link_ids = np.full((len(self.link_bodies), links), -1, dtype=np.int64)
+        for m, names in enumerate(self.link_bodies):
+            link_ids[m, : len(names)] = [find(body, n) for n in names]
+        # A free joint may have been taken out since (a body bolted to the world): it has no address.
+        free_joints = {b: mujoco.mj_name2id(model, joint, f"{b}.free") for b in self.free_bodies}
+        free = {b: int(model.jnt_qposadr[j]) for b, j in free_joints.items() if j >= 0}
+        return MjcfIds(
+            joint_qpos=np.array([model.jnt_qposadr[find(joint, j)] for j in self.joints], dtype=np.int64),
+            actuators=np.array([find(mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in self.actuators], dtype=np.int64),
+            welds=np.array([find(mujoco.mjtObj.mjOBJ_EQUALITY, name) for _, name in self.held_by], dtype=np.int64),
+            link_bodies=link_ids,
+            free_qpos=free,
+            props={name: find(body, name) for name in self.props},
+        )
+
+
+@dataclass(frozen=True)
+class MjcfIds:
+    """An :class:`MjcfMap` resolved in one MuJoCo model: ``joint_qpos`` (the qpos address of each design
+    joint), ``actuators``, ``welds`` (equality id of each connection), ``link_bodies`` (modules × links,
+    -1 past a module's links), ``free_qpos`` (the qpos address of each free body's joint) and ``props``."""
+
+    joint_qpos: NDArray[np.int64]
+    actuators: NDArray[np.int64]
+    welds: NDArray[np.int64]
+    link_bodies: NDArray[np.int64]
+    free_qpos: dict[str, int]
+    props: dict[str, int]
+
+    @property
+    def module_bodies(self) -> NDArray[np.int64]:
+        return self.link_bodies[:, 0]
+
+
+def timestep(config: Configuration) -> float:
+    """The simulation step for ``config``: :data:`STEPS_PER_SERVO_PERIOD` steps in its stiffest servo's period,
+    to a whole millisecond below (at least 1 ms)."""
+    period = min(t.spec.simulation.servo_period for t in dict.fromkeys(config.module_types))
+    return max(np.floor(period / STEPS_PER_SERVO_PERIOD * 1000) / 1000, 0.001)
 
 
 def mjcf_element(config: Configuration, props: Sequence[Prop] = ()) -> tuple[ET.Element, MjcfMap]:
     """The MJCF of a configuration in its default state, and which weld holds each connection."""
     root = ET.Element("mujoco", model=config.name)
+    step = timestep(config)
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
     ET.SubElement(
         root,
         "option",
-        timestep=str(TIMESTEP),
+        timestep=f"{step:g}",
         integrator="implicitfast",
         gravity="0 0 -9.81",
         iterations=str(SOLVER_ITERATIONS),
         ls_iterations="5",
     )
     default = ET.SubElement(root, "default")
-    ET.SubElement(default, "joint", damping=str(JOINT_DAMPING), armature=str(ARMATURE))
     # Stiff welds (see above): the time constant two steps, as MuJoCo allows.
-    ET.SubElement(default, "equality", solref=f"{2 * TIMESTEP:g} 1", solimp="0.99 0.999 0.001 0.5 2")
+    ET.SubElement(default, "equality", solref=f"{2 * step:g} 1", solimp="0.99 0.999 0.001 0.5 2")
     asset = ET.SubElement(root, "asset")
     ET.SubElement(
         asset,
@@ -153,12 +217,14 @@ def mjcf_element(config: Configuration, props: Sequence[Prop] = ()) -> tuple[ET.
     link_name = _link_names(config)
     held_by: dict[int, tuple[str, str]] = {}
     free_bodies: list[str] = []
+    link_bodies: list[tuple[str, ...]] = []
     connection_index = {c: k for k, c in enumerate(config.connections)}
     for m, (module, module_type) in enumerate(zip(config.modules, config.module_types, strict=True)):
         body = ET.SubElement(world, "body", name=module)
         _pose(body, solution.module_poses[0, m])
         ET.SubElement(body, "freejoint", name=f"{module}.free")
         free_bodies.append(module)
+        link_bodies.append(tuple(link_name(module, link) for link in module_type.link_names))
         _module_bodies(body, module, module_type, module_type.link_names[0], actuators)
     equality = ET.SubElement(root, "equality")
     contact = ET.SubElement(root, "contact")
@@ -186,7 +252,14 @@ def mjcf_element(config: Configuration, props: Sequence[Prop] = ()) -> tuple[ET.
         point = relative[:3, :3] @ anchor + relative[:3, 3]
         weld.set("relpose", _numbers(np.concatenate([point, _quat(relative[:3, :3])])))
         held_by[connection_index[c]] = ("weld", name)
-    mapping = MjcfMap(tuple(held_by[k] for k in range(len(config.connections))), tuple(free_bodies))
+    mapping = MjcfMap(
+        held_by=tuple(held_by[k] for k in range(len(config.connections))),
+        free_bodies=tuple(free_bodies),
+        joints=tuple(config.joints),  # each hinge and its servo are named after the design joint
+        actuators=tuple(config.joints),
+        link_bodies=tuple(link_bodies),
+        props=tuple(f"prop:{p.name}" for p in props if not p.fixed),
+    )
     return root, mapping
 
 
@@ -196,47 +269,37 @@ def _module_bodies(
     """A module's links as nested bodies, walking its link tree outward from ``start_link`` (whose body is
     ``start_body``). A joint met from its moving link's side is reversed (origin and axis negated), so its
     angle keeps its meaning. Returns the body of every link."""
-    links = {link.name: link for link in module_type.spec.links}
-    neighbours: dict[str, list[tuple[str, bool]]] = {name: [] for name in links}
-    for link in module_type.spec.links:
-        if link.parent is not None:
-            neighbours[link.parent].append((link.name, True))
-            neighbours[link.name].append((link.parent, False))
     bodies = {start_link: start_body}
-    _link_contents(start_body, module_type, links[start_link])
-    queue = deque([start_link])
-    while queue:
-        current = queue.popleft()
-        for other, forward in neighbours[current]:
-            if other in bodies:
-                continue
-            moving = links[other] if forward else links[current]
-            sign = 1.0 if forward else -1.0
-            name = naming.link_name(module, other, module_type.link_names[0])
-            body = ET.SubElement(bodies[current], "body", name=name, pos=_numbers(sign * np.asarray(moving.origin)))
-            if moving.joint is not None:
-                spec = module_type.joint(moving.joint)
-                attributes = {
-                    "name": naming.join(module, moving.joint),
-                    "type": "hinge",
-                    "axis": _numbers(sign * np.asarray(moving.axis or (1.0, 0.0, 0.0))),
-                }
-                if spec.kind == "revolute":
-                    lower, upper = spec.limits_rad
-                    attributes["range"] = f"{lower:.10g} {upper:.10g}"
-                ET.SubElement(body, "joint", attributes)
-                torque = spec.max_torque.value
-                ET.SubElement(
-                    actuators,
-                    "position",
-                    name=naming.join(module, moving.joint),
-                    joint=naming.join(module, moving.joint),
-                    kp=str(SERVO_GAIN),
-                    forcerange=f"{-torque:g} {torque:g}",
-                )
-            _link_contents(body, module_type, links[other])
-            bodies[other] = body
-            queue.append(other)
+    _link_contents(start_body, module_type, module_type.link(start_link))
+    servo = module_type.spec.simulation
+    for step in module_type.walk_from(start_link):
+        moving, sign = step.moving, step.sign
+        name = naming.link_name(module, step.child, module_type.link_names[0])
+        body = ET.SubElement(bodies[step.parent], "body", name=name, pos=_numbers(sign * np.asarray(moving.origin)))
+        if moving.joint is not None:
+            spec = module_type.joint(moving.joint)
+            attributes = {
+                "name": naming.join(module, moving.joint),
+                "type": "hinge",
+                "axis": _numbers(sign * np.asarray(moving.axis or (1.0, 0.0, 0.0))),
+                "damping": f"{servo.joint_damping.value:g}",
+                "armature": f"{servo.armature.value:g}",
+            }
+            if spec.kind == "revolute":
+                lower, upper = spec.limits_rad
+                attributes["range"] = f"{lower:.10g} {upper:.10g}"
+            ET.SubElement(body, "joint", attributes)
+            torque = spec.max_torque.value
+            ET.SubElement(
+                actuators,
+                "position",
+                name=naming.join(module, moving.joint),
+                joint=naming.join(module, moving.joint),
+                kp=f"{servo.servo_gain.value:g}",
+                forcerange=f"{-torque:g} {torque:g}",
+            )
+        _link_contents(body, module_type, module_type.link(step.child))
+        bodies[step.child] = body
     return bodies
 
 
@@ -281,27 +344,19 @@ def mjcf_text(config: Configuration, props: Sequence[Prop] = ()) -> str:
     return ET.tostring(element, encoding="unicode") + "\n"
 
 
-def qpos_of(config: Configuration, model: object, state: NDArray[np.float64]) -> NDArray[np.float64]:
-    """MuJoCo ``qpos`` for a modcad state: free joints at modcad's (ground-placed) poses, hinges at the angles."""
-    import mujoco
+def qpos_of(config: Configuration, model: object, state: NDArray[np.float64], ids: MjcfIds | None = None) -> NDArray[np.float64]:
+    """MuJoCo ``qpos`` for a modcad state: free joints at modcad's (ground-placed) poses, hinges at the angles.
 
-    assert isinstance(model, mujoco.MjModel)
-    qpos = np.array(model.qpos0)
-    links = config.kinematics.solve(np.atleast_2d(state)).link_poses[0]
-    link_of = {}
-    for m, (module, module_type) in enumerate(zip(config.modules, config.module_types, strict=True)):
-        for li, link in enumerate(module_type.link_names):
-            link_of[naming.link_name(module, link, module_type.link_names[0])] = links[m, li]
-    for j in range(model.njnt):
-        if model.jnt_type[j] != mujoco.mjtJoint.mjJNT_FREE:
-            continue
-        body = model.body(model.jnt_bodyid[j]).name
-        if body not in link_of:
-            continue  # a prop: where the scene put it
-        address = model.jnt_qposadr[j]
-        qpos[address : address + 3] = link_of[body][:3, 3]
-        qpos[address + 3 : address + 7] = _quat(link_of[body][:3, :3])
-    for j, name in enumerate(config.joints):
-        joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
-        qpos[model.jnt_qposadr[joint]] = state[j]
+    ``ids``: the model's ids (from its :class:`MjcfMap`); looked up by the builder's names if not given."""
+    if ids is None:
+        ids = mjcf_element(config)[1].ids(model)
+    qpos = np.array(model.qpos0)  # type: ignore[attr-defined]
+    modules = config.kinematics.solve(np.atleast_2d(state)).module_poses[0]
+    for m, module in enumerate(config.modules):
+        if module not in ids.free_qpos:
+            continue  # bolted to the world
+        address = ids.free_qpos[module]
+        qpos[address : address + 3] = modules[m, :3, 3]
+        qpos[address + 3 : address + 7] = _quat(modules[m, :3, :3])
+    qpos[ids.joint_qpos] = state
     return qpos

@@ -12,7 +12,6 @@ its meaning. Connections that close a loop are cut and listed in a comment.
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from collections import deque
 
 import numpy as np
 from numpy.typing import NDArray
@@ -80,44 +79,31 @@ def _add_links(robot: ET.Element, module: str, module_type: ModuleType) -> None:
 
 def _add_module_joints(robot: ET.Element, module: str, module_type: ModuleType, start_link: str) -> None:
     """The module's own joints, walking its link tree outward from ``start_link``."""
-    links = {link.name: link for link in module_type.spec.links}
-    neighbours: dict[str, list[tuple[str, bool]]] = {name: [] for name in links}
-    for link in module_type.spec.links:
-        if link.parent is not None:
-            neighbours[link.parent].append((link.name, True))
-            neighbours[link.name].append((link.parent, False))
-    visited, queue = {start_link}, deque([start_link])
-    while queue:
-        current = queue.popleft()
-        for other, forward in neighbours[current]:
-            if other in visited:
-                continue
-            visited.add(other)
-            queue.append(other)
-            moving = links[other] if forward else links[current]
-            origin = np.asarray(moving.origin) * (1.0 if forward else -1.0)
-            axis = np.asarray(moving.axis if moving.axis is not None else (1.0, 0.0, 0.0)) * (1.0 if forward else -1.0)
-            if moving.joint is None:
-                joint = ET.SubElement(robot, "joint", name=naming.join(module, moving.name, "fixed"), type="fixed")
-            else:
-                spec = module_type.joint(moving.joint)
-                joint = ET.SubElement(
-                    robot,
-                    "joint",
-                    name=naming.join(module, spec.name),
-                    type="revolute" if spec.kind == "revolute" else "continuous",
-                )
-            ET.SubElement(joint, "parent", link=_link_name(module, module_type, current))
-            ET.SubElement(joint, "child", link=_link_name(module, module_type, other))
-            ET.SubElement(joint, "origin", xyz=_numbers(origin), rpy="0 0 0")
-            if moving.joint is not None:
-                ET.SubElement(joint, "axis", xyz=_numbers(axis))
-                limits = {"effort": f"{spec.max_torque.value:.12g}", "velocity": f"{spec.max_speed_rad_s:.12g}"}
-                if spec.kind == "revolute":
-                    # A reversed joint turns round the negated axis, so its angle (and range) keep their meaning.
-                    lower, upper = spec.limits_rad
-                    limits |= {"lower": f"{lower:.12g}", "upper": f"{upper:.12g}"}
-                ET.SubElement(joint, "limit", attrib=limits)
+    for step in module_type.walk_from(start_link):
+        current, other, moving = step.parent, step.child, step.moving
+        origin = np.asarray(moving.origin) * step.sign
+        axis = np.asarray(moving.axis if moving.axis is not None else (1.0, 0.0, 0.0)) * step.sign
+        if moving.joint is None:
+            joint = ET.SubElement(robot, "joint", name=naming.join(module, moving.name, "fixed"), type="fixed")
+        else:
+            spec = module_type.joint(moving.joint)
+            joint = ET.SubElement(
+                robot,
+                "joint",
+                name=naming.join(module, spec.name),
+                type="revolute" if spec.kind == "revolute" else "continuous",
+            )
+        ET.SubElement(joint, "parent", link=_link_name(module, module_type, current))
+        ET.SubElement(joint, "child", link=_link_name(module, module_type, other))
+        ET.SubElement(joint, "origin", xyz=_numbers(origin), rpy="0 0 0")
+        if moving.joint is not None:
+            ET.SubElement(joint, "axis", xyz=_numbers(axis))
+            limits = {"effort": f"{spec.max_torque.value:.12g}", "velocity": f"{spec.max_speed_rad_s:.12g}"}
+            if spec.kind == "revolute":
+                # A reversed joint turns round the negated axis, so its angle (and range) keep their meaning.
+                lower, upper = spec.limits_rad
+                limits |= {"lower": f"{lower:.12g}", "upper": f"{upper:.12g}"}
+            ET.SubElement(joint, "limit", attrib=limits)
 
 
 def urdf_element(config: Configuration) -> tuple[ET.Element, list[str]]:

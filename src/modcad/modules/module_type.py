@@ -9,6 +9,8 @@ module type is a new data file.
 
 from __future__ import annotations
 
+from collections import deque
+from dataclasses import dataclass
 from functools import cache, cached_property
 from importlib import resources
 from pathlib import Path
@@ -135,6 +137,29 @@ class FrictionSpec(_Frozen):
     body: Quantity
 
 
+class SimulationSpec(_Frozen):
+    """How the physics simulator models the module's servos, each number with its reason."""
+
+    servo_gain: Quantity  # N*m/rad: the position servo's stiffness
+    joint_damping: Quantity  # N*m*s/rad
+    armature: Quantity  # kg*m^2: the gearbox's reflected inertia
+
+    @model_validator(mode="after")
+    def _units(self) -> SimulationSpec:
+        for field, unit in (("servo_gain", "N*m/rad"), ("joint_damping", "N*m*s/rad"), ("armature", "kg*m^2")):
+            quantity = getattr(self, field)
+            if quantity.unit != unit:
+                raise ValueError(f"{field} must be in {unit}, not {quantity.unit!r}")
+            if quantity.value <= 0:
+                raise ValueError(f"{field} must be positive")
+        return self
+
+    @property
+    def servo_period(self) -> float:
+        """The period (s) of a servo swinging its armature alone: 2π √(armature / gain)."""
+        return float(2 * np.pi * np.sqrt(self.armature.value / self.servo_gain.value))
+
+
 class ModuleTypeSpec(_Frozen):
     """The validated content of a module-type file."""
 
@@ -146,6 +171,7 @@ class ModuleTypeSpec(_Frozen):
     faces: tuple[FaceSpec, ...]
     connector: ConnectorSpec
     friction: FrictionSpec
+    simulation: SimulationSpec
     tyre_links: tuple[str, ...] = ()
 
     @model_validator(mode="after")
@@ -191,20 +217,32 @@ def _unique(what: str, names: list[str]) -> None:
         raise ValueError(f"duplicate {what} names: {', '.join(duplicates)}")
 
 
+_ANGLE = {"deg": float(np.pi / 180), "rad": 1.0}
+_SPEED = {"deg/s": float(np.pi / 180), "rad/s": 1.0}
+
+
+def _in_units(q: Quantity, units: dict[str, float], what: str) -> float:
+    if q.unit not in units:
+        raise ValueError(f"{what} unit must be {' or '.join(units)}, not {q.unit!r}")
+    return q.value * units[q.unit]
+
+
 def _to_rad(q: Quantity) -> float:
-    if q.unit == "deg":
-        return float(np.deg2rad(q.value))
-    if q.unit == "rad":
-        return q.value
-    raise ValueError(f"angle unit must be deg or rad, not {q.unit!r}")
+    return _in_units(q, _ANGLE, "angle")
 
 
 def _to_rad_s(q: Quantity) -> float:
-    if q.unit == "deg/s":
-        return float(np.deg2rad(q.value))
-    if q.unit == "rad/s":
-        return q.value
-    raise ValueError(f"speed unit must be deg/s or rad/s, not {q.unit!r}")
+    return _in_units(q, _SPEED, "speed")
+
+
+@dataclass(frozen=True)
+class LinkStep:
+    """One step of :meth:`ModuleType.walk_from`: from link ``parent`` (reached) to link ``child``."""
+
+    parent: str
+    child: str
+    moving: LinkSpec
+    sign: float
 
 
 class ModuleType:
@@ -251,6 +289,26 @@ class ModuleType:
     @cached_property
     def mass(self) -> float:
         return float(sum(link.mass.value for link in self.spec.links))
+
+    def walk_from(self, start: str) -> list[LinkStep]:
+        """Every link reached from ``start`` across the link tree, breadth first: each step goes from a
+        link already reached to a new one, through the link ``moving`` whose origin and joint join
+        them, walked forward (``sign`` 1, parent to child) or against it (-1: the joint reversed,
+        origin and axis negated, so that its angle keeps its meaning)."""
+        neighbours: dict[str, list[tuple[str, bool]]] = {name: [] for name in self.link_names}
+        for link in self.spec.links:
+            if link.parent is not None:
+                neighbours[link.parent].append((link.name, True))
+                neighbours[link.name].append((link.parent, False))
+        steps, reached, queue = [], {start}, deque([start])
+        while queue:
+            current = queue.popleft()
+            for other, forward in neighbours[current]:
+                if other not in reached:
+                    reached.add(other)
+                    queue.append(other)
+                    steps.append(LinkStep(current, other, self.link(other if forward else current), 1.0 if forward else -1.0))
+        return steps
 
     def link_chain(self, link: str) -> tuple[LinkSpec, ...]:
         """Links from the body (exclusive) down to ``link`` (inclusive)."""

@@ -102,5 +102,13 @@ friction:
   tyre: {value: 1.0, unit: "1", source: "lab's simulator"}
   body: {value: 0.35, unit: "1", source: "lab's simulator"}
 
+# How the physics simulator (MuJoCo) models each joint's servo: a position
+# actuator of this stiffness, capped at the joint's torque limit, on a joint
+# with this damping and armature.
+simulation:
+  servo_gain: {value: 100.0, unit: N*m/rad, source: "estimated: a stiff geared servo, 1.7 N·m per degree of error; the torque limit caps it"}
+  joint_damping: {value: 0.05, unit: N*m*s/rad, source: "estimated: gearbox friction, small beside the servo; enough to stop a free joint ringing"}
+  armature: {value: 0.002, unit: kg*m^2, source: "estimated: the gearbox's reflected inertia; with the gain it sets the servo's period, 28 ms"}
+
 # Which links touch the ground with tyre friction (the rest use body friction).
 tyre_links: [left_wheel, right_wheel]

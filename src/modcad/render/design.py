@@ -63,6 +63,7 @@ def _draw(
     colour_of = part_colours(names)
     polys: list[NDArray[np.float64]] = []
     colours: list[tuple[float, float, float, float]] = []
+    edges: list[tuple[float, float, float, float]] = []  # outlines on flat faces only, not across curved ones
     table = config.kinematics.shapes
     centres, rotations = table.world_frames(solution.link_poses)
     meshes: dict[tuple[float, ...], tuple[NDArray[np.float64], list[tuple[int, ...]]]] = {}
@@ -78,6 +79,7 @@ def _draw(
         placed = [world[list(face)] for face in faces]
         polys += placed
         colours += _shade(placed, {"part": colour, "shade": _darker(colour), "rubber": "#444444"}[table.looks[s]])
+        edges += [(0.0, 0.0, 0.0, 0.25 if KINDS[int(table.kind[s])].flat_shaded or len(face) > 4 else 0.0) for face in faces]
     figure = plt.figure(figsize=(8, 6.5), dpi=110)
     axes = figure.add_subplot(projection="3d")
     axes.computed_zorder = False
@@ -87,7 +89,7 @@ def _draw(
     middle = (low + high) / 2
     _ground(axes, middle, 0.75 * span)
     axes.add_collection3d(
-        Poly3DCollection(polys, facecolors=colours, edgecolors=(0, 0, 0, 0.25), linewidths=0.3, zorder=2),
+        Poly3DCollection(polys, facecolors=colours, edgecolors=edges, linewidths=0.3, zorder=2),
         autolim=False,
     )
     frames = solution.face_poses[0]

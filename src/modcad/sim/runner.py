@@ -124,16 +124,15 @@ class Simulation:
         config = self.config
         self.model, self.mapping = model, mapping
         self.data = mujoco.MjData(model)
+        self.ids = ids = mapping.ids(model)
         m = model
-        name2id = mujoco.mj_name2id
-        self.joint_qpos = np.array([m.jnt_qposadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in config.joints])
-        self.actuators = np.array([name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, j) for j in config.joints])
-        self.root_body = name2id(m, mujoco.mjtObj.mjOBJ_BODY, config.root)
+        self.joint_qpos = ids.joint_qpos
+        self.actuators = ids.actuators
+        self.root_body = int(ids.module_bodies[config.module_index[config.root]])
         self.force_limit = np.abs(m.actuator_forcerange[self.actuators, 1])
         # Every connection: its weld, the body carrying face A and face A's normal in that body.
         welded = []
-        for k, (connection, (_, name)) in enumerate(zip(config.connections, mapping.held_by, strict=True)):
-            e = name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, name)
+        for k, (connection, e) in enumerate(zip(config.connections, ids.welds.tolist(), strict=True)):
             module, face = naming.split(connection.face_a)
             welded.append((k, e, int(m.eq_obj1id[e]), np.asarray(config.module_type_of(module).face(face).normal, dtype=float)))
         self._welded = welded
@@ -146,8 +145,11 @@ class Simulation:
         for k in self.broken:
             e = self._weld_eq[self._weld_index == k]
             self.data.eq_active[e] = 0
-        self.geom_module = np.array([self._module_of_body(int(b)) for b in m.geom_bodyid])
-        self.prop_bodies = {p.name: name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"prop:{p.name}") for p in self.props if not p.fixed}
+        module_of_body = np.full(m.nbody, "", dtype=object)  # the module each body belongs to ("" for the world, props)
+        for module, bodies in zip(config.modules, ids.link_bodies, strict=True):
+            module_of_body[bodies[bodies >= 0]] = module
+        self.geom_module = module_of_body[m.geom_bodyid].astype(str)
+        self.prop_bodies = {p.name: ids.props[f"prop:{p.name}"] for p in self.props if not p.fixed}
 
     @property
     def welds(self) -> list[tuple[Connection, int]]:
@@ -176,8 +178,7 @@ class Simulation:
             elif isinstance(node, Drop):
                 held[[index[m] for m in node.modules]] = 0.0
         m = self.model
-        for module, mass in zip(self.config.modules, held, strict=True):
-            body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, module)
+        for body, mass in zip(self.ids.module_bodies.tolist(), held, strict=True):
             m.body_mass[body] = base_mass[body] + mass
             m.body_ipos[body] = base_ipos[body] * base_mass[body] / m.body_mass[body]
 
@@ -193,17 +194,10 @@ class Simulation:
         """Where each moving prop's centre is now."""
         return {name: np.array(self.data.xpos[body]) for name, body in self.prop_bodies.items()}
 
-    def _module_of_body(self, body: int) -> str:
-        name = self.model.body(body).name
-        if name in self.config.module_index:
-            return name
-        module = naming.owner(name)
-        return module if module in self.config.module_index else ""
-
     def reset(self, state: Array | None = None) -> None:
         mujoco.mj_resetData(self.model, self.data)
         state = self.config.default_state if state is None else state
-        self.data.qpos[:] = qpos_of(self.config, self.model, state)
+        self.data.qpos[:] = qpos_of(self.config, self.model, state, self.ids)
         self.data.ctrl[self.actuators] = state
         mujoco.mj_forward(self.model, self.data)
 

@@ -12,7 +12,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from modcad import naming
 from modcad.configuration.configuration import Configuration
 
 if TYPE_CHECKING:
@@ -57,15 +56,8 @@ def simulate_for_playback(design: Configuration, behavior: str) -> Simulated:
 
 
 def _link_bodies(simulation: Simulation) -> list[list[int]]:
-    """MuJoCo's body id of every module's links, in link order (as the MJCF writer names them)."""
-    import mujoco
-
-    model, design = simulation.model, simulation.config
-    out = []
-    for module, module_type in zip(design.modules, design.module_types, strict=True):
-        names = [naming.link_name(module, link, module_type.link_names[0]) for link in module_type.link_names]
-        out.append([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in names])
-    return out
+    """MuJoCo's body id of every module's links, in link order (from the model's map)."""
+    return [[int(b) for b in row if b >= 0] for row in simulation.ids.link_bodies]
 
 
 def _link_poses(simulation: Simulation, bodies: list[list[int]]) -> Array:

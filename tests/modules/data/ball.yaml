@@ -41,3 +41,8 @@ connector:
 friction:
   tyre: {value: 1.0, unit: "1", source: "estimated: test module"}
   body: {value: 0.5, unit: "1", source: "estimated: test module"}
+
+simulation:
+  servo_gain: {value: 50.0, unit: N*m/rad, source: "estimated: test module"}
+  joint_damping: {value: 0.05, unit: N*m*s/rad, source: "estimated: test module"}
+  armature: {value: 0.002, unit: kg*m^2, source: "estimated: test module"}
