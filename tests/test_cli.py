@@ -218,3 +218,15 @@ def test_the_summary_is_typed_and_worded_once_for_the_command_line_and_the_studi
     run = verify(load_design("car"), "drive").summary
     assert run.duration_s == pytest.approx(3.0) and "min_stability_margin_m" in run and "stability_margin_m" not in run
     assert run.facts()[0].startswith("smallest stability margin ")
+
+
+def test_the_studio_words_the_worst_loads_as_the_command_line_does(tmp_path: Path) -> None:
+    from modcad.studio.panels.verdicts import verdict_text
+    from modcad.studio.session import Session
+
+    session = Session(tmp_path / "workspace", "walkbot")
+    verdict = session.verdict()
+    loads = verdict.report.summary.load_facts()
+    assert len(loads) == 2 and loads[0].startswith("worst connector load ") and loads[1].startswith("worst joint load ")
+    text = verdict_text(verdict, session.size_text())
+    assert all(line in text for line in loads) and verdict.report.summary.facts()[-2:] == loads  # as printed by verify

@@ -104,6 +104,11 @@ class Summary(Mapping[str, Any]):
             out.append(f"{smallest} {self.stability_margin_m * 1000:.1f} mm{where}")
         if self.max_payload_kg:
             out.append(f"carrying up to {self.max_payload_kg * 1000:.0f} g")
+        return out + self.load_facts()
+
+    def load_facts(self) -> list[str]:
+        """The worst connector and joint loads in words (a part of :meth:`facts`)."""
+        out = []
         for kind, worst in (("connector", self.worst_connector), ("joint", self.worst_joint)):
             if worst is not None:
                 out.append(f"worst {kind} load {worst.fraction_of_limit * 100:.0f}% of its limit ({worst.name})")

@@ -43,10 +43,8 @@ def verdict_text(verdict: Verdict, size: str) -> str:
     lines += [f"- {f.severity}: {f.message}" for f in others[:MOST_FINDINGS]]
     if len(others) > MOST_FINDINGS:
         lines.append(f"- … and {len(others) - MOST_FINDINGS} more")
-    for kind in ("connector", "joint"):
-        worst = report.summary.get(f"worst_{kind}")
-        if isinstance(worst, dict):
-            lines.append(f"worst {kind} {worst['name']}: {worst['fraction_of_limit'] * 100:.0f}% of its limit")
+    summary = report.summary
+    lines += summary.load_facts()
     return "\n\n".join(lines)
 
 
