@@ -11,6 +11,7 @@ that close a loop are checked against the tree's poses and reported as data
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from functools import cached_property
 from typing import TYPE_CHECKING
@@ -117,11 +118,11 @@ class Kinematics:
         return _Edge(
             parent=config.module_index[parent_module],
             parent_link=pt.link_names.index(pf.link),
-            parent_face=pf.frame(),
+            parent_face=pt.face_frames[parent_face],
             child=config.module_index[child_module],
             child_link=ct.link_names.index(cf.link),
-            child_face_inverse=rigid_inverse(cf.frame()),
-            joining=joining_transform(np.deg2rad(connection.offset_deg)),
+            child_face_inverse=ct.face_frame_inverses[child_face],
+            joining=_joining(connection.offset_deg),
             connection=connection,
         )
 
@@ -232,8 +233,16 @@ class Kinematics:
             for face in t.spec.faces:
                 modules.append(m)
                 links.append(t.link_names.index(face.link))
-                frames.append(face.frame())
+                frames.append(t.face_frames[face.name])
         return np.array(modules), np.array(links), np.array(frames)
+
+
+@functools.cache
+def _joining(offset_deg: float) -> Array:
+    """The joining transform of an offset, made once (read-only: every connection with it shares it)."""
+    out = joining_transform(np.deg2rad(offset_deg))
+    out.setflags(write=False)
+    return out
 
 
 class Solution:

@@ -40,4 +40,4 @@ def link_poses(module_type: ModuleType, joint_angles: NDArray[np.float64], out: 
 def face_pose(module_type: ModuleType, links: Matrix, face: str) -> Matrix:
     """A face's frame in the body frame, ``(N, 4, 4)``, from :func:`link_poses`."""
     spec = module_type.face(face)
-    return links[:, module_type.link_names.index(spec.link)] @ spec.frame()
+    return links[:, module_type.link_names.index(spec.link)] @ module_type.face_frames[face]

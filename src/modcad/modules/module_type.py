@@ -23,6 +23,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from modcad.errors import ModuleTypeError
 from modcad.modules.shape_kinds import ShapeSpec
+from modcad.transforms import rigid_inverse
 
 _IDENT = r"^[A-Za-z_][A-Za-z0-9_]*$"
 LIBRARY_FILE = Path(__file__).with_name("smores.yaml")
@@ -272,6 +273,15 @@ class ModuleType:
 
     def link(self, name: str) -> LinkSpec:
         return self.spec.links[self.link_names.index(name)]
+
+    @cached_property
+    def face_frames(self) -> dict[str, NDArray[np.float64]]:
+        """Each face's frame in its link's frame (4×4), computed once."""
+        return {face.name: face.frame() for face in self.spec.faces}
+
+    @cached_property
+    def face_frame_inverses(self) -> dict[str, NDArray[np.float64]]:
+        return {name: rigid_inverse(frame) for name, frame in self.face_frames.items()}
 
     @cached_property
     def joint_limits(self) -> NDArray[np.float64]:

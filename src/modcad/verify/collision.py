@@ -43,6 +43,7 @@ from modcad.verify.report import Finding
 Array = NDArray[np.float64]
 TOUCH = 0.25e-3  # m: each shape is eroded by this much; overlaps under 0.5 mm count as touching
 _ALL_PAIRS_LIMIT = 40_000_000  # sample × module-pair entries above which the broad phase uses a k-d tree
+_ALL_PAIRS_MODULES = 400  # modules above which it does too (all pairs grow as the square of the count)
 
 
 @dataclass(frozen=True)
@@ -73,20 +74,26 @@ class CollisionModel:
             tuple(sorted((config.module_index[naming.owner(c.face_a)], config.module_index[naming.owner(c.face_b)])))
             for c in config.connections
         }
+        # The joined pairs (i < j) as sorted keys i·count + j, to filter many pairs at once.
+        self._joined_keys = np.unique(np.array([i * count + j for i, j in self.joined], dtype=np.int64))
+
+    def _unjoined(self, i: NDArray[np.int64], j: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """Which module pairs (i < j) are not joined."""
+        return ~np.isin(i * self.config.module_count + j, self._joined_keys, assume_unique=False)
 
     @cached_property
     def pairs(self) -> NDArray[np.int64]:
         """Every pair of modules that are not joined (P, 2); only for modest module counts."""
         count = self.config.module_count
         i, j = np.triu_indices(count, k=1)
-        keep = np.array([(a, b) not in self.joined for a, b in zip(i.tolist(), j.tolist())], dtype=bool)
+        keep = self._unjoined(i, j)
         return np.stack([i[keep], j[keep]], axis=1) if keep.size else np.zeros((0, 2), dtype=np.int64)
 
     # --- broad phase -------------------------------------------------------
     def candidates(self, module_centres: Array) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
         """(sample, module i, module j) of unjoined module pairs whose bounding spheres meet."""
         n, count = module_centres.shape[:2]
-        if n * count * (count - 1) // 2 <= _ALL_PAIRS_LIMIT:
+        if count <= _ALL_PAIRS_MODULES and n * count * (count - 1) // 2 <= _ALL_PAIRS_LIMIT:
             pairs = self.pairs
             gaps = np.linalg.norm(module_centres[:, pairs[:, 0]] - module_centres[:, pairs[:, 1]], axis=2)
             near = gaps < (self.module_radius[pairs[:, 0]] + self.module_radius[pairs[:, 1]])[None, :]
@@ -103,10 +110,7 @@ class CollisionModel:
             a, b = found[:, 0], found[:, 1]
             gaps = np.linalg.norm(module_centres[s, a] - module_centres[s, b], axis=1)
             keep = gaps < self.module_radius[a] + self.module_radius[b]
-            keep &= np.array(
-                [(x, y) not in self.joined for x, y in zip(np.minimum(a, b).tolist(), np.maximum(a, b).tolist())],
-                dtype=bool,
-            )
+            keep &= self._unjoined(np.minimum(a, b), np.maximum(a, b))
             samples.append(np.full(int(keep.sum()), s))
             first.append(np.minimum(a, b)[keep])
             second.append(np.maximum(a, b)[keep])

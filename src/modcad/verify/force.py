@@ -39,6 +39,9 @@ from typing import Any
 
 import networkx as nx
 import numpy as np
+import scipy.sparse
+import scipy.sparse.csgraph
+import scipy.sparse.linalg
 from numpy.typing import NDArray
 
 from modcad import naming
@@ -53,6 +56,10 @@ GRAVITY = 9.81
 SERVO_STIFFNESS = 100.0
 CONNECTOR_MOMENT_STIFFNESS = 1.0e4
 CONNECTOR_FORCE_STIFFNESS = CONNECTOR_MOMENT_STIFFNESS / 0.05**2
+# Up to this many loops the loads around them are found for all states at once from the loop
+# connections' redundant wrenches (a dense system of 6 unknowns a loop); past it (a lattice), from the
+# links' small displacements (a sparse system of 6 unknowns a link on a loop, one state at a time).
+DENSE_LOOPS = 12
 
 
 def _skew(v: Array) -> Array:
@@ -133,6 +140,7 @@ class LoadModel:
                     via[other] = (kind, data)
                     stack.append((other, node, False))
         self.order = np.array(order)
+        self.parent_of = parent_of  # each link's parent in the depth-first tree (-1 for the root)
         self.position = np.empty(total, dtype=int)
         self.position[self.order] = np.arange(len(order))
         # A cut that is not a bridge of the whole link graph (loops included) lies on a loop.
@@ -221,16 +229,19 @@ class LoadModel:
         self.cuts = tuple(cuts)
         self.on_loop = np.array(on_loop, dtype=bool)
         self.loops = tuple(loops)
-        tree_cuts = len(cuts) - len(loops)
-        sign = np.zeros((len(cuts), len(loops)))
-        for c, cut in enumerate(cuts[:tree_cuts]):
-            for k, (a, b, _) in enumerate(loops):
-                a_far = cut.first <= self.position[a] < cut.last
-                b_far = cut.first <= self.position[b] < cut.last
-                sign[c, k] = float(a_far) - float(b_far)
-        for k in range(len(loops)):
-            sign[tree_cuts + k, k] = 1.0  # a loop connection carries its own redundant
-        self.loop_sign = sign
+
+    @cached_property
+    def loop_sign(self) -> Array:
+        """(cuts, loops): how each cut carries each loop connection's redundant wrench (±1, 0 if not)."""
+        tree_cuts = len(self.cuts) - len(self.loops)
+        first = np.array([c.first for c in self.cuts[:tree_cuts]])[:, None]
+        last = np.array([c.last for c in self.cuts[:tree_cuts]])[:, None]
+        a = self.position[[a for a, _, _ in self.loops]][None, :]
+        b = self.position[[b for _, b, _ in self.loops]][None, :]
+        sign = np.zeros((len(self.cuts), len(self.loops)))
+        sign[:tree_cuts] = ((first <= a) & (a < last)).astype(float) - ((first <= b) & (b < last)).astype(float)
+        sign[tree_cuts + np.arange(len(self.loops)), np.arange(len(self.loops))] = 1.0  # a loop connection's own
+        return sign
 
     @cached_property
     def _mass(self) -> tuple[Array, Array]:
@@ -319,7 +330,8 @@ class LoadModel:
         )
         # ... plus, around loops, the redundant wrenches the loop analysis finds.
         if self.loops:
-            force_on_far, moment_on_far = self._close_loops(solution, force_on_far, moment_on_far, origin, normal)
+            close = self._close_loops if len(self.loops) <= DENSE_LOOPS else self._close_loops_sparse
+            force_on_far, moment_on_far = close(solution, force_on_far, moment_on_far, origin, normal)
             hanging = np.where(self.on_loop[None], 0.0, hanging)
         pull = np.einsum("nci,nci->nc", force_on_far, normal)  # along the far face's normal: positive pulls it off
         shear = np.linalg.norm(force_on_far - pull[..., None] * normal, axis=-1)
@@ -363,26 +375,141 @@ class LoadModel:
             basis[:, :, :3, 6 * k : 6 * k + 3] = s * np.eye(3)
             basis[:, :, 3:, 6 * k + 3 : 6 * k + 6] = s * np.eye(3)
             basis[:, :, 3:, 6 * k : 6 * k + 3] = s * _skew(lever[:, :, k])
-        # Compliance of each cut, (N, C, 6, 6): connectors stiff; a joint soft about its axis.
-        compliance = np.zeros((n, cuts, 6, 6))
+        compliance = self._compliance(normal)
+        wrench = np.concatenate([force[:, rows], moment[:, rows]], axis=-1)  # (N, R, 6)
+        # Batched matrix products (several times faster than the same sums written as einsum).
+        weighted = (compliance @ basis).reshape(n, 6 * cuts, 6 * loops)
+        stacked = basis.reshape(n, 6 * cuts, 6 * loops)
+        system = np.swapaxes(stacked, 1, 2) @ weighted
+        right = -(np.swapaxes(weighted, 1, 2) @ wrench.reshape(n, 6 * cuts, 1))
+        x = np.linalg.solve(system, right)  # (N, 6L, 1)
+        total = wrench + (stacked @ x).reshape(n, cuts, 6)
+        force, moment = force.copy(), moment.copy()
+        force[:, rows], moment[:, rows] = total[..., :3], total[..., 3:]
+        return force, moment
+
+    def _compliance(self, normal: Array) -> Array:
+        """The compliance (N, R, 6, 6) of every cut on a loop: connectors stiff; a joint soft about its axis."""
+        rows = self._loop_rows
+        compliance = np.zeros(normal.shape[:1] + (rows.size, 6, 6))
         compliance[..., :3, :3] = np.eye(3) / CONNECTOR_FORCE_STIFFNESS
         compliance[..., 3:, 3:] = np.eye(3) / CONNECTOR_MOMENT_STIFFNESS
         joint = ~self._cut_arrays["connector"][rows]
         axis = normal[:, rows][:, joint]
         compliance[:, joint, 3:, 3:] += np.einsum("nci,ncj->ncij", axis, axis) / SERVO_STIFFNESS
-        wrench = np.concatenate([force[:, rows], moment[:, rows]], axis=-1)  # (N, R, 6)
-        weighted = np.einsum("ncij,ncjk->ncik", compliance, basis)
-        system = np.einsum("ncij,ncik->njk", basis, weighted)
-        right = -np.einsum("ncij,nci->nj", weighted, wrench)
-        x = np.linalg.solve(system, right[..., None])[..., 0]  # (N, 6L)
-        total = wrench + np.einsum("ncij,nj->nci", basis, x)
+        return compliance
+
+    def _stiffness(self, normal: Array) -> Array:
+        """The stiffness (N, R, 6, 6) of every cut on a loop: the inverse of its compliance."""
+        return np.asarray(np.linalg.inv(self._compliance(normal)), dtype=float)
+
+    def _close_loops_sparse(
+        self, solution: Solution, force: Array, moment: Array, origin: Array, normal: Array
+    ) -> tuple[Array, Array]:
+        """:meth:`_close_loops` for many loops, by the displacement method: the same least strain energy.
+
+        Each link on a loop moves by a small twist u (about its own origin); each cut on a loop, tree
+        cut or loop connection, is a spring between its near and far links with the stiffness of
+        :meth:`_stiffness`, at the cut's origin. The loads on each link are its own and those of the
+        parts hanging from it beyond bridges (the tree wrenches already found); the top link of each
+        group of loops is held still (the rest of the design holds it). ``K u = f`` is sparse (a
+        block per cut), solved exactly; a cut's wrench on its far side is ``−k · (relative twist)``.
+        """
+        n = force.shape[0]
+        s = self._sparse_structure
+        rows, near, far = self._loop_rows, s["near"], s["far"]
+        poses = np.concatenate(
+            [solution.link_poses[:, m, : len(t.link_names)] for m, t in enumerate(self.config.module_types)], axis=1
+        )
+        o = origin[:, rows]  # (N, E, 3)
+        stiffness = self._stiffness(normal)  # (N, E, 6, 6)
+
+        def transport(nodes: NDArray[np.int64]) -> Array:  # a twist about each link's origin, moved to the cut
+            out = np.broadcast_to(np.eye(6), (n, rows.size, 6, 6)).copy()
+            out[..., :3, 3:] = -_skew(o - poses[:, nodes][..., :3, 3])
+            return out
+
+        to_far, to_near = transport(far), transport(near)
+        k_far, k_near = stiffness @ to_far, stiffness @ to_near
+        blocks = (  # (far, far), (near, near), (near, far), (far, near)
+            np.swapaxes(to_far, -1, -2) @ k_far,
+            np.swapaxes(to_near, -1, -2) @ k_near,
+            -np.swapaxes(to_near, -1, -2) @ k_far,
+            -np.swapaxes(to_far, -1, -2) @ k_near,
+        )
+        # The tree's wrenches on each link on a loop: −W of its own cut, +W of the cuts below it.
+        tree = s["tree"]
+        wrench = np.concatenate([force[:, rows], moment[:, rows]], axis=-1)[:, tree]  # about the cut's origin
+        load = np.zeros((n, s["links"], 6))
+        for nodes, sign in ((s["far_local"][tree], -1.0), (s["near_local"][tree], 1.0)):
+            about = wrench.copy()
+            about[..., 3:] += np.cross(o[:, tree] - poses[:, s["nodes"][nodes]][..., :3, 3], wrench[..., :3])
+            np.add.at(load.transpose(1, 0, 2), nodes, sign * about.transpose(1, 0, 2))
+        free, size = s["free"], 6 * s["free"].size
+        twist = np.zeros((n, s["links"], 6))
+        for k in range(n):
+            data = np.concatenate([block[k][mask].ravel() for block, mask in zip(blocks, s["masks"])])
+            matrix = scipy.sparse.csc_matrix((data, (s["row"], s["column"])), shape=(size, size))
+            # Symmetric positive definite: a symmetric fill-reducing order, no pivoting (7× faster on a lattice).
+            factor = scipy.sparse.linalg.splu(
+                matrix, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+            )
+            twist[k, free] = factor.solve(load[k, free].ravel()).reshape(-1, 6)
+        relative = np.einsum("neij,nej->nei", to_far, twist[:, s["far_local"]]) - np.einsum(
+            "neij,nej->nei", to_near, twist[:, s["near_local"]]
+        )
+        total = -np.einsum("neij,nej->nei", stiffness, relative)
         force, moment = force.copy(), moment.copy()
         force[:, rows], moment[:, rows] = total[..., :3], total[..., 3:]
         return force, moment
 
     @cached_property
+    def _sparse_structure(self) -> dict[str, Any]:
+        """For :meth:`_close_loops_sparse`: each cut on a loop's near and far links, the links on loops,
+        which are held (the top of each group of loops), and the sparse pattern of the stiffness."""
+        rows = self._loop_rows
+        tree_cuts = len(self.cuts) - len(self.loops)
+        tree = rows < tree_cuts
+        far = np.where(tree, self.order[[self.cuts[c].first for c in rows.tolist()]], 0)
+        far[~tree] = [self.loops[c - tree_cuts][1] for c in rows[~tree].tolist()]
+        near = np.where(tree, self.parent_of[far], 0)
+        near[~tree] = [self.loops[c - tree_cuts][0] for c in rows[~tree].tolist()]
+        nodes, inverse = np.unique(np.concatenate([near, far]), return_inverse=True)
+        near_local, far_local = inverse[: rows.size], inverse[rows.size :]
+        graph = scipy.sparse.coo_matrix((np.ones(rows.size), (near_local, far_local)), shape=(nodes.size,) * 2)
+        _, group = scipy.sparse.csgraph.connected_components(graph, directed=False)
+        held = np.zeros(nodes.size, dtype=bool)  # the first link of each group in depth-first order
+        order = np.lexsort((self.position[nodes], group))
+        held[order[np.r_[True, group[order][1:] != group[order][:-1]]]] = True
+        dof = np.full(nodes.size, -1)
+        free = np.flatnonzero(~held)
+        dof[free] = np.arange(free.size)
+        masks, row_index, column_index = [], [], []
+        block = np.arange(6)
+        for first, second in ((far_local, far_local), (near_local, near_local), (near_local, far_local), (far_local, near_local)):
+            i, j = dof[first], dof[second]
+            mask = (i >= 0) & (j >= 0)
+            masks.append(mask)
+            row_index.append((6 * i[mask, None, None] + block[None, :, None] + 0 * block[None, None, :]).ravel())
+            column_index.append((6 * j[mask, None, None] + 0 * block[None, :, None] + block[None, None, :]).ravel())
+        return {
+            "near": near,
+            "far": far,
+            "tree": tree,
+            "nodes": nodes,
+            "links": nodes.size,
+            "near_local": near_local,
+            "far_local": far_local,
+            "free": free,
+            "masks": masks,
+            "row": np.concatenate(row_index),
+            "column": np.concatenate(column_index),
+        }
+
+    @cached_property
     def _loop_rows(self) -> NDArray[np.int64]:
-        return np.flatnonzero(self.loop_sign.any(axis=1))
+        """The cuts some loop passes through: the tree cuts that are not bridges, and the loop connections."""
+        return np.flatnonzero(self.on_loop)
 
     def _standing_alone(
         self, points: Array, touching: NDArray[np.bool_], stiffness: Array | None, com: Array, masses: Array

@@ -1,0 +1,69 @@
+"""Loads around loops: the displacement method (sparse, for many loops) gives what the redundant
+wrenches of the loop connections give (dense, for few), to rounding, on every cut."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import modcad.loading as loading
+from modcad import compose, module_configuration
+from modcad.modules import load_module_type
+from modcad.verify import force, verify
+from modcad.verify.force import LoadModel
+
+
+def _lattice(side: int):  # noqa: ANN202
+    module = module_configuration(load_module_type())
+    parts = [(f"m{r}_{c}", module) for r in range(side) for c in range(side)]
+    connections = [(f"m{r}_{c}.right", f"m{r}_{c + 1}.left", 0) for r in range(side) for c in range(side - 1)]
+    connections += [(f"m{r}_{c}.front", f"m{r + 1}_{c}.back", 0) for r in range(side - 1) for c in range(side)]
+    return compose(parts, connections, name=f"lattice{side}")
+
+
+def _loads_both_ways(config, monkeypatch: pytest.MonkeyPatch, behavior: str | None = None):  # noqa: ANN001, ANN202
+    captured: list[tuple[np.ndarray, np.ndarray]] = []
+    original = LoadModel.loads
+
+    def spy(self, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003, ANN202
+        out = original(self, *args, **kwargs)
+        captured.append((out.fraction, out.detail))
+        return out
+
+    monkeypatch.setattr(LoadModel, "loads", spy)
+    results = []
+    for dense_loops in (10**6, 0):  # everything dense, then everything sparse
+        monkeypatch.setattr(force, "DENSE_LOOPS", dense_loops)
+        captured.clear()
+        report = verify(config, behavior, dt=0.05) if behavior else verify(config)
+        results.append((report, [c for c in captured]))
+    return results
+
+
+@pytest.mark.parametrize(
+    ("design", "behavior"),
+    [("walkbot", None), ("walkbot", "stride"), ("lattice", None)],
+)
+def test_the_sparse_method_gives_the_dense_methods_loads(
+    design: str, behavior: str | None, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    config = _lattice(4) if design == "lattice" else loading.load(design)
+    assert len(config.kinematics.loop_edges) in (3, 9)  # the walkbot's palms: 3 loops; a 4 × 4 lattice: 9
+    (dense_report, dense), (sparse_report, sparse) = _loads_both_ways(config, monkeypatch, behavior)
+    assert len(dense) == len(sparse) > 0
+    for (fraction_a, detail_a), (fraction_b, detail_b) in zip(dense, sparse, strict=True):
+        np.testing.assert_allclose(fraction_b, fraction_a, rtol=1e-7, atol=1e-9)
+        np.testing.assert_allclose(detail_b, detail_a, rtol=1e-7, atol=1e-9)
+    assert [f.message for f in sparse_report.findings] == [f.message for f in dense_report.findings]
+
+
+def test_a_lattice_of_hundreds_of_loops_is_checked_with_its_loops() -> None:
+    """A 20 × 20 lattice lying on its wheels (361 loops): every module stands on its own wheels, so
+    the connectors carry next to nothing and the design is valid; the loop analysis ran (its
+    loop connections have loads of their own, not the zero of an unclosed loop)."""
+    config = _lattice(20)
+    assert len(config.kinematics.loop_edges) == 361
+    report = verify(config)
+    assert report.valid
+    model = LoadModel(config)
+    assert len(model.loops) == 361 and model.on_loop.sum() > 361
