@@ -3,8 +3,9 @@
 1. The configuration check of the 29-module centaur (target: under 5 ms), and of synthetic designs
    of 100, 1,000 and 10,000 modules (a chain, and a square lattice joined on every side, so full
    of loops), to show how the cost grows with the module count (the exponent of a fit of
-   time ∝ modules^k: 1 is linear, 2 quadratic). Warm: the per-design models are built once, as
-   the studio does; their one-time cost is printed too.
+   time ∝ modules^k: 1 is linear, 2 quadratic). Cold: composing the design and its first check
+   (every per-design model built on the way), as a user's first ``modcad verify`` of a new design;
+   warm: the models kept, as the studio does.
 2. The behavior check of the centaur's longest behavior at dt = 1 ms, against a reference in the
    same run: MuJoCo (mujoco==4.0.1) computing mj_kinematics + mj_collision on the same design's
    exported model for every sample of the same trajectory. The ratio modcad / MuJoCo is printed
@@ -60,21 +61,31 @@ def configuration_checks(sizes: list[int]) -> dict[str, object]:
     for kind, make in (("chain", chain), ("lattice", lattice)):
         rows = []
         for size in sizes:
+            start = time.perf_counter()
             config = make(size)
+            composed = time.perf_counter() - start
             cold = best(1, lambda config=config: verify(config))
             warm = best(3, lambda config=config: verify(config))
             rows.append(
                 {
                     "modules": config.module_count,
+                    "compose_s": round(composed, 4),
                     "first_check_s": round(cold, 4),
+                    "compose_and_first_check_s": round(composed + cold, 4),
                     "check_s": round(warm, 4),
                     "valid": verify(config).valid,
                 }
             )
         modules = np.log([r["modules"] for r in rows])
-        seconds = np.log([r["check_s"] for r in rows])
-        exponent = float(np.polyfit(modules, seconds, 1)[0]) if len(rows) > 1 else float("nan")
-        out[kind] = {"runs": rows, "growth_exponent": round(exponent, 2)}
+        fit = {}
+        for key in ("compose_and_first_check_s", "check_s"):
+            seconds = np.log([r[key] for r in rows])
+            fit[key] = round(float(np.polyfit(modules, seconds, 1)[0]), 2) if len(rows) > 1 else float("nan")
+        out[kind] = {
+            "runs": rows,
+            "growth_exponent": fit["check_s"],
+            "growth_exponent_cold": fit["compose_and_first_check_s"],
+        }
     return out
 
 

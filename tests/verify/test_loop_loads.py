@@ -67,3 +67,43 @@ def test_a_lattice_of_hundreds_of_loops_is_checked_with_its_loops() -> None:
     assert report.valid
     model = LoadModel(config)
     assert len(model.loops) == 361 and model.on_loop.sum() > 361
+
+
+def test_the_cuts_on_loops_are_exactly_the_tree_edges_that_are_not_bridges() -> None:
+    """Against networkx's bridges, on random trees with random extra edges (and none)."""
+    import networkx as nx
+
+    from modcad.verify.force import _on_cycles
+
+    rng = np.random.default_rng(5)
+    for trial in range(60):
+        count = int(rng.integers(2, 60))
+        parent = np.array([-1] + [int(rng.integers(0, v)) for v in range(1, count)])
+        children: list[list[int]] = [[] for _ in range(count)]
+        for v in range(1, count):
+            children[parent[v]].append(v)
+        first, last, order, stack = np.zeros(count, int), np.zeros(count, int), [], [(0, False)]
+        while stack:  # depth-first ranges, as the load model lays the link tree out
+            node, leaving = stack.pop()
+            if leaving:
+                last[node] = len(order)
+                continue
+            first[node] = len(order)
+            order.append(node)
+            stack.append((node, True))
+            stack.extend((c, False) for c in reversed(children[node]))
+        position = np.empty(count, int)
+        position[order] = np.arange(count)
+        extra = [tuple(rng.choice(count, 2, replace=False).tolist()) for _ in range(int(rng.integers(0, 4)) if trial % 5 else 0)]
+        ends = np.array(extra, dtype=np.int64).reshape(-1, 2)
+        graph = nx.MultiGraph([(v, int(parent[v])) for v in range(1, count)] + extra)
+        bridges = {frozenset(e) for e in nx.bridges(nx.Graph(graph))} if extra else set()
+        # A tree edge doubled by an extra edge between the same two links is on a loop too.
+        doubled = {frozenset(e) for e in extra}
+        expected = [
+            v > 0 and (frozenset((v, int(parent[v]))) not in bridges or frozenset((v, int(parent[v]))) in doubled)
+            for v in range(count)
+        ]
+        if not extra:
+            expected = [False] * count
+        assert _on_cycles(parent, first, last, position, ends).tolist() == expected, (trial, extra)

@@ -104,6 +104,11 @@ class Configuration:
         raise UnknownPartError(f"'{self.name}' has no part '{name}'; parts are {choices(self.part_names)}")
 
     @cached_property
+    def part_name_set(self) -> frozenset[str]:
+        """:attr:`part_names` as a set, for membership tests on big designs."""
+        return frozenset(self.part_names)
+
+    @cached_property
     def modules(self) -> tuple[str, ...]:
         """Every module's path, in a fixed order (the order of the state vector)."""
         if self.is_module:
@@ -448,7 +453,7 @@ def _located(*field: str | int) -> Iterator[None]:
 
 def _part_of(config: Configuration, face_path: str) -> str:
     instance = face_path.split(".", 1)[0]
-    if instance not in config.part_names:
+    if instance not in config.part_name_set:
         raise UnknownPartError(
             f"connection face '{face_path}': '{config.name}' has no part '{instance}'; parts are {choices(config.part_names)}"
         )

@@ -37,7 +37,6 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
 
-import networkx as nx
 import numpy as np
 import scipy.sparse
 import scipy.sparse.csgraph
@@ -60,6 +59,44 @@ CONNECTOR_FORCE_STIFFNESS = CONNECTOR_MOMENT_STIFFNESS / 0.05**2
 # connections' redundant wrenches (a dense system of 6 unknowns a loop); past it (a lattice), from the
 # links' small displacements (a sparse system of 6 unknowns a link on a loop, one state at a time).
 DENSE_LOOPS = 12
+
+
+def _on_cycles(
+    parent: NDArray[np.int64],
+    first: NDArray[np.int64],
+    last: NDArray[np.int64],
+    position: NDArray[np.int64],
+    ends: NDArray[np.int64],
+) -> NDArray[np.bool_]:
+    """Which tree edges (each link to its parent) lie on a cycle closed by one of the extra edges ``ends``
+    (E, 2): those with exactly one end of some extra edge below them. Exact and linear up to a log: each
+    extra edge adds 1 at its two ends and −2 at their lowest common ancestor (found by binary lifting
+    over the depth-first ranges ``[first, last)``); an edge is on a cycle where its subtree's sum is
+    positive."""
+    count = parent.size
+    if ends.size == 0:
+        return np.zeros(count, dtype=bool)
+    up = [np.where(parent >= 0, parent, np.arange(count))]  # 2^k-th ancestors (the root its own)
+    while len(up) < max(int(count).bit_length(), 1):
+        up.append(up[-1][up[-1]])
+
+    def contains(a: NDArray[np.int64], b: NDArray[np.int64]) -> NDArray[np.bool_]:  # is b in a's subtree?
+        return (first[a] <= position[b]) & (position[b] < last[a])
+
+    a, b = ends[:, 0].copy(), ends[:, 1]
+    for step in reversed(up):  # climb from a while the ancestor does not hold b
+        candidate = step[a]
+        move = ~contains(candidate, b)
+        a = np.where(move, candidate, a)
+    common = np.where(contains(a, b), a, up[0][a])
+    diff = np.zeros(count)
+    np.add.at(diff, ends[:, 0], 1.0)
+    np.add.at(diff, ends[:, 1], 1.0)
+    np.add.at(diff, common, -2.0)
+    order = np.argsort(position)  # links in depth-first order
+    prefix = np.concatenate([[0.0], np.cumsum(diff[order])])
+    below = prefix[last] - prefix[first]  # the sum over each link's subtree
+    return (below > 0.5) & (parent >= 0)
 
 
 def _skew(v: Array) -> Array:
@@ -143,14 +180,12 @@ class LoadModel:
         self.parent_of = parent_of  # each link's parent in the depth-first tree (-1 for the root)
         self.position = np.empty(total, dtype=int)
         self.position[self.order] = np.arange(len(order))
-        # A cut that is not a bridge of the whole link graph (loops included) lies on a loop.
-        graph = nx.Graph()
-        graph.add_nodes_from(range(total))
-        graph.add_edges_from((a, b) for a, neighbours in enumerate(adjacency) for b, _, _ in neighbours)
-        graph.add_edges_from(
-            (int(self.offset[e.parent] + e.parent_link), int(self.offset[e.child] + e.child_link)) for e in kinematics.loop_edges
-        )
-        bridges = {frozenset(edge) for edge in nx.bridges(graph)} if kinematics.loop_edges else None
+        # The tree cut above a link lies on a loop when some loop connection closes a cycle through it.
+        ends = np.array(
+            [(self.offset[e.parent] + e.parent_link, self.offset[e.child] + e.child_link) for e in kinematics.loop_edges],
+            dtype=np.int64,
+        ).reshape(-1, 2)
+        looped = _on_cycles(parent_of, first, last, self.position, ends)
         cuts: list[Cut] = []
         on_loop: list[bool] = []
         face_index = {f: i for i, f in enumerate(config.faces)}
@@ -160,7 +195,7 @@ class LoadModel:
                 continue
             lo, hi = int(first[node]), int(last[node])
             # Inside a loop the cut does not split the design; its load comes from the loop analysis below.
-            on_loop.append(bridges is not None and frozenset((node, int(parent_of[node]))) not in bridges)
+            on_loop.append(bool(looped[node]))
             kind, data = step
             if kind == "connector":
                 e = data

@@ -112,9 +112,18 @@ def support(
     return Support(margins, kinds, com, polygons)
 
 
+def _unique_rows(points: Array) -> Array:
+    """The distinct rows of (K, 2) points, sorted as ``np.unique(points, axis=0)`` sorts them (several times
+    faster for the few points of one support)."""
+    ordered = points[np.lexsort((points[:, 1], points[:, 0]))]
+    keep = np.ones(len(ordered), dtype=bool)
+    keep[1:] = np.any(ordered[1:] != ordered[:-1], axis=1)
+    return ordered[keep]
+
+
 def support_margin(contacts: Array, point: Array) -> tuple[float, str, Array]:
     """Signed distance from ``point`` to the boundary of the convex hull of ``contacts`` (2-D)."""
-    unique = np.unique(np.round(contacts, 9), axis=0)
+    unique = _unique_rows(np.round(contacts, 9))
     if len(unique) == 1:
         return -float(np.linalg.norm(point - unique[0])), "point", unique
     spread = unique - unique.mean(axis=0)
