@@ -11,6 +11,7 @@ checks and the scene messages) is printed beside it.
 from __future__ import annotations
 
 import json
+import math
 import statistics
 import sys
 import tempfile
@@ -41,8 +42,16 @@ WATCH = r"""(event) => {
 }"""
 
 
-def _summary(values: list[float]) -> dict[str, float]:
-    return {"median": round(statistics.median(values), 1), "max": round(max(values), 1), "runs": len(values)}
+def _summary(values: list[float]) -> dict[str, object]:
+    ordered = sorted(values)
+    p95 = ordered[min(len(ordered) - 1, math.ceil(0.95 * len(ordered)) - 1)]
+    return {
+        "median": round(statistics.median(values), 1),
+        "p95": round(p95, 1),
+        "max": round(max(values), 1),
+        "runs": len(values),
+        "each": [round(v, 1) for v in values],  # in the order they happened
+    }
 
 
 def main() -> None:
