@@ -2,7 +2,7 @@
 
 Every design and behavior of :mod:`tests.verify.verdicts` is checked again and compared with the stored file:
 the same designs and behaviors, the same ``valid``, and the same findings, matched one to one by check, severity
-and modules, each finding's start and end within one sampling step of the stored ones. Messages are not compared.
+modules and joints, each finding's start and end within one sampling step of the stored ones. Messages are not compared.
 After a change that is meant to change verdicts, write the file again (``python -m tests.verify.verdicts``) and
 review its diff.
 """
@@ -26,7 +26,8 @@ def _label(case: dict[str, Any]) -> str:
 
 
 def _show(finding: dict[str, Any]) -> str:
-    return f"{finding['check']} {finding['severity']} {finding['modules']} {finding['t_start']}..{finding['t_end']} s"
+    joints = f" joints {finding['joints']}" if finding["joints"] else ""
+    return f"{finding['check']} {finding['severity']} {finding['modules']}{joints} {finding['t_start']}..{finding['t_end']} s"
 
 
 def _close(a: dict[str, Any], b: dict[str, Any]) -> bool:
@@ -60,7 +61,9 @@ def _differences(stored: dict[str, Any], now: dict[str, Any]) -> list[str]:
     groups: dict[tuple[Any, ...], tuple[list[dict[str, Any]], list[dict[str, Any]]]] = defaultdict(lambda: ([], []))
     for side, findings in enumerate((stored["findings"], now["findings"])):
         for finding in findings:
-            groups[(finding["check"], finding["severity"], tuple(finding["modules"]))][side].append(finding)
+            groups[(finding["check"], finding["severity"], tuple(finding["modules"]), tuple(finding["joints"]))][side].append(
+                finding
+            )
     for key in sorted(groups):
         before, after = groups[key]
         lost, new = _match(before, after)

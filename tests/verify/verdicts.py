@@ -4,7 +4,7 @@ For every library design and every example design (``examples/*.yaml``) it recor
 the check of each behavior the design names directly: its own behaviors (the ones ``modcad verify NAME
 --all-behaviors`` checks) and its direct parts' own behaviors under their instance paths (``c1.drive``: the ones
 ``modcad show NAME`` lists), all at verify's default sampling step. A report becomes its verdict (``valid``) and
-its findings as ``{check, severity, modules, t_start, t_end}``; messages are left out (their figures may change in
+its findings as ``{check, severity, modules, joints, t_start, t_end}``; messages are left out (their figures may change in
 the last digit). ``tests/verify/test_verdicts_unchanged.py`` recomputes them and compares with the stored file::
 
     python -m tests.verify.verdicts     # writes tests/verify/data/verdicts.json from the code as it is
@@ -63,13 +63,14 @@ def finding_record(finding: Any) -> dict[str, Any]:
         "check": finding.check,
         "severity": finding.severity,
         "modules": sorted(finding.modules),
+        "joints": sorted(finding.joints),
         "t_start": round(float(finding.t_start), 6),
         "t_end": round(float(finding.t_end), 6),
     }
 
 
 def _sort_key(record: dict[str, Any]) -> tuple[Any, ...]:
-    return (record["check"], record["severity"], record["modules"], record["t_start"], record["t_end"])
+    return (record["check"], record["severity"], record["modules"], record["joints"], record["t_start"], record["t_end"])
 
 
 def report_record(report: Any) -> dict[str, Any]:
