@@ -175,9 +175,10 @@ def _link_contact(config: Configuration, found: Contacts) -> tuple[NDArray[np.bo
 
 def _load_findings(loads: Loads, times: Array) -> list[Finding]:
     out = []
-    for c, cut in enumerate(loads.cuts):
-        fraction = loads.fraction[:, c]
-        for start, end in checks._runs(fraction > LOAD_WARNING):
+    over = loads.fraction > LOAD_WARNING
+    for c in np.flatnonzero(over.any(axis=0)).tolist():  # only the cuts that come close to a limit
+        cut, fraction = loads.cuts[c], loads.fraction[:, c]
+        for start, end in checks._runs(over[:, c]):
             worst = int(np.argmax(fraction[start : end + 1])) + start
             value = float(fraction[worst])
             severity: Severity = "error" if value > 1.0 else "warning"
