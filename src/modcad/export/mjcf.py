@@ -59,7 +59,7 @@ from modcad import naming
 from modcad.configuration.configuration import Configuration
 from modcad.modules.inertia import link_mass_properties
 from modcad.modules.module_type import LinkSpec, ModuleType
-from modcad.modules.shape_kinds import Box
+from modcad.modules.shape_kinds import Box, numbers
 from modcad.transforms import joining_transform, rigid_inverse
 
 if TYPE_CHECKING:
@@ -71,7 +71,7 @@ _LOOKS = {"part": "0.3 0.5 0.8 1", "shade": "0.2 0.35 0.6 1", "rubber": "0.25 0.
 
 
 def _numbers(values: NDArray[np.float64] | tuple[float, ...]) -> str:
-    return " ".join(f"{float(v):.10g}" for v in values)
+    return numbers(values, 10)
 
 
 def _quat(rotation: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -20,11 +20,11 @@ from modcad import naming
 from modcad.configuration.configuration import Configuration
 from modcad.modules.inertia import link_mass_properties
 from modcad.modules.module_type import ModuleType
-from modcad.modules.shape_kinds import ShapeSpec
+from modcad.modules.shape_kinds import ShapeSpec, numbers
 
 
 def _numbers(values: NDArray[np.float64] | tuple[float, ...]) -> str:
-    return " ".join(f"{float(v):.12g}" for v in values)
+    return numbers(values, 12)
 
 
 def _rpy(rotation: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -167,7 +167,7 @@ class Cylinder(_Shape):
     def mjcf_geom(self) -> dict[str, str]:
         centre, along = np.asarray(self.centre), self.half_length * self.frame()[:, 2]
         ends = np.concatenate([centre - along, centre + along])
-        return {"type": "cylinder", "fromto": _numbers(ends), "size": f"{self.radius:.10g}"}
+        return {"type": "cylinder", "fromto": numbers(ends), "size": f"{self.radius:.10g}"}
 
     @staticmethod
     def volumes(size: Array) -> Array:
@@ -275,7 +275,7 @@ class Box(_Shape):
         return "box", {"size": " ".join(f"{2 * v:.12g}" for v in self.half_extents)}
 
     def mjcf_geom(self) -> dict[str, str]:
-        return {"type": "box", "pos": _numbers(self.centre), "size": _numbers(self.half_extents)}
+        return {"type": "box", "pos": numbers(self.centre), "size": numbers(self.half_extents)}
 
     @staticmethod
     def volumes(size: Array) -> Array:
@@ -331,7 +331,7 @@ class Sphere(_Shape):
         return "sphere", {"radius": f"{self.radius:.12g}"}
 
     def mjcf_geom(self) -> dict[str, str]:
-        return {"type": "sphere", "pos": _numbers(self.centre), "size": f"{self.radius:.10g}"}
+        return {"type": "sphere", "pos": numbers(self.centre), "size": f"{self.radius:.10g}"}
 
     @staticmethod
     def volumes(size: Array) -> Array:
@@ -416,5 +416,6 @@ def triangles(faces: list[tuple[int, ...]]) -> NDArray[np.int32]:
     return np.array([(face[0], face[i], face[i + 1]) for face in faces for i in range(1, len(face) - 1)], dtype=np.int32)
 
 
-def _numbers(values: object) -> str:
-    return " ".join(f"{float(v):.10g}" for v in np.asarray(values, dtype=float).ravel())
+def numbers(values: object, digits: int = 10) -> str:
+    """Numbers as the space-separated list URDF and MJCF attributes take."""
+    return " ".join(f"{float(v):.{digits}g}" for v in np.asarray(values, dtype=float).ravel())
