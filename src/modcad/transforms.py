@@ -71,6 +71,18 @@ def rot_z(angle: float) -> Matrix:
     return rotation((0.0, 0.0, 1.0), angle)
 
 
+def rotate(rotations: Matrix, vectors: Matrix) -> Matrix:
+    """``rotations (..., 3, 3)`` applied to ``vectors (..., 3)``, broadcast together (a batched matrix
+    product: several times faster than the same sum written as ``einsum`` on strided views)."""
+    return np.matmul(rotations, vectors[..., None])[..., 0]
+
+
+def rotate_points(rotations: Matrix, points: Matrix) -> Matrix:
+    """``rotations (N, K, 3, 3)`` applied to each of K sets of points ``(K, C, 3)`` or ``(N, K, C, 3)``:
+    ``(N, K, C, 3)``."""
+    return np.matmul(points, np.swapaxes(rotations, -1, -2))
+
+
 def rigid_inverse(transform: Matrix) -> Matrix:
     """Inverse of rigid transforms ``(..., 4, 4)`` without a general inverse."""
     r = transform[..., :3, :3]
@@ -78,7 +90,7 @@ def rigid_inverse(transform: Matrix) -> Matrix:
     out = np.zeros_like(transform)
     rt = np.swapaxes(r, -1, -2)
     out[..., :3, :3] = rt
-    out[..., :3, 3] = -np.einsum("...ij,...j->...i", rt, t)
+    out[..., :3, 3] = -rotate(rt, t)
     out[..., 3, 3] = 1.0
     return out
 

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from modcad.modules.module_type import ModuleType
 from modcad.modules.shape_kinds import KINDS, ShapeKind, ShapeSpec, by_kind
+from modcad.transforms import rotate
 
 Array = NDArray[np.float64]
 
@@ -139,7 +140,7 @@ class ShapeTable:
             module, link, centre, frame = self.module[rows], self.link[rows], self.centre[rows], self.frame[rows]
         poses = link_poses[:, module, link]
         links = poses[..., :3, :3]
-        centres = np.einsum("nsij,sj->nsi", links, centre) + poses[..., :3, 3]
+        centres = rotate(links, centre) + poses[..., :3, 3]
         return centres, links @ frame
 
     def lowest_z(self, module_poses: NDArray[np.float64], local: NDArray[np.float64]) -> NDArray[np.float64]:

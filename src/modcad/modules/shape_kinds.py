@@ -29,6 +29,8 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
 
+from modcad.transforms import rotate_points
+
 Array = NDArray[np.float64]
 
 RIM_POINTS = 12  # ground contact candidates around each end disc of a cylinder
@@ -214,7 +216,7 @@ class Cylinder(_Shape):
         ring = radius * np.stack([np.cos(angles), np.sin(angles), np.zeros(RIM_POINTS)], axis=1)[None]  # (K, R, 3)
         up = np.array([0.0, 0.0, 1.0])
         rims = np.concatenate([ring + half * up, ring - half * up], axis=1)  # (K, 2R, 3)
-        world = np.einsum("nkij,kcj->nkci", rotation, rims) + centre[:, :, None, :]
+        world = rotate_points(rotation, rims) + centre[:, :, None, :]
         # The exact lowest point of each end disc's rim (the ring points may straddle it).
         down = -rotation[:, :, 2, :]  # world -z in each shape's frame, (N, K, 3)
         down_across = down.copy()
@@ -222,7 +224,7 @@ class Cylinder(_Shape):
         norm = np.linalg.norm(down_across, axis=2, keepdims=True)
         low = np.where(norm > 1e-9, down_across / np.maximum(norm, 1e-12), 0.0) * size[None, :, 0, None]
         ends = np.stack([low + size[None, :, 1, None] * up, low - size[None, :, 1, None] * up], axis=2)  # (N, K, 2, 3)
-        exact = np.einsum("nkij,nkcj->nkci", rotation, ends) + centre[:, :, None, :]
+        exact = rotate_points(rotation, ends) + centre[:, :, None, :]
         # A cylinder on its side touches along the line of its two exact lowest points: points around
         # its rims near the bottom are not support (they would widen it by up to √(2·r·tolerance)).
         # Only an end disc lying flat stands on its whole rim.
@@ -305,7 +307,7 @@ class Box(_Shape):
     @staticmethod
     def ground_points(rotation: Array, centre: Array, size: Array) -> Array:
         local = _CORNERS[None, :, :] * size[:, None, :]  # (K, 8, 3)
-        return np.einsum("nkij,kcj->nkci", rotation, local) + centre[:, :, None, :]
+        return rotate_points(rotation, local) + centre[:, :, None, :]
 
     @staticmethod
     def outline(size: Array) -> tuple[Array, float]:

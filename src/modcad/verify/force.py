@@ -46,6 +46,7 @@ from numpy.typing import NDArray
 from modcad import naming
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import Solution
+from modcad.transforms import rotate
 
 Array = NDArray[np.float64]
 GRAVITY = 9.81
@@ -305,7 +306,7 @@ class LoadModel:
             [solution.link_poses[:, m, : len(t.link_names)] for m, t in enumerate(config.module_types)], axis=1
         )  # (N, links, 4, 4)
         link_masses, local_com = self._mass
-        com = np.einsum("nlij,lj->nli", poses[..., :3, :3], local_com) + poses[..., :3, 3]
+        com = rotate(poses[..., :3, :3], local_com) + poses[..., :3, 3]
         masses = np.broadcast_to(link_masses, (n, link_masses.size))  # (N, links)
         if payload is not None and payload.any():
             body = self.offset[:-1]  # each module's body link
@@ -350,7 +351,7 @@ class LoadModel:
             poses[:, t["link"]],
         )
         origin = frames[..., :3, 3]
-        normal = np.where(connector[None, :, None], frames[..., :3, 2], np.einsum("ncij,cj->nci", frames[..., :3, :3], t["axis"]))
+        normal = np.where(connector[None, :, None], frames[..., :3, 2], rotate(frames[..., :3, :3], t["axis"]))
         # The wrench each cut exerts on its far side: it balances the far side's vertical forces f at
         # points p, (0, 0, −Σf) and −Σ (p − o) × (0, 0, f) about the cut's origin o ...
         force_on_far = np.zeros(far_force.shape + (3,))
@@ -403,24 +404,39 @@ class LoadModel:
         point = solution.face_poses[:, [face for _, _, face in self.loops]][..., :3, 3]  # (N, L, 3)
         lever = point[:, None] - origin[:, rows, None]  # (N, R, L, 3): from each cut to each loop connection
         sign = self.loop_sign[rows]  # (R, L)
-        # B: the wrench a unit x adds at each cut, (N, C, 6, 6L).
-        basis = np.zeros((n, cuts, 6, 6 * loops))
-        for k in range(loops):
-            s = sign[None, :, k, None, None]
-            basis[:, :, :3, 6 * k : 6 * k + 3] = s * np.eye(3)
-            basis[:, :, 3:, 6 * k + 3 : 6 * k + 6] = s * np.eye(3)
-            basis[:, :, 3:, 6 * k : 6 * k + 3] = s * _skew(lever[:, :, k])
-        compliance = self._compliance(normal)
-        wrench = np.concatenate([force[:, rows], moment[:, rows]], axis=-1)  # (N, R, 6)
-        # Batched matrix products (several times faster than the same sums written as einsum).
-        weighted = (compliance @ basis).reshape(n, 6 * cuts, 6 * loops)
-        stacked = basis.reshape(n, 6 * cuts, 6 * loops)
-        system = np.swapaxes(stacked, 1, 2) @ weighted
-        right = -(np.swapaxes(weighted, 1, 2) @ wrench.reshape(n, 6 * cuts, 1))
-        x = np.linalg.solve(system, right)  # (N, 6L, 1)
-        total = wrench + (stacked @ x).reshape(n, cuts, 6)
+        # A unit x_k = (f, m) adds ±(f, lever × f + m) at each cut: with S the signs (each cut's 3 × 3L
+        # block [s₁I … s_L I]) and X the signed cross-product matrices [s₁[lever₁]× … s_L[lever_L]×],
+        # the cut wrenches are (F + S f, M + X f + S m). A cut's compliance is a·I for forces and
+        # C (3 × 3) for moments, so the least strain energy is the 6L system
+        #   [a SᵀS + XᵀCX   XᵀCS] [f]     [a SᵀF + XᵀCM]
+        #   [SᵀCX           SᵀCS] [m] = − [SᵀCM        ]   (sums over the cuts),
+        # built here from (N, 3R, 3L) stacks with a few batched products.
+        spread = np.kron(sign, np.eye(3))  # (3R, 3L): S of every cut, stacked
+        crossed = (sign[None, :, :, None, None] * _skew(lever)).transpose(0, 1, 3, 2, 4)  # (N, R, 3, L, 3)
+        crossed = crossed.reshape(n, cuts * 3, loops * 3)  # X stacked: rows cut then axis, columns loop then axis
+        moment_compliance = self._compliance(normal)[..., 3:, 3:]  # (N, R, 3, 3)
+        force_compliance = 1.0 / CONNECTOR_FORCE_STIFFNESS
+
+        def by_cut(matrix: Array) -> Array:  # C applied cut by cut to a stack (N, 3R, K)
+            blocks = matrix.reshape(n, cuts, 3, -1)
+            return (moment_compliance @ blocks).reshape(n, cuts * 3, -1)
+
+        c_crossed = by_cut(crossed)
+        c_spread = by_cut(np.broadcast_to(spread, (n,) + spread.shape))
+        x_t = np.swapaxes(crossed, 1, 2)
+        system = np.empty((n, 6 * loops, 6 * loops))
+        f, m = slice(0, 3 * loops), slice(3 * loops, 6 * loops)
+        system[:, f, f] = force_compliance * (spread.T @ spread) + x_t @ c_crossed
+        system[:, f, m] = x_t @ c_spread
+        system[:, m, f] = np.swapaxes(system[:, f, m], 1, 2)
+        system[:, m, m] = spread.T @ c_spread
+        loop_force = force[:, rows].reshape(n, cuts * 3, 1)
+        c_moment = by_cut(moment[:, rows].reshape(n, cuts * 3, 1))
+        right = np.concatenate([force_compliance * (spread.T @ loop_force) + x_t @ c_moment, spread.T @ c_moment], axis=1)
+        x = np.linalg.solve(system, -right)  # (N, 6L, 1): forces f of every loop, then moments m
         force, moment = force.copy(), moment.copy()
-        force[:, rows], moment[:, rows] = total[..., :3], total[..., 3:]
+        force[:, rows] += (spread @ x[:, f]).reshape(n, cuts, 3)
+        moment[:, rows] += (crossed @ x[:, f] + spread @ x[:, m]).reshape(n, cuts, 3)
         return force, moment
 
     def _compliance(self, normal: Array) -> Array:

@@ -30,7 +30,15 @@ from numpy.typing import NDArray
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import Solution
 from modcad.transforms import rotation, translation
-from modcad.verify.stability import CONTACT_TOLERANCE, Contacts, Support, centre_of_mass, contacts, support
+from modcad.verify.stability import (
+    CONTACT_TOLERANCE,
+    Contacts,
+    Support,
+    centre_of_mass,
+    contacts,
+    judge_below_floor,
+    support,
+)
 
 Array = NDArray[np.float64]
 ROLL_LIMIT = math.radians(30.0)  # as far as a design may roll and still be standing (the simulation's fall angle)
@@ -53,14 +61,21 @@ class Resting:
 
 
 def come_to_rest(
-    config: Configuration, solution: Solution, payload: Array | None = None, tolerance: float = CONTACT_TOLERANCE
+    config: Configuration,
+    solution: Solution,
+    payload: Array | None = None,
+    tolerance: float = CONTACT_TOLERANCE,
+    *,
+    certify: bool = False,
 ) -> Resting:
     """Let every ground-placed state roll on its wheels to where it rests; judge its support there.
 
-    ``payload`` (N, modules), kg: what the modules hold, counted in the centre of mass.
+    ``payload`` (N, modules), kg: what the modules hold, counted in the centre of mass. ``certify``:
+    the states are a behavior's, in time order; a state the bound of :mod:`~modcad.verify.stability`
+    proves standing is not judged (its margin is the bound, never below the smallest one judged).
     """
     found = contacts(config, solution, tolerance)
-    stable = support(config, solution, tolerance, found, payload)
+    stable = support(config, solution, tolerance, found, payload, certify=certify)
     n = len(stable.margin)
     rolled = np.zeros(n)
     over = np.zeros(n, dtype=bool)
@@ -74,13 +89,17 @@ def come_to_rest(
         over[k] = outcome == "rolled over"
         if outcome == "balanced":
             balanced[k] = margin
-    if np.array_equal(moves, np.broadcast_to(np.eye(4), moves.shape)):
+    still = np.all(moves == np.eye(4), axis=(1, 2))
+    if still.all():
         return Resting(solution, found, stable, rolled, over)
     moved = solution.moved(moves)
     found = contacts(config, moved, tolerance)
-    stable = support(config, moved, tolerance, found, payload)
+    rows = np.flatnonzero(~still)  # only the states that moved are judged again
+    stable = stable.with_rows(rows, support(config, moved, tolerance, found, payload, rows=rows))
     for row, margin in balanced.items():
         stable.margin[row], stable.kind[row] = margin, "wheels"
+    # Rolling changed some margins; keep every bound at or above the smallest margin judged.
+    stable = judge_below_floor(stable, lambda low: support(config, moved, tolerance, found, payload, rows=low))
     return Resting(moved, found, stable, rolled, over)
 
 

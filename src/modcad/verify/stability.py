@@ -9,10 +9,21 @@ distance from the centre of mass's projection to its boundary (positive
 inside). The design is stable when the margin is positive. A support that
 is a line (one wheel axle, say) or a point is degenerate: never stable, its
 margin is minus the distance to the line or point (0 when exactly over it).
+
+A behavior's states come in time order, and most of them need no hull: between two states whose
+touching points are the same, the margin changes by at most how far the centre of mass and the
+touching points moved (the support function of a hull of points moves no more than its points,
+and the distance from a point inside to the boundary is the least of the support functions less
+the point's reach). :func:`support` with ``certify=True`` judges a state exactly only where that
+bound, from the last state judged, no longer keeps the margin above :data:`MARGIN_FLOOR`, and
+where the touching points change; every other state gets the bound, and no bound is left below
+the smallest margin judged, so the smallest margin is exact (to the 1e-8 m the hull's points are
+rounded to).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,11 +32,17 @@ from scipy.spatial import ConvexHull, QhullError
 
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import Solution
+from modcad.transforms import rotate
 
 Array = NDArray[np.float64]
 # m: a point this close to the lowest one is in contact (numerical slack, not a stance: a plate 2.5 mm
 # above the wheels is not support; the design rolls onto it, see modcad.verify.rest).
 CONTACT_TOLERANCE = 1e-3
+# m: a state goes unjudged only while the bound keeps its margin above this (far above the rounding
+# of the hull, far below any margin that matters: a support this wide is never taken for a line).
+MARGIN_FLOOR = 1e-6
+STRIDE = 32  # states: how far apart a certified support first judges states
+_HULL_SLACK = 1e-8  # m: the hull is taken of points rounded to 1e-9 m (see support_margin); bounds allow for it
 
 
 @dataclass(frozen=True)
@@ -35,7 +52,23 @@ class Support:
     margin: Array  # (N,) metres, positive inside
     kind: NDArray[np.str_]  # (N,) "polygon", "line" or "point"
     centre_of_mass: Array  # (N, 3)
-    polygons: list[Array]  # per state: hull vertices (K, 2) in order (2 points for a line, 1 for a point)
+    polygons: list[Array]  # per state: hull vertices (K, 2) in order (2 points for a line, 1 for a point; none if not judged)
+    # (N,) False where ``margin`` is a certified lower bound (above MARGIN_FLOOR and above the smallest
+    # margin judged) instead of the exact margin: a stable polygon whose hull was not computed (none).
+    judged: NDArray[np.bool_] | None = None
+
+    def with_rows(self, rows: NDArray[np.int64], other: Support) -> Support:
+        """These states with ``rows`` taken from ``other`` (a support of the same N states, judged there)."""
+        margin, kind, polygons = self.margin.copy(), self.kind.copy(), list(self.polygons)
+        margin[rows], kind[rows] = other.margin[rows], other.kind[rows]
+        for k in rows.tolist():
+            polygons[k] = other.polygons[k]
+        judged = None if self.judged is None else self.judged.copy()
+        if judged is not None:
+            judged[rows] = True
+        centre = self.centre_of_mass.copy()
+        centre[rows] = other.centre_of_mass[rows]
+        return Support(margin, kind, centre, polygons, judged)
 
 
 def centre_of_mass(config: Configuration, solution: Solution, payload: Array | None = None) -> Array:
@@ -51,7 +84,7 @@ def centre_of_mass(config: Configuration, solution: Solution, payload: Array | N
         module_masses, module_com = tables.module_link_masses(m), tables.module_link_centres(m)
         rotation = poses[:, m, : len(module_masses), :3, :3]
         origin = poses[:, m, : len(module_masses), :3, 3]
-        world = np.einsum("nlij,lj->nli", rotation, module_com) + origin
+        world = rotate(rotation, module_com) + origin
         total += np.einsum("l,nli->ni", module_masses, world)
     if payload is None:
         return total / config.mass
@@ -93,23 +126,81 @@ def support(
     tolerance: float = CONTACT_TOLERANCE,
     found: Contacts | None = None,
     payload: Array | None = None,
+    *,
+    rows: NDArray[np.int64] | None = None,
+    certify: bool = False,
 ) -> Support:
     """Support polygons and stability margins of a batch of (ground-placed) states, where they stand.
 
     This judges the states as placed; :func:`~modcad.verify.rest.come_to_rest` first lets a design on
-    round wheels roll to where it rests.
+    round wheels roll to where it rests. ``rows``: judge only these states (the others are left with
+    margin NaN and ``judged`` False). ``certify``: the states are in time order; judge only those the
+    bound of the module docstring cannot settle.
     """
     found = contacts(config, solution, tolerance) if found is None else found
     points, touching = found.points, found.touching
     com = centre_of_mass(config, solution, payload)
-    margins = np.empty(len(points))
-    kinds = np.empty(len(points), dtype="<U7")
-    polygons: list[Array] = []
-    for k in range(len(points)):
-        margin, kind, polygon = support_margin(points[k][touching[k], :2], com[k, :2])
-        margins[k], kinds[k] = margin, kind
-        polygons.append(polygon)
-    return Support(margins, kinds, com, polygons)
+    n = len(points)
+    margins = np.full(n, np.nan)
+    kinds = np.full(n, "polygon", dtype="<U7")
+    polygons: list[Array] = [np.empty((0, 2))] * n
+    judged = np.zeros(n, dtype=bool)
+
+    def judge(k: int) -> None:
+        margins[k], kinds[k], polygons[k] = support_margin(points[k][touching[k], :2], com[k, :2])
+        judged[k] = True
+
+    def _bound(reference: NDArray[np.int64], at: NDArray[np.int64]) -> Array:
+        """The lower bound on the margin at states ``at`` from the judged states ``reference`` (−inf where
+        the touching points differ or the reference is not a stable polygon)."""
+        same = np.all(touching[at] == touching[reference], axis=1)
+        feet = np.where(touching[reference], 1.0, 0.0)
+        moved = np.linalg.norm(points[at, :, :2] - points[reference, :, :2], axis=2)
+        reach = np.linalg.norm(com[at, :2] - com[reference, :2], axis=1) + (moved * feet).max(axis=1, initial=0.0)
+        usable = same & (kinds[reference] == "polygon") & (margins[reference] > MARGIN_FLOOR)
+        return np.where(usable, margins[reference] - reach - _HULL_SLACK, -np.inf)
+
+    if not certify or n == 0:
+        for k in range(n) if rows is None else rows.tolist():
+            judge(k)
+        return Support(margins, kinds, com, polygons, judged)
+    # Judge every STRIDE-th state and the last; then, while some state's bound (from the judged state
+    # before it or after it with the same touching points) is not above both MARGIN_FLOOR and the
+    # smallest margin judged, judge the middle of its interval.
+    for k in sorted({*range(0, n, STRIDE), n - 1}):
+        judge(k)
+    while True:
+        floor = max(MARGIN_FLOOR, float(margins[judged].min()) - _HULL_SLACK)
+        open_ = np.flatnonzero(~judged)
+        if open_.size == 0:
+            break
+        marks = np.flatnonzero(judged)
+        after = marks[np.searchsorted(marks, open_)]
+        before = marks[np.searchsorted(marks, open_) - 1]
+        bound = np.maximum(_bound(before, open_), _bound(after, open_))
+        margins[open_] = bound
+        short = open_[bound < floor]
+        if short.size == 0:
+            break
+        ends = np.unique(np.stack([before[bound < floor], after[bound < floor]], axis=1), axis=0)
+        for a, b in ends.tolist():
+            judge((a + b) // 2)
+    return Support(margins, kinds, com, polygons, judged)
+
+
+def judge_below_floor(stable: Support, judge: Callable[[NDArray[np.int64]], Support]) -> Support:
+    """Judge the states whose bound is below the smallest margin judged, until none is (the smallest
+    margin is then exact, to the hull's rounding). ``judge(rows)`` gives the support of those states,
+    judged."""
+    if stable.judged is None:
+        return stable
+    while True:
+        assert stable.judged is not None
+        floor = stable.margin[stable.judged].min(initial=np.inf)
+        low = np.flatnonzero(~stable.judged & (stable.margin < floor - _HULL_SLACK))
+        if low.size == 0:
+            return stable
+        stable = stable.with_rows(low, judge(low))
 
 
 def _unique_rows(points: Array) -> Array:

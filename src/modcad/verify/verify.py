@@ -264,7 +264,7 @@ def _verify_run(
         lowest = config.kinematics.shapes.lowest_z(oriented.module_poses, oriented.local)
         solution = oriented.on_ground(lowest)  # the same kinematics, lifted onto the ground
         payload = None if payloads is None else payloads[chunk]
-        resting = come_to_rest(config, solution, payload)  # and where each state rests, rolled on its wheels
+        resting = come_to_rest(config, solution, payload, certify=True)  # where each state rests, rolled on its wheels
         stable = resting.support
         margins[chunk], kinds[chunk] = stable.margin, stable.kind
         rolled[chunk], rolled_over[chunk] = resting.rolled, resting.rolled_over
