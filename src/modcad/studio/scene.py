@@ -41,6 +41,11 @@ class Scene:
         self.free: list[str] = []  # the free faces, in marker order
         self.overlay: list[Any] = []  # the support polygon and the centre of mass
         client.scene.add_grid("/ground", width=2.0, height=2.0, cell_size=0.1, section_size=0.5)
+        # Plain lights, no shadows and no environment map: a frame of the centaur then takes a third of
+        # the time in a browser drawing without a GPU, and a verdict waits less for the frame in flight.
+        client.scene.configure_default_lights(enabled=True, cast_shadow=False)
+        client.scene.configure_environment_map(None)
+        client.scene.add_light_hemisphere("/sky", sky_color=(255, 255, 255), ground_color=(150, 150, 160), intensity=2.0)
         client.camera.position = (0.75, -0.85, 0.65)
         client.camera.look_at = (0.05, 0.0, 0.12)
 
