@@ -193,6 +193,16 @@ def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
     return list(zip(starts.tolist(), ends.tolist()))
 
 
+def column_runs(mask: NDArray[np.bool_]) -> list[tuple[int, int, int]]:
+    """The runs of every column of ``mask`` (N, K) at once: (column, start, end), by column then start."""
+    padded = np.zeros((mask.shape[0] + 2, mask.shape[1]), dtype=np.int8)
+    padded[1:-1] = mask
+    edges = np.diff(padded, axis=0)
+    start_at, start_column = np.nonzero(edges.T == 1)[::-1]
+    end_at, _ = np.nonzero(edges.T == -1)[::-1]
+    return list(zip(start_column.tolist(), start_at.tolist(), (end_at - 1).tolist()))
+
+
 # --- ground --------------------------------------------------------------------
 def ground_findings(config: Configuration, lowest: Array, times: Array) -> list[Finding]:
     """Parts that go below the ground while the design keeps the height its start state gave it."""

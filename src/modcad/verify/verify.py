@@ -176,42 +176,43 @@ def _link_contact(config: Configuration, found: Contacts) -> tuple[NDArray[np.bo
 def _load_findings(loads: Loads, times: Array) -> list[Finding]:
     out = []
     over = loads.fraction > LOAD_WARNING
-    for c in np.flatnonzero(over.any(axis=0)).tolist():  # only the cuts that come close to a limit
+    columns = np.flatnonzero(over.any(axis=0))  # only the cuts that come close to a limit
+    for k, start, end in checks.column_runs(over[:, columns]):
+        c = int(columns[k])
         cut, fraction = loads.cuts[c], loads.fraction[:, c]
-        for start, end in checks._runs(over[:, c]):
-            worst = int(np.argmax(fraction[start : end + 1])) + start
-            value = float(fraction[worst])
-            severity: Severity = "error" if value > 1.0 else "warning"
-            detail = loads.detail[worst, c]
-            hangs = detail[3] > 0
-            load = f"{detail[3]:.2f} kg hanging from it" if hangs else "the weight between its supports on the ground"
-            if cut.kind == "connector":
-                what = (
-                    f"connector {cut.name} carries {load}: pull {max(detail[0], 0):.1f} N, "
-                    f"shear {detail[1]:.1f} N, bending {detail[2]:.2f} N·m, {value:.2f}× its limit"
-                )
-            else:
-                held = f" ({detail[3]:.2f} kg hanging)" if hangs else " (standing on both sides)"
-                what = f"joint {cut.name} must hold {detail[0]:.2f} N·m{held}, {value:.2f}× its torque limit"
-            when = f" from {times[start]:.3f} s to {times[end]:.3f} s" if len(times) > 1 else ""
-            if value <= 1:
-                advice = "close to its limit"
-            elif hangs:
-                advice = "support that side on the ground or make it shorter/lighter"
-            else:
-                advice = "lighten the design, add supports, or bring the supports under the load"
-            out.append(
-                Finding(
-                    "force",
-                    severity,
-                    f"{what}{when}; {advice}",
-                    t_start=float(times[start]),
-                    t_end=float(times[end]),
-                    modules=cut.modules,
-                    joints=(cut.joint,) if cut.joint else (),
-                    data={"fraction": value, "cut": cut.name, "kind": cut.kind},
-                )
+        worst = start if start == end else int(np.argmax(fraction[start : end + 1])) + start
+        value = float(fraction[worst])
+        severity: Severity = "error" if value > 1.0 else "warning"
+        detail = loads.detail[worst, c]
+        hangs = detail[3] > 0
+        load = f"{detail[3]:.2f} kg hanging from it" if hangs else "the weight between its supports on the ground"
+        if cut.kind == "connector":
+            what = (
+                f"connector {cut.name} carries {load}: pull {max(detail[0], 0):.1f} N, "
+                f"shear {detail[1]:.1f} N, bending {detail[2]:.2f} N·m, {value:.2f}× its limit"
             )
+        else:
+            held = f" ({detail[3]:.2f} kg hanging)" if hangs else " (standing on both sides)"
+            what = f"joint {cut.name} must hold {detail[0]:.2f} N·m{held}, {value:.2f}× its torque limit"
+        when = f" from {times[start]:.3f} s to {times[end]:.3f} s" if len(times) > 1 else ""
+        if value <= 1:
+            advice = "close to its limit"
+        elif hangs:
+            advice = "support that side on the ground or make it shorter/lighter"
+        else:
+            advice = "lighten the design, add supports, or bring the supports under the load"
+        out.append(
+            Finding(
+                "force",
+                severity,
+                f"{what}{when}; {advice}",
+                t_start=float(times[start]),
+                t_end=float(times[end]),
+                modules=cut.modules,
+                joints=(cut.joint,) if cut.joint else (),
+                data={"fraction": value, "cut": cut.name, "kind": cut.kind},
+            )
+        )
     return out
 
 
