@@ -190,6 +190,10 @@ class LoadModel:
         cuts: list[Cut] = []
         on_loop: list[bool] = []
         face_index = {f: i for i, f in enumerate(config.faces)}
+        faces_on_link = {  # per module type: the names of the faces on each of its links
+            id(t): [[f.name for f in t.spec.faces if t.link_names.index(f.link) == li] for li in range(len(t.link_names))]
+            for t in {id(t): t for t in types}.values()
+        }
         for node in range(total):
             step = via[node]
             if step is None:
@@ -202,12 +206,11 @@ class LoadModel:
                 e = data
                 far_module = e.child if self.offset[e.child] <= node < self.offset[e.child + 1] else e.parent
                 far_link = node - int(self.offset[far_module])
-                module_type = types[far_module]
+                joined = (e.connection.face_a, e.connection.face_b)
                 face_name = next(
-                    f.name
-                    for f in module_type.spec.faces
-                    if module_type.link_names.index(f.link) == far_link
-                    and f"{config.modules[far_module]}.{f.name}" in (e.connection.face_a, e.connection.face_b)
+                    name
+                    for name in faces_on_link[id(types[far_module])][far_link]
+                    if f"{config.modules[far_module]}.{name}" in joined
                 )
                 cuts.append(
                     Cut(
