@@ -186,11 +186,7 @@ def loop_findings(closures: tuple[LoopClosure, ...], times: Array | None = None)
 
 def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
     """Index ranges [start, end] where ``mask`` is true."""
-    if not mask.any():
-        return []
-    edges = np.diff(np.concatenate([[0], mask.astype(int), [0]]))
-    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
-    return list(zip(starts.tolist(), ends.tolist()))
+    return [(start, end) for _, start, end in column_runs(np.asarray(mask, dtype=bool)[:, None])]
 
 
 def column_runs(mask: NDArray[np.bool_]) -> list[tuple[int, int, int]]:

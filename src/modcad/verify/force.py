@@ -417,7 +417,7 @@ class LoadModel:
         spread = np.kron(sign, np.eye(3))  # (3R, 3L): S of every cut, stacked
         crossed = (sign[None, :, :, None, None] * _skew(lever)).transpose(0, 1, 3, 2, 4)  # (N, R, 3, L, 3)
         crossed = crossed.reshape(n, cuts * 3, loops * 3)  # X stacked: rows cut then axis, columns loop then axis
-        moment_compliance = self._compliance(normal)[..., 3:, 3:]  # (N, R, 3, 3)
+        moment_compliance = self._moment_compliance(normal)  # (N, R, 3, 3)
         force_compliance = 1.0 / CONNECTOR_FORCE_STIFFNESS
 
         def by_cut(matrix: Array) -> Array:  # C applied cut by cut to a stack (N, 3R, K)
@@ -444,13 +444,18 @@ class LoadModel:
 
     def _compliance(self, normal: Array) -> Array:
         """The compliance (N, R, 6, 6) of every cut on a loop: connectors stiff; a joint soft about its axis."""
-        rows = self._loop_rows
-        compliance = np.zeros(normal.shape[:1] + (rows.size, 6, 6))
+        compliance = np.zeros(normal.shape[:1] + (self._loop_rows.size, 6, 6))
         compliance[..., :3, :3] = np.eye(3) / CONNECTOR_FORCE_STIFFNESS
-        compliance[..., 3:, 3:] = np.eye(3) / CONNECTOR_MOMENT_STIFFNESS
+        compliance[..., 3:, 3:] = self._moment_compliance(normal)
+        return compliance
+
+    def _moment_compliance(self, normal: Array) -> Array:
+        """The moment block (N, R, 3, 3) of :meth:`_compliance` (its force block is isotropic)."""
+        rows = self._loop_rows
+        compliance = np.broadcast_to(np.eye(3) / CONNECTOR_MOMENT_STIFFNESS, normal.shape[:1] + (rows.size, 3, 3)).copy()
         joint = ~self._cut_arrays["connector"][rows]
         axis = normal[:, rows][:, joint]
-        compliance[:, joint, 3:, 3:] += np.einsum("nci,ncj->ncij", axis, axis) / SERVO_STIFFNESS
+        compliance[:, joint] += axis[..., :, None] * axis[..., None, :] / SERVO_STIFFNESS
         return compliance
 
     def _stiffness(self, normal: Array) -> Array:

@@ -14,11 +14,11 @@ A behavior's states come in time order, and most of them need no hull: between t
 touching points are the same, the margin changes by at most how far the centre of mass and the
 touching points moved (the support function of a hull of points moves no more than its points,
 and the distance from a point inside to the boundary is the least of the support functions less
-the point's reach). :func:`support` with ``certify=True`` judges a state exactly only where that
-bound, from the last state judged, no longer keeps the margin above :data:`MARGIN_FLOOR`, and
-where the touching points change; every other state gets the bound, and no bound is left below
-the smallest margin judged, so the smallest margin is exact (to the 1e-8 m the hull's points are
-rounded to).
+the point's reach). :func:`support` with ``certify=True`` judges every :data:`STRIDE`-th state, then
+bisects only the intervals where that bound, from the judged states on either side, does not
+keep the margin above :data:`MARGIN_FLOOR` and the smallest margin judged (the touching points
+changing is such a place); every other state gets the bound, so the verdicts and the smallest
+margin are exact (to the 1e-8 m the hull's points are rounded to).
 """
 
 from __future__ import annotations
@@ -54,8 +54,8 @@ class Support:
     centre_of_mass: Array  # (N, 3)
     polygons: list[Array]  # per state: hull vertices (K, 2) in order (2 points for a line, 1 for a point; none if not judged)
     # (N,) False where ``margin`` is a certified lower bound (above MARGIN_FLOOR and above the smallest
-    # margin judged) instead of the exact margin: a stable polygon whose hull was not computed (none).
-    judged: NDArray[np.bool_] | None = None
+    # margin judged) instead of the exact margin: a stable polygon whose hull was not computed.
+    judged: NDArray[np.bool_]
 
     def with_rows(self, rows: NDArray[np.int64], other: Support) -> Support:
         """These states with ``rows`` taken from ``other`` (a support of the same N states, judged there)."""
@@ -63,9 +63,8 @@ class Support:
         margin[rows], kind[rows] = other.margin[rows], other.kind[rows]
         for k in rows.tolist():
             polygons[k] = other.polygons[k]
-        judged = None if self.judged is None else self.judged.copy()
-        if judged is not None:
-            judged[rows] = True
+        judged = self.judged.copy()
+        judged[rows] = True
         centre = self.centre_of_mass.copy()
         centre[rows] = other.centre_of_mass[rows]
         return Support(margin, kind, centre, polygons, judged)
@@ -166,25 +165,28 @@ def support(
         return Support(margins, kinds, com, polygons, judged)
     # Judge every STRIDE-th state and the last; then, while some state's bound (from the judged state
     # before it or after it with the same touching points) is not above both MARGIN_FLOOR and the
-    # smallest margin judged, judge the middle of its interval.
+    # smallest margin judged, judge the middle of its interval and check that interval's states again.
+    # (A state once settled stays settled: judging more can only lower the smallest margin.)
     for k in sorted({*range(0, n, STRIDE), n - 1}):
         judge(k)
-    while True:
+    check = np.flatnonzero(~judged)
+    while check.size:
         floor = max(MARGIN_FLOOR, float(margins[judged].min()) - _HULL_SLACK)
-        open_ = np.flatnonzero(~judged)
-        if open_.size == 0:
-            break
         marks = np.flatnonzero(judged)
-        after = marks[np.searchsorted(marks, open_)]
-        before = marks[np.searchsorted(marks, open_) - 1]
-        bound = np.maximum(_bound(before, open_), _bound(after, open_))
-        margins[open_] = bound
-        short = open_[bound < floor]
-        if short.size == 0:
+        place = np.searchsorted(marks, check)
+        before, after = marks[place - 1], marks[place]
+        bound = np.maximum(_bound(before, check), _bound(after, check))
+        margins[check] = bound
+        short = bound < floor
+        if not short.any():
             break
-        ends = np.unique(np.stack([before[bound < floor], after[bound < floor]], axis=1), axis=0)
+        ends = np.unique(np.stack([before[short], after[short]], axis=1), axis=0)
         for a, b in ends.tolist():
             judge((a + b) // 2)
+        inside = np.zeros(n + 1, dtype=np.int64)  # the states strictly inside those intervals
+        np.add.at(inside, ends[:, 0] + 1, 1)
+        np.add.at(inside, ends[:, 1], -1)
+        check = np.flatnonzero((np.cumsum(inside[:-1]) > 0) & ~judged)
     return Support(margins, kinds, com, polygons, judged)
 
 
@@ -192,10 +194,7 @@ def judge_below_floor(stable: Support, judge: Callable[[NDArray[np.int64]], Supp
     """Judge the states whose bound is below the smallest margin judged, until none is (the smallest
     margin is then exact, to the hull's rounding). ``judge(rows)`` gives the support of those states,
     judged."""
-    if stable.judged is None:
-        return stable
     while True:
-        assert stable.judged is not None
         floor = stable.margin[stable.judged].min(initial=np.inf)
         low = np.flatnonzero(~stable.judged & (stable.margin < floor - _HULL_SLACK))
         if low.size == 0:
