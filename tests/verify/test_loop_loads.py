@@ -11,6 +11,7 @@ from modcad import compose, module_configuration
 from modcad.modules import load_module_type
 from modcad.verify import force, verify
 from modcad.verify.force import LoadModel
+from tests.verify.verdicts import capture_loads
 
 
 def _lattice(side: int):  # noqa: ANN202
@@ -22,15 +23,7 @@ def _lattice(side: int):  # noqa: ANN202
 
 
 def _loads_both_ways(config, monkeypatch: pytest.MonkeyPatch, behavior: str | None = None):  # noqa: ANN001, ANN202
-    captured: list[tuple[np.ndarray, np.ndarray]] = []
-    original = LoadModel.loads
-
-    def spy(self, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003, ANN202
-        out = original(self, *args, **kwargs)
-        captured.append((out.fraction, out.detail))
-        return out
-
-    monkeypatch.setattr(LoadModel, "loads", spy)
+    captured = capture_loads(monkeypatch)
     results = []
     for dense_loops in (10**6, 0):  # everything dense, then everything sparse
         monkeypatch.setattr(force, "DENSE_LOOPS", dense_loops)

@@ -108,3 +108,19 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+
+
+def capture_loads(monkeypatch: Any) -> list[tuple[Any, Any]]:
+    """From now on (within the test), every ``LoadModel.loads`` result's fraction and detail, in call order."""
+    from modcad.verify.force import LoadModel
+
+    captured: list[tuple[Any, Any]] = []
+    original = LoadModel.loads
+
+    def spy(self: Any, *args: Any, **kwargs: Any) -> Any:
+        out = original(self, *args, **kwargs)
+        captured.append((out.fraction, out.detail))
+        return out
+
+    monkeypatch.setattr(LoadModel, "loads", spy)
+    return captured

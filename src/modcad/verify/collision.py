@@ -365,25 +365,32 @@ def collision_findings_for_run(
     times: Array,
     joint_speeds: Array,
     min_duration: float,
+    module_centres: Array | None = None,
 ) -> SweepResult:
     """Self-collisions over a behavior: at ``times``, then between them as the motion bound requires.
+
+    ``module_centres`` (N, M, 3), the modules' body origins at ``times`` with the root at the origin,
+    may be passed when the caller has solved the kinematics already. The shapes' world frames are
+    only computed at the samples where some pair's bounding spheres meet.
 
     Refinement runs in rounds over all pairs at once: each round halves every interval that some
     pair cannot clear and solves the kinematics once for all the new times.
     """
     config = model.config
     states = sample_states(times)
-    solution = config.kinematics.solve(states, placement="root")  # one solve for all samples
-    centres, rotations = model.table.world_frames(solution.link_poses)
-    module_centres = solution.module_poses[:, :, :3, 3]
-    sample, i, j = model.candidates(module_centres)
-    certified = model.apart_in_plane(solution.link_poses[0], joint_speeds)
+    if module_centres is None:
+        module_centres = np.concatenate(
+            [config.kinematics.solve(states[c], placement="root").module_poses[:, :, :3, 3] for c in _chunks(len(states))]
+        )
+    sample, i, j = _candidates_chunked(model, module_centres)
+    start = config.kinematics.solve(states[:1], placement="root")
+    certified = model.apart_in_plane(start.link_poses[0], joint_speeds)
     if certified:  # pairs that moving in parallel planes keeps apart need no check at all
         count = config.module_count
         codes = np.array(sorted(a * count + b for a, b in certified))
         keep = ~np.isin(i.astype(np.int64) * count + j, codes)
         sample, i, j = sample[keep], i[keep], j[keep]
-    hit, clearance, culprit = _evaluate_distinct(model, centres, rotations, states, sample, i, j)
+    hit, clearance, culprit = _evaluate_distinct(model, states, sample, i, j)
     pitch = max(t.pitch for t in config.module_types)
     timelines: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int]]]] = {}
     pending: dict[tuple[int, int], list[tuple[float, float]]] = {}
@@ -453,10 +460,25 @@ def collision_findings_for_run(
     return SweepResult(_collision_intervals(config, model, timelines), len(times), refined, min_duration)
 
 
+def _chunks(count: int, size: int = 500) -> list[slice]:
+    """Slices of at most ``size`` samples: the per-sample arrays of a chunk stay in the CPU's caches."""
+    return [slice(start, min(start + size, count)) for start in range(0, count, size)]
+
+
+def _candidates_chunked(
+    model: CollisionModel, module_centres: Array
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """:meth:`CollisionModel.candidates` a chunk of samples at a time (the same rows, in sample order)."""
+    parts = [model.candidates(module_centres[c]) for c in _chunks(len(module_centres))]
+    if not parts:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty, empty
+    sample = np.concatenate([s + c.start for (s, _, _), c in zip(parts, _chunks(len(module_centres)), strict=True)])
+    return sample, np.concatenate([p[1] for p in parts]), np.concatenate([p[2] for p in parts])
+
+
 def _evaluate_distinct(
     model: CollisionModel,
-    centres: Array,
-    rotations: Array,
     states: Array,
     sample: NDArray[np.int64],
     i: NDArray[np.int64],
@@ -466,7 +488,8 @@ def _evaluate_distinct(
 
     Two modules' shapes move relative to each other only through the joints on the kinematic path
     between them; samples where those joints have the same angles give the same answer, so most of
-    a behavior (a leg stepping while the body and the torso stay put) is evaluated once.
+    a behavior (a leg stepping while the body and the torso stay put) is evaluated once. The shapes'
+    world frames are computed only at the samples that are evaluated.
     """
     count = len(sample)
     if count == 0:
@@ -480,9 +503,14 @@ def _evaluate_distinct(
         _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
         owner[rows] = rows[first][inverse.reshape(-1)]
     representative = np.unique(owner)
-    r_hit, r_clearance, r_culprit = model.evaluate(
-        centres, rotations, sample[representative], i[representative], j[representative]
-    )
+    needed, at = np.unique(sample[representative], return_inverse=True)
+    frames = [
+        model.table.world_frames(model.config.kinematics.solve(states[needed[c]], placement="root").link_poses)
+        for c in _chunks(len(needed))
+    ]
+    centres = np.concatenate([f[0] for f in frames])
+    rotations = np.concatenate([f[1] for f in frames])
+    r_hit, r_clearance, r_culprit = model.evaluate(centres, rotations, at.reshape(-1), i[representative], j[representative])
     position = np.empty(count, dtype=np.int64)
     position[representative] = np.arange(len(representative))
     return r_hit[position[owner]], r_clearance[position[owner]], r_culprit[position[owner]]

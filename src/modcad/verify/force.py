@@ -60,6 +60,10 @@ CONNECTOR_FORCE_STIFFNESS = CONNECTOR_MOMENT_STIFFNESS / 0.05**2
 # connections' redundant wrenches (a dense system of 6 unknowns a loop); past it (a lattice), from the
 # links' small displacements (a sparse system of 6 unknowns a link on a loop, one state at a time).
 DENSE_LOOPS = 12
+# From this many states at once (a behavior's samples), the loads are computed by the compiled kernel
+# (modcad.verify.force_kernel), state by state; below it (one state, as the studio and a configuration
+# check ask), by the NumPy statement of the method here, which needs no compilation.
+COMPILED_STATES = 64
 
 
 def _on_cycles(
@@ -304,7 +308,9 @@ class LoadModel:
         carried box), which weighs on the module's body link.
         """
         config = self.config
-        n = solution.link_poses.shape[0]
+        n = solution.module_poses.shape[0]
+        if n >= COMPILED_STATES and len(self.loops) <= DENSE_LOOPS:
+            return self._loads_compiled(solution, link_contact, contact_point, stiffness, payload)
         poses = np.concatenate(
             [solution.link_poses[:, m, : len(t.link_names)] for m, t in enumerate(config.module_types)], axis=1
         )  # (N, links, 4, 4)
@@ -388,6 +394,69 @@ class LoadModel:
             np.stack([torque, np.zeros_like(torque), np.zeros_like(torque), hanging], axis=-1),
         )
         return Loads(self.cuts, fraction, detail)
+
+    def _loads_compiled(
+        self,
+        solution: Solution,
+        link_contact: NDArray[np.bool_],
+        contact_point: Array,
+        stiffness: Array | None,
+        payload: Array | None,
+    ) -> Loads:
+        """:meth:`loads` by :func:`~modcad.verify.force_kernel.loads_kernel`: the same arithmetic, state by state."""
+        from modcad.verify.force_kernel import loads_kernel
+
+        n = solution.module_poses.shape[0]
+        a = self._kernel_arrays
+        cuts = len(self.cuts)
+        fraction = np.empty((n, cuts))
+        detail = np.empty((n, cuts, 4))
+        with_payload = payload is not None and bool(payload.any())
+        loads_kernel(
+            np.ascontiguousarray(solution.module_poses),
+            np.ascontiguousarray(solution.local),
+            a["link_module"], a["link_local"], self.offset, a["link_mass"], a["local_com"],
+            np.ascontiguousarray(link_contact), np.ascontiguousarray(contact_point),
+            np.ones(link_contact.shape) if stiffness is None else np.ascontiguousarray(stiffness, dtype=float),
+            np.ascontiguousarray(payload, dtype=float) if with_payload else np.zeros((n, len(self.offset) - 1)),
+            with_payload, self.order, a["first"], a["last"], a["connector"], a["link"], a["face_module"],
+            a["face_link"], a["face_frame"], a["axis"], a["connector_limits"], a["torque_limit"], self.on_loop,
+            self._loop_rows, a["loop_sign"], a["loop_face_module"], a["loop_face_link"], a["loop_face_frame"],
+            1.0 / CONNECTOR_FORCE_STIFFNESS, 1.0 / CONNECTOR_MOMENT_STIFFNESS, 1.0 / SERVO_STIFFNESS,
+            fraction, detail,
+        )  # fmt: skip
+        return Loads(self.cuts, fraction, detail)
+
+    @cached_property
+    def _kernel_arrays(self) -> dict[str, NDArray]:  # type: ignore[type-arg]
+        """The design's tables for the compiled kernel, contiguous and typed as it takes them."""
+        t = self._cut_arrays
+        modules, links, frames = self.config.kinematics.face_table
+        link_mass, local_com = self._mass
+        counts = np.diff(self.offset)
+        loop_faces = np.array([face for _, _, face in self.loops], dtype=np.int64)
+        return {
+            "link_module": np.repeat(np.arange(counts.size), counts).astype(np.int64),
+            "link_local": (np.arange(int(self.offset[-1])) - np.repeat(self.offset[:-1], counts)).astype(np.int64),
+            "link_mass": np.ascontiguousarray(link_mass, dtype=float),
+            "local_com": np.ascontiguousarray(local_com, dtype=float),
+            "first": t["first"].astype(np.int64),
+            "last": t["last"].astype(np.int64),
+            "connector": t["connector"],
+            "link": t["link"].astype(np.int64),
+            "face_module": modules[t["face"]].astype(np.int64),
+            "face_link": links[t["face"]].astype(np.int64),
+            "face_frame": np.ascontiguousarray(frames[t["face"]], dtype=float),
+            "axis": np.ascontiguousarray(t["axis"], dtype=float),
+            "connector_limits": np.ascontiguousarray(t["connector_limits"], dtype=float),
+            "torque_limit": t["torque_limit"].astype(float),
+            "loop_sign": np.ascontiguousarray(self.loop_sign[self._loop_rows], dtype=float).reshape(
+                self._loop_rows.size, len(self.loops)
+            ),
+            "loop_face_module": modules[loop_faces].astype(np.int64),
+            "loop_face_link": links[loop_faces].astype(np.int64),
+            "loop_face_frame": np.ascontiguousarray(frames[loop_faces], dtype=float).reshape(-1, 4, 4),
+        }
 
     def _close_loops(self, solution: Solution, force: Array, moment: Array, origin: Array, normal: Array) -> tuple[Array, Array]:
         """Share the loads around the design's loops as its elastic parts would: the least strain energy.

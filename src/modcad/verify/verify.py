@@ -257,6 +257,7 @@ def _verify_run(
     details: list[Array] = []
     lowest_parts: list[Array] = []
     closures: list[tuple] = []
+    module_centres: list[Array] = []  # the collision sweep's broad phase needs them too
     start_offset = None
     for chunk in _chunks(len(times)):
         states = run.sample(times[chunk])
@@ -276,6 +277,7 @@ def _verify_run(
             start_offset = -float(lowest[0].min())  # the height the start state puts the root at
         lowest_parts.append(lowest + start_offset)
         closures.append(rooted.loop_closures)
+        module_centres.append(rooted.module_poses[:, :, :3, 3])
         report("statics", chunk.stop / len(times))
     findings += _stability_run(margins, np.where(rolled_over, "rolled", kinds), times, t_max, run.duration)
     all_loads = Loads(load_model.cuts, np.concatenate(fractions), np.concatenate(details))
@@ -294,7 +296,9 @@ def _verify_run(
         )
         findings += checks.loop_findings(merged, times)
     report("collision", 0.0)
-    sweep = collision_findings_for_run(collision_model, run.sample, times, run.max_speeds(), min_duration)
+    sweep = collision_findings_for_run(
+        collision_model, run.sample, times, run.max_speeds(), min_duration, np.concatenate(module_centres)
+    )
     findings += sweep.findings
     report("collision", 1.0)
     guarantee = (

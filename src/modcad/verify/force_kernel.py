@@ -1,0 +1,501 @@
+"""The quasi-static loads of :mod:`modcad.verify.force`, compiled, one state at a time.
+
+:meth:`LoadModel.loads <modcad.verify.force.LoadModel.loads>` states the method with NumPy over a
+batch of states; a behavior check asks it for tens of thousands of states, where the batch's
+temporaries (every link's pose, every cut's frame, the loops' least-energy systems) cost far more
+than the arithmetic. This module does the same arithmetic state by state in compiled loops (numba),
+in the same order of operations where it matters (depth-first prefix sums, the ground's active set
+letting go of the most negative link first), so the two agree to rounding; the tests compare them on
+every behavior of the library. Only designs with few loops (:data:`~modcad.verify.force.DENSE_LOOPS`)
+come here; a lattice's sparse system stays with SciPy.
+
+Pseudo-inverses of the 3 × 3 symmetric systems (a module or the design standing on its touching
+links) are taken as NumPy's ``pinv(hermitian=True)`` does: eigenvalues under 1e-15 of the largest
+are dropped. The eigenvalues come from cyclic Jacobi rotations, which converge to full precision for
+a symmetric 3 × 3 matrix in a few sweeps.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+GRAVITY = 9.81
+PINV_RCOND = 1e-15  # NumPy's default for pinv
+
+
+@njit(cache=True)
+def _pinv3_apply(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover - compiled
+    """``out = pinv(a) @ b`` for a symmetric 3 × 3 ``a``, by Jacobi's eigenvalue rotations."""
+    m = a.copy()
+    v = np.eye(3)
+    for _sweep in range(50):
+        off = m[0, 1] * m[0, 1] + m[0, 2] * m[0, 2] + m[1, 2] * m[1, 2]
+        scale = m[0, 0] * m[0, 0] + m[1, 1] * m[1, 1] + m[2, 2] * m[2, 2]
+        if off <= 1e-36 * scale or off == 0.0:
+            break
+        for p in range(2):
+            for q in range(p + 1, 3):
+                apq = m[p, q]
+                if apq == 0.0:
+                    continue
+                theta = (m[q, q] - m[p, p]) / (2.0 * apq)
+                t = (1.0 if theta >= 0.0 else -1.0) / (abs(theta) + np.sqrt(theta * theta + 1.0))
+                c = 1.0 / np.sqrt(t * t + 1.0)
+                s = t * c
+                for k in range(3):  # m ← m·J
+                    mkp, mkq = m[k, p], m[k, q]
+                    m[k, p] = c * mkp - s * mkq
+                    m[k, q] = s * mkp + c * mkq
+                for k in range(3):  # m ← Jᵀ·m
+                    mpk, mqk = m[p, k], m[q, k]
+                    m[p, k] = c * mpk - s * mqk
+                    m[q, k] = s * mpk + c * mqk
+                for k in range(3):
+                    vkp, vkq = v[k, p], v[k, q]
+                    v[k, p] = c * vkp - s * vkq
+                    v[k, q] = s * vkp + c * vkq
+    largest = max(abs(m[0, 0]), abs(m[1, 1]), abs(m[2, 2]))
+    cutoff = PINV_RCOND * largest
+    out[:] = 0.0
+    for e in range(3):
+        w = m[e, e]
+        if abs(w) > cutoff and w != 0.0:
+            along = (v[0, e] * b[0] + v[1, e] * b[1] + v[2, e] * b[2]) / w
+            for k in range(3):
+                out[k] += along * v[k, e]
+
+
+@njit(cache=True)
+def _solve(a: np.ndarray, b: np.ndarray) -> None:  # pragma: no cover - compiled
+    """Solve ``a x = b`` in place (``b`` becomes x), Gaussian elimination with partial pivoting."""
+    n = a.shape[0]
+    for col in range(n):
+        pivot = col
+        for r in range(col + 1, n):
+            if abs(a[r, col]) > abs(a[pivot, col]):
+                pivot = r
+        if pivot != col:
+            for k in range(n):
+                a[col, k], a[pivot, k] = a[pivot, k], a[col, k]
+            b[col], b[pivot] = b[pivot], b[col]
+        d = a[col, col]
+        for r in range(col + 1, n):
+            f = a[r, col] / d
+            if f != 0.0:
+                for k in range(col, n):
+                    a[r, k] -= f * a[col, k]
+                b[r] -= f * b[col]
+    for r in range(n - 1, -1, -1):
+        s = b[r]
+        for k in range(r + 1, n):
+            s -= a[r, k] * b[k]
+        b[r] = s / a[r, r]
+
+
+@njit(cache=True)
+def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
+    module_poses: np.ndarray,  # (N, M, 4, 4)
+    local: np.ndarray,  # (N, M, L, 4, 4)
+    link_module: np.ndarray,  # (G,) each global link's module
+    link_local: np.ndarray,  # (G,) and its index in the module
+    module_start: np.ndarray,  # (M + 1,) global link offsets
+    link_mass: np.ndarray,  # (G,)
+    local_com: np.ndarray,  # (G, 3)
+    touching: np.ndarray,  # (N, G) bool
+    points: np.ndarray,  # (N, G, 3) where each link touches
+    firmness: np.ndarray,  # (N, G) stiffness of each touching link (1 on the ground)
+    payload: np.ndarray,  # (N, M) kg held at each module's centre (zeros for none)
+    with_payload: bool,
+    order: np.ndarray,  # (G,) links in depth-first order
+    cut_first: np.ndarray,  # (C,)
+    cut_last: np.ndarray,
+    cut_connector: np.ndarray,  # (C,) bool
+    cut_link: np.ndarray,  # (C,) global link of the cut's frame
+    face_module: np.ndarray,  # (C,) for connectors: the far face's module, link and local frame
+    face_link: np.ndarray,
+    face_frame: np.ndarray,  # (C, 4, 4)
+    cut_axis: np.ndarray,  # (C, 3) joints: the axis in the moving link
+    connector_limits: np.ndarray,  # (C, 3)
+    torque_limit: np.ndarray,  # (C,)
+    on_loop: np.ndarray,  # (C,) bool
+    loop_rows: np.ndarray,  # (R,) cuts on loops
+    loop_sign: np.ndarray,  # (R, K) how each of them carries each loop connection's wrench
+    loop_face_module: np.ndarray,  # (K,) the loop connections' child faces
+    loop_face_link: np.ndarray,
+    loop_face_frame: np.ndarray,  # (K, 4, 4)
+    force_compliance: float,
+    moment_compliance: float,
+    servo_compliance: float,
+    fraction: np.ndarray,  # out (N, C)
+    detail: np.ndarray,  # out (N, C, 4)
+) -> None:
+    n = module_poses.shape[0]
+    links = link_mass.shape[0]
+    modules = module_start.shape[0] - 1
+    cuts = cut_first.shape[0]
+    loops = loop_sign.shape[1]
+    rot = np.empty((links, 3, 3))
+    pos = np.empty((links, 3))
+    com = np.empty((links, 3))
+    mass = np.empty(links)
+    own = np.empty(links)
+    support = np.empty(links)
+    active = np.empty(links, dtype=np.bool_)
+    basis = np.empty((links, 3))
+    gram = np.empty((3, 3))
+    target = np.empty(3)
+    coefficients = np.empty(3)
+    force_sum = np.empty(links + 1)
+    mass_sum = np.empty(links + 1)
+    moment_sum = np.empty((links + 1, 2))
+    contact_sum = np.empty(links + 1, dtype=np.int64)
+    origin = np.empty((cuts, 3))
+    normal = np.empty((cuts, 3))
+    force = np.empty((cuts, 3))
+    moment = np.empty((cuts, 3))
+    hanging = np.empty(cuts)
+    size = 6 * loops
+    system = np.empty((size, size))
+    right = np.empty(size)
+    crossed = np.empty((3, 3 * loops))
+    c_crossed = np.empty((3, 3 * loops))
+    c_moment = np.empty(3)
+    compliance = np.empty((3, 3))
+    point = np.empty((loops, 3))
+    frame = np.empty((4, 4))
+    for s in range(n):
+        # Every link's pose, and its centre of mass in the world.
+        for g in range(links):
+            mp = module_poses[s, link_module[g]]
+            lp = local[s, link_module[g], link_local[g]]
+            for i in range(3):
+                for j in range(3):
+                    rot[g, i, j] = mp[i, 0] * lp[0, j] + mp[i, 1] * lp[1, j] + mp[i, 2] * lp[2, j]
+                pos[g, i] = mp[i, 0] * lp[0, 3] + mp[i, 1] * lp[1, 3] + mp[i, 2] * lp[2, 3] + mp[i, 3]
+            for i in range(3):
+                com[g, i] = rot[g, i, 0] * local_com[g, 0] + rot[g, i, 1] * local_com[g, 1] + rot[g, i, 2] * local_com[g, 2]
+                com[g, i] += pos[g, i]
+            mass[g] = link_mass[g]
+        if with_payload:
+            for m in range(modules):
+                body = module_start[m]
+                held = payload[s, m]
+                denominator = max(link_mass[body] + held, 1e-300)
+                for i in range(3):
+                    com[body, i] = (link_mass[body] * com[body, i] + held * pos[body, i]) / denominator
+                mass[body] = link_mass[body] + held
+        total_mass = 0.0
+        for g in range(links):
+            total_mass += mass[g]
+        centre_x = 0.0
+        centre_y = 0.0
+        for g in range(links):
+            centre_x += mass[g] * com[g, 0]
+            centre_y += mass[g] * com[g, 1]
+        centre_x /= total_mass
+        centre_y /= total_mass
+        weight = total_mass * GRAVITY
+        # Each module first stands on its own touching links.
+        for m in range(modules):
+            lo, hi = module_start[m], module_start[m + 1]
+            module_mass = 0.0
+            mx = 0.0
+            my = 0.0
+            for g in range(lo, hi):
+                module_mass += mass[g]
+            for g in range(lo, hi):
+                mx += mass[g] * com[g, 0]
+                my += mass[g] * com[g, 1]
+            mx /= module_mass
+            my /= module_mass
+            gram[:, :] = 0.0
+            any_touch = False
+            for g in range(lo, hi):
+                firm = firmness[s, g] if touching[s, g] else 0.0
+                basis[g, 0] = 1.0
+                basis[g, 1] = points[s, g, 0] - mx
+                basis[g, 2] = points[s, g, 1] - my
+                if firm != 0.0:
+                    any_touch = True
+                    for i in range(3):
+                        for j in range(3):
+                            gram[i, j] += firm * basis[g, i] * basis[g, j]
+            if not any_touch:
+                for g in range(lo, hi):
+                    own[g] = 0.0
+                continue
+            target[0] = module_mass * GRAVITY
+            target[1] = 0.0
+            target[2] = 0.0
+            _pinv3_apply(gram, target, coefficients)
+            held = 0.0
+            for g in range(lo, hi):
+                firm = firmness[s, g] if touching[s, g] else 0.0
+                value = firm * (basis[g, 0] * coefficients[0] + basis[g, 1] * coefficients[1] + basis[g, 2] * coefficients[2])
+                own[g] = max(value, 0.0)
+                held += own[g]
+            scale = module_mass * GRAVITY / max(held, 1e-300) if held > 0 else 0.0
+            for g in range(lo, hi):
+                own[g] *= scale
+        # The ground shares the rest as a rigid body on springs, letting go of links it would pull down.
+        for g in range(links):
+            basis[g, 0] = 1.0
+            basis[g, 1] = points[s, g, 0] - centre_x
+            basis[g, 2] = points[s, g, 1] - centre_y
+            active[g] = touching[s, g]
+            support[g] = 0.0
+        for _round in range(links):
+            target[0] = weight
+            target[1] = 0.0
+            target[2] = 0.0
+            gram[:, :] = 0.0
+            for g in range(links):
+                if active[g]:
+                    for i in range(3):
+                        target[i] -= own[g] * basis[g, i]
+                        for j in range(3):
+                            gram[i, j] += firmness[s, g] * basis[g, i] * basis[g, j]
+            _pinv3_apply(gram, target, coefficients)
+            worst = 0
+            for g in range(links):
+                if active[g]:
+                    support[g] = own[g] + firmness[s, g] * (
+                        basis[g, 0] * coefficients[0] + basis[g, 1] * coefficients[1] + basis[g, 2] * coefficients[2]
+                    )
+                else:
+                    support[g] = 0.0
+                if support[g] < support[worst]:
+                    worst = g
+            if not support[worst] < -1e-9 * weight:
+                break
+            active[worst] = False
+        carried = 0.0
+        for g in range(links):
+            support[g] = max(support[g], 0.0)
+            carried += support[g]
+        for g in range(links):
+            support[g] = support[g] * (weight / max(carried, 1e-300)) if carried > 0 else 0.0
+        # Prefix sums in depth-first order: each side's force, first moment, mass and contacts.
+        force_sum[0] = 0.0
+        mass_sum[0] = 0.0
+        moment_sum[0, 0] = 0.0
+        moment_sum[0, 1] = 0.0
+        contact_sum[0] = 0
+        for k in range(links):
+            g = order[k]
+            f = support[g] - mass[g] * GRAVITY
+            force_sum[k + 1] = force_sum[k] + f
+            moment_sum[k + 1, 0] = moment_sum[k, 0] + (support[g] * points[s, g, 0] - (mass[g] * GRAVITY) * com[g, 0])
+            moment_sum[k + 1, 1] = moment_sum[k, 1] + (support[g] * points[s, g, 1] - (mass[g] * GRAVITY) * com[g, 1])
+            mass_sum[k + 1] = mass_sum[k] + mass[g]
+            contact_sum[k + 1] = contact_sum[k] + (1 if touching[s, g] else 0)
+        # Every cut: where it is, which way it points, and the wrench it holds its far side with.
+        for c in range(cuts):
+            lo, hi = cut_first[c], cut_last[c]
+            far_force = force_sum[hi] - force_sum[lo]
+            far_x = moment_sum[hi, 0] - moment_sum[lo, 0]
+            far_y = moment_sum[hi, 1] - moment_sum[lo, 1]
+            far_mass = mass_sum[hi] - mass_sum[lo]
+            far_contacts = contact_sum[hi] - contact_sum[lo]
+            far_touch = far_contacts > 0
+            near_touch = (contact_sum[links] - far_contacts) > 0
+            if not far_touch and near_touch:
+                hanging[c] = far_mass
+            elif far_touch and not near_touch:
+                hanging[c] = total_mass - far_mass
+            else:
+                hanging[c] = 0.0
+            if cut_connector[c]:
+                g = module_start[face_module[c]] + face_link[c]
+                for i in range(3):
+                    for j in range(4):
+                        frame[i, j] = rot[g, i, 0] * face_frame[c, 0, j] + rot[g, i, 1] * face_frame[c, 1, j]
+                        frame[i, j] += rot[g, i, 2] * face_frame[c, 2, j]
+                    frame[i, 3] += pos[g, i]
+                for i in range(3):
+                    origin[c, i] = frame[i, 3]
+                    normal[c, i] = frame[i, 2]
+            else:
+                g = cut_link[c]
+                for i in range(3):
+                    origin[c, i] = pos[g, i]
+                    normal[c, i] = rot[g, i, 0] * cut_axis[c, 0] + rot[g, i, 1] * cut_axis[c, 1] + rot[g, i, 2] * cut_axis[c, 2]
+            force[c, 0] = 0.0
+            force[c, 1] = 0.0
+            force[c, 2] = -far_force
+            moment[c, 0] = -(far_y - far_force * origin[c, 1])
+            moment[c, 1] = -(far_force * origin[c, 0] - far_x)
+            moment[c, 2] = 0.0
+        if loops > 0:
+            _close_loops(
+                rot, pos, module_start, loop_rows, loop_sign, loop_face_module, loop_face_link, loop_face_frame,
+                cut_connector, origin, normal, force, moment, force_compliance, moment_compliance, servo_compliance,
+                system, right, crossed, c_crossed, c_moment, compliance, point,
+            )  # fmt: skip
+            for c in range(cuts):
+                if on_loop[c]:
+                    hanging[c] = 0.0
+        # Against the limits.
+        for c in range(cuts):
+            pull = force[c, 0] * normal[c, 0] + force[c, 1] * normal[c, 1] + force[c, 2] * normal[c, 2]
+            along = moment[c, 0] * normal[c, 0] + moment[c, 1] * normal[c, 1] + moment[c, 2] * normal[c, 2]
+            shear = 0.0
+            bending = 0.0
+            for i in range(3):
+                a = force[c, i] - pull * normal[c, i]
+                b = moment[c, i] - along * normal[c, i]
+                shear += a * a
+                bending += b * b
+            shear = np.sqrt(shear)
+            bending = np.sqrt(bending)
+            if cut_connector[c]:
+                fraction[s, c] = max(
+                    max(max(pull, 0.0) / connector_limits[c, 0], shear / connector_limits[c, 1]),
+                    bending / connector_limits[c, 2],
+                )
+                detail[s, c, 0] = pull
+                detail[s, c, 1] = shear
+                detail[s, c, 2] = bending
+            else:
+                fraction[s, c] = abs(along) / torque_limit[c]
+                detail[s, c, 0] = abs(along)
+                detail[s, c, 1] = 0.0
+                detail[s, c, 2] = 0.0
+            detail[s, c, 3] = hanging[c]
+
+
+@njit(cache=True)
+def _lever(point: np.ndarray, origin: np.ndarray, k: int, c: int) -> tuple[float, float, float]:  # pragma: no cover
+    """From cut c's origin to loop connection k's face."""
+    return point[k, 0] - origin[c, 0], point[k, 1] - origin[c, 1], point[k, 2] - origin[c, 2]
+
+
+@njit(cache=True)
+def _close_loops(  # noqa: PLR0913  # pragma: no cover - compiled
+    rot: np.ndarray,
+    pos: np.ndarray,
+    module_start: np.ndarray,
+    loop_rows: np.ndarray,
+    loop_sign: np.ndarray,
+    loop_face_module: np.ndarray,
+    loop_face_link: np.ndarray,
+    loop_face_frame: np.ndarray,
+    cut_connector: np.ndarray,
+    origin: np.ndarray,
+    normal: np.ndarray,
+    force: np.ndarray,
+    moment: np.ndarray,
+    force_compliance: float,
+    moment_compliance: float,
+    servo_compliance: float,
+    system: np.ndarray,
+    right: np.ndarray,
+    crossed: np.ndarray,
+    c_crossed: np.ndarray,
+    c_moment: np.ndarray,
+    compliance: np.ndarray,
+    point: np.ndarray,
+) -> None:
+    """The least strain energy around the loops (see ``LoadModel._close_loops``), for one state."""
+    rows = loop_rows.shape[0]
+    loops = loop_sign.shape[1]
+    half = 3 * loops
+    for k in range(loops):  # where each loop connection's child face is
+        g = module_start[loop_face_module[k]] + loop_face_link[k]
+        for i in range(3):
+            point[k, i] = (
+                rot[g, i, 0] * loop_face_frame[k, 0, 3]
+                + rot[g, i, 1] * loop_face_frame[k, 1, 3]
+                + rot[g, i, 2] * loop_face_frame[k, 2, 3]
+                + pos[g, i]
+            )
+    system[:, :] = 0.0
+    right[:] = 0.0
+    for r in range(rows):
+        c = loop_rows[r]
+        for i in range(3):
+            for j in range(3):
+                compliance[i, j] = moment_compliance if i == j else 0.0
+                if not cut_connector[c]:
+                    compliance[i, j] += normal[c, i] * normal[c, j] * servo_compliance
+        for i in range(3):
+            c_moment[i] = compliance[i, 0] * moment[c, 0] + compliance[i, 1] * moment[c, 1] + compliance[i, 2] * moment[c, 2]
+        # Only the loops that pass this cut (sign ≠ 0) add to the system: 3 × 3 blocks per pair of them.
+        # X_k = s_k·[lever_k]× (``crossed`` holds it for loop k at columns 3k…3k+2), S_k = s_k·I.
+        for k in range(loops):
+            sign = loop_sign[r, k]
+            if sign == 0.0:
+                continue
+            lx, ly, lz = _lever(point, origin, k, c)
+            x = crossed[:, 3 * k : 3 * k + 3]
+            x[0, 0], x[0, 1], x[0, 2] = 0.0, -sign * lz, sign * ly
+            x[1, 0], x[1, 1], x[1, 2] = sign * lz, 0.0, -sign * lx
+            x[2, 0], x[2, 1], x[2, 2] = -sign * ly, sign * lx, 0.0
+            for i in range(3):  # C·X_k
+                for j in range(3):
+                    c_crossed[i, 3 * k + j] = compliance[i, 0] * x[0, j] + compliance[i, 1] * x[1, j] + compliance[i, 2] * x[2, j]
+        for k1 in range(loops):
+            s1 = loop_sign[r, k1]
+            if s1 == 0.0:
+                continue
+            a0 = 3 * k1
+            for k2 in range(loops):
+                s2 = loop_sign[r, k2]
+                if s2 == 0.0:
+                    continue
+                b0 = 3 * k2
+                for a in range(3):
+                    for b in range(3):
+                        # force-force: a·s1·s2·I + X_k1ᵀ C X_k2; force-moment: X_k1ᵀ C S_k2; moment-moment: s1·s2·C
+                        ff = crossed[0, a0 + a] * c_crossed[0, b0 + b] + crossed[1, a0 + a] * c_crossed[1, b0 + b]
+                        ff += crossed[2, a0 + a] * c_crossed[2, b0 + b]
+                        if a == b:
+                            ff += force_compliance * s1 * s2
+                        fm = s2 * (crossed[0, a0 + a] * compliance[0, b] + crossed[1, a0 + a] * compliance[1, b]
+                                   + crossed[2, a0 + a] * compliance[2, b])  # fmt: skip
+                        system[a0 + a, b0 + b] += ff
+                        system[a0 + a, half + b0 + b] += fm
+                        system[half + b0 + b, a0 + a] += fm
+                        system[half + a0 + a, half + b0 + b] += s1 * s2 * compliance[a, b]
+            for a in range(3):
+                right[a0 + a] += force_compliance * s1 * force[c, a]
+                right[a0 + a] += (
+                    crossed[0, a0 + a] * c_moment[0] + crossed[1, a0 + a] * c_moment[1] + crossed[2, a0 + a] * c_moment[2]
+                )
+                right[half + a0 + a] += s1 * c_moment[a]
+    for a in range(2 * half):
+        right[a] = -right[a]
+    _solve(system, right)  # right becomes x: the loop connections' forces, then their moments
+    for r in range(rows):
+        c = loop_rows[r]
+        for k in range(loops):
+            sign = loop_sign[r, k]
+            if sign == 0.0:
+                continue
+            lx, ly, lz = _lever(point, origin, k, c)
+            fx, fy, fz = right[3 * k], right[3 * k + 1], right[3 * k + 2]
+            force[c, 0] += sign * fx
+            force[c, 1] += sign * fy
+            force[c, 2] += sign * fz
+            moment[c, 0] += sign * (ly * fz - lz * fy) + sign * right[half + 3 * k]
+            moment[c, 1] += sign * (lz * fx - lx * fz) + sign * right[half + 3 * k + 1]
+            moment[c, 2] += sign * (lx * fy - ly * fx) + sign * right[half + 3 * k + 2]
+
+
+def precompile() -> None:
+    """Compile the kernel into numba's cache (``python -m modcad.verify.force_kernel``, run at install), so
+    that a first behavior check does not wait for it: the loads of a short behavior of the library's walker."""
+    import modcad.loading as loading
+    from modcad.behavior.schedule import execute
+    from modcad.verify.force import COMPILED_STATES
+    from modcad.verify.verify import verify
+
+    config = loading.load("walkbot")
+    name = next(iter(config.behaviors))
+    duration = execute(config, config.behavior(name)).settled
+    verify(config, name, dt=duration / (2 * COMPILED_STATES))  # enough samples for the compiled path
+
+
+if __name__ == "__main__":
+    precompile()
