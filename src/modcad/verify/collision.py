@@ -488,7 +488,8 @@ def _evaluate_distinct(
 
     Two modules' shapes move relative to each other only through the joints on the kinematic path
     between them; samples where those joints have the same angles give the same answer, so most of
-    a behavior (a leg stepping while the body and the torso stay put) is evaluated once. The shapes'
+    a behavior (a leg stepping while the body and the torso stay put) is evaluated once: a pair is
+    evaluated again only when one of those joints has moved since its previous candidate sample. The shapes'
     world frames are computed only at the samples that are evaluated.
     """
     count = len(sample)
@@ -499,9 +500,12 @@ def _evaluate_distinct(
     owner = np.empty(count, dtype=np.int64)  # the row whose answer each row takes
     for rows in np.split(order, np.flatnonzero(np.diff(pair_key[order])) + 1):
         joints, _ = model.path(int(i[rows[0]]), int(j[rows[0]]))
+        # Rows are in sample order within a pair: a row whose path joints have the angles of the pair's
+        # previous candidate row takes that row's answer (as many as distinct poses, and far cheaper).
         keys = np.round(states[sample[rows]][:, joints], 12) if joints else np.zeros((len(rows), 1))
-        _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-        owner[rows] = rows[first][inverse.reshape(-1)]
+        new = np.ones(len(rows), dtype=bool)
+        new[1:] = (keys[1:] != keys[:-1]).any(axis=1)
+        owner[rows] = rows[np.maximum.accumulate(np.where(new, np.arange(len(rows)), 0))]
     representative = np.unique(owner)
     needed, at = np.unique(sample[representative], return_inverse=True)
     frames = [

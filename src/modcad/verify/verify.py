@@ -10,6 +10,7 @@ between samples as :mod:`~modcad.verify.collision` explains.
 
 from __future__ import annotations
 
+import functools
 import math
 import weakref
 from collections.abc import Callable, Iterator
@@ -21,8 +22,9 @@ from modcad.behavior.nodes import Named, Node
 from modcad.behavior.schedule import Run, execute
 from modcad.configuration.configuration import Configuration
 from modcad.errors import ModcadError
+from modcad.parallel import Background
 from modcad.verify import checks
-from modcad.verify.collision import CollisionModel, collision_findings_for_run, collision_findings_for_state
+from modcad.verify.collision import CollisionModel, SweepResult, collision_findings_for_run, collision_findings_for_state
 from modcad.verify.force import LoadModel, Loads
 from modcad.verify.report import Finding, Report, Severity, Summary, WorstLoad
 from modcad.verify.rest import come_to_rest
@@ -33,6 +35,7 @@ Progress = Callable[[str, float], None]
 CHUNK = 400  # states per batch: bounds the memory of the per-sample arrays
 STABILITY_WARNING = 0.005  # m: a margin under this is reported as a warning
 LOAD_WARNING = 0.8  # a load above this fraction of its limit is reported as a warning
+PARALLEL_SAMPLES = 4_000  # samples from which the collision sweep runs on a second core (forking costs ~0.1 s)
 MAX_SAMPLES = 2_000_000  # samples of one behavior check: 5.5 hours of behavior at 10 ms, 33 minutes at 1 ms
 
 
@@ -239,10 +242,38 @@ def _verify_run(
     min_duration: float,
     progress: Progress | None,
 ) -> Report:
-    collision_model, load_model = _models(config)
-    report = progress or (lambda _stage, _fraction: None)
+    collision_model, _ = _models(config)
     times = np.arange(0.0, run.settled, dt)
     times = np.append(times, run.settled) if (len(times) == 0 or times[-1] < run.settled - 1e-12) else times
+    # A long behavior's collision sweep runs on a second core while the statics run here.
+    background = (
+        Background(
+            functools.partial(collision_findings_for_run, collision_model, run.sample, times, run.max_speeds(), min_duration)
+        )
+        if len(times) >= PARALLEL_SAMPLES
+        else None
+    )
+    try:
+        return _check_run(config, node, name, run, times, dt, t_max, min_duration, progress, background)
+    finally:
+        if background is not None:
+            background.close()
+
+
+def _check_run(
+    config: Configuration,
+    node: Node,
+    name: str,
+    run: Run,
+    times: Array,
+    dt: float,
+    t_max: float,
+    min_duration: float,
+    progress: Progress | None,
+    background: Background[SweepResult] | None,
+) -> Report:
+    collision_model, load_model = _models(config)
+    report = progress or (lambda _stage, _fraction: None)
     findings: list[Finding] = []
     findings += checks.static_conflicts(node, name)
     findings += checks.dynamic_conflicts(run)
@@ -296,9 +327,12 @@ def _verify_run(
         )
         findings += checks.loop_findings(merged, times)
     report("collision", 0.0)
-    sweep = collision_findings_for_run(
-        collision_model, run.sample, times, run.max_speeds(), min_duration, np.concatenate(module_centres)
-    )
+    if background is not None and background.forked:
+        sweep = background.result()
+    else:
+        sweep = collision_findings_for_run(
+            collision_model, run.sample, times, run.max_speeds(), min_duration, np.concatenate(module_centres)
+        )
     findings += sweep.findings
     report("collision", 1.0)
     guarantee = (

@@ -1,0 +1,71 @@
+"""Work on a second core (:mod:`modcad.parallel`): the result is the work's, whether it ran in a forked child
+or here; a failure in the child is repeated here and raises; and a long behavior's check gives the same
+report with its collision sweep on the second core as without."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import pytest
+
+import modcad.loading as loading
+from modcad.parallel import Background, can_fork
+from modcad.verify import verify
+
+needs_fork = pytest.mark.skipif(not can_fork(), reason="needs two cores and the fork start method")
+
+
+@needs_fork
+def test_the_child_computes_the_result_in_another_process() -> None:
+    background = Background(lambda: (os.getpid(), sum(range(1000))))
+    assert background.forked
+    pid, total = background.result()
+    assert total == 499500
+    assert pid != os.getpid()
+
+
+def test_without_forking_the_work_runs_here(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr("modcad.parallel.can_fork", lambda: False)
+    background = Background(lambda: os.getpid())
+    assert not background.forked
+    assert background.result() == os.getpid()
+
+
+@needs_fork
+def test_a_failure_in_the_child_raises_here() -> None:
+    calls = []
+
+    def work() -> int:
+        calls.append(os.getpid())
+        raise ValueError("no such joint")
+
+    background = Background(work)
+    with pytest.raises(ValueError, match="no such joint"):
+        background.result()
+    assert calls == [os.getpid()]  # only the repeat ran here (the child's append was in its own memory)
+
+
+@needs_fork
+def test_closing_before_the_result_stops_the_child() -> None:
+    import time
+
+    background = Background(lambda: time.sleep(60))
+    background.close()
+    with pytest.raises(RuntimeError, match="closed"):
+        background.result()
+
+
+@needs_fork
+@pytest.mark.parametrize(("design", "behavior"), [("grasper", "palm.drive"), ("walkbot", "a.grasp")])
+def test_a_behavior_check_with_its_sweep_on_the_second_core_is_the_same(
+    design: str, behavior: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    config = loading.load(design)
+    module = sys.modules["modcad.verify.verify"]
+    monkeypatch.setattr(module, "PARALLEL_SAMPLES", 10**12)
+    alone = verify(config, behavior, dt=0.002)
+    monkeypatch.setattr(module, "PARALLEL_SAMPLES", 1)
+    forked = verify(config, behavior, dt=0.002)
+    assert any(f.check == "collision" for f in alone.findings)  # the sweep has something to say
+    assert forked == alone
