@@ -9,7 +9,7 @@ import pytest
 import modcad.loading as loading
 from modcad import Configuration, compose
 from modcad.transforms import translation
-from modcad.verify import verify
+from modcad.verify import collision, verify
 from modcad.verify.collision import CollisionModel
 from tests.behavior.helpers import with_behaviors
 
@@ -105,3 +105,47 @@ def test_legs_side_by_side_swinging_in_their_own_planes_are_certified_apart() ->
     states[:, [legs.joint_index[j] for j in tilts]] = rng.uniform(-np.pi / 2, np.pi / 2, (200, len(tilts)))
     _, _, _, hit, clearance, _ = model.check_states(states, np.array(sorted(cross)))
     assert not hit.any() and clearance.min() >= 0.0
+
+
+@pytest.mark.parametrize(("design", "behavior"), [("grasper", "palm.drive"), ("walkbot", "a.grasp"), ("centaur", "walk")])
+def test_evaluating_every_sample_or_only_where_the_motion_bound_cannot_clear_gives_the_same_collisions(
+    design: str, behavior: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The sample pass evaluates every 8th sample exactly and the others only where the bound from those
+    cannot clear them: the same collisions, from and to the same samples, as evaluating every sample."""
+    config = loading.load(design)
+    found = {}
+    for grid in (1, collision.GRID):
+        monkeypatch.setattr(collision, "GRID", grid)
+        report = verify(config, behavior, dt=0.002)
+        found[grid] = [(f.modules, f.t_start, f.t_end) for f in report.findings if f.check == "collision"]
+    assert found[1] == found[collision.GRID]
+    assert design == "centaur" or found[1]  # the grasper and the walker's fingers do collide
+
+
+def test_a_bound_between_grid_samples_never_exceeds_the_exact_clearance() -> None:
+    """Where the sample pass certifies a candidate by the motion bound, the clearance it records is at most
+    the exact one (a lower bound, as the refinement between samples needs)."""
+    config = loading.load("walkbot")
+    model = CollisionModel(config)
+    from modcad.behavior.schedule import execute
+
+    run = execute(config, config.behavior("a.grasp"))
+    times = np.arange(0.0, run.settled, 0.002)
+    states = run.sample(times)
+    solution = config.kinematics.solve(states, placement="root")
+    centres = solution.module_poses[:, :, :3, 3]
+    sample, i, j = model.candidates(centres)
+    speeds = run.max_speeds()
+    pitch = max(t.pitch for t in config.module_types)
+
+    def rate_of(a: int, b: int) -> float:
+        joints, hops = model.path(a, b)
+        return float(speeds[joints].sum()) * (pitch * (hops + 1) + float(model.module_radius[[a, b]].max())) if joints else 0.0
+
+    _, bounded, _ = collision._evaluate_on_grid(model, states, times, centres, sample, i, j, rate_of)
+    _, exact, _ = collision._evaluate_distinct(model, states, sample, i, j)
+    off_grid = sample % collision.GRID != 0
+    assert off_grid.any()
+    assert np.all(bounded <= exact + 1e-12)
+    assert (bounded[off_grid] < exact[off_grid]).any()  # some were certified by the bound, not evaluated

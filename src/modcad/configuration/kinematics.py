@@ -282,6 +282,12 @@ class Solution:
         """World link poses ``(N, M, L, 4, 4)``."""
         return self.module_poses[:, :, None] @ self.local
 
+    def link_pose(self, module: int, link: int) -> Array:
+        """One link's world poses ``(N, 4, 4)``, without computing every link's (:attr:`link_poses`)."""
+        if "link_poses" in self.__dict__:
+            return self.link_poses[:, module, link]
+        return self.module_poses[:, module] @ self.local[:, module, link]
+
     @cached_property
     def face_poses(self) -> Array:
         """World face frames ``(N, F, 4, 4)`` in :attr:`Configuration.faces` order."""
@@ -292,8 +298,8 @@ class Solution:
     def loop_closures(self) -> tuple[LoopClosure, ...]:
         out = []
         for e in self.kinematics.loop_edges:
-            expected = self.link_poses[:, e.parent, e.parent_link] @ e.parent_face @ e.joining
-            actual = self.link_poses[:, e.child, e.child_link] @ rigid_inverse(e.child_face_inverse)
+            expected = self.link_pose(e.parent, e.parent_link) @ e.parent_face @ e.joining
+            actual = self.link_pose(e.child, e.child_link) @ rigid_inverse(e.child_face_inverse)
             difference = rigid_inverse(expected) @ actual
             out.append(
                 LoopClosure(

@@ -21,6 +21,9 @@ how far any point of the pair is from any joint axis on the path). An
 interval whose two ends have clearance enough for that is free of contact;
 every other interval is halved until it is shorter than the stated minimum
 duration, so no collision lasting at least that long can be missed.
+
+At the samples themselves the same bound saves work: every :data:`GRID`-th sample is evaluated,
+and a candidate pair between two of those only where the bound from them cannot clear it.
 """
 
 from __future__ import annotations
@@ -390,8 +393,14 @@ def collision_findings_for_run(
         codes = np.array(sorted(a * count + b for a, b in certified))
         keep = ~np.isin(i.astype(np.int64) * count + j, codes)
         sample, i, j = sample[keep], i[keep], j[keep]
-    hit, clearance, culprit = _evaluate_distinct(model, states, sample, i, j)
     pitch = max(t.pitch for t in config.module_types)
+
+    def rate_of(a: int, b: int) -> float:  # how fast the pair's clearance can shrink, m/s
+        joints, hops = model.path(a, b)
+        reach = pitch * (hops + 1) + float(model.module_radius[[a, b]].max())
+        return float(joint_speeds[joints].sum()) * reach if joints else 0.0
+
+    hit, clearance, culprit = _evaluate_on_grid(model, states, times, module_centres, sample, i, j, rate_of)
     timelines: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int]]]] = {}
     pending: dict[tuple[int, int], list[tuple[float, float]]] = {}
     rates: dict[tuple[int, int], float] = {}
@@ -409,9 +418,7 @@ def collision_findings_for_run(
         if (a, b) in certified:
             continue
         rows = groups.get(a * config.module_count + b, no_rows)
-        joints, hops = model.path(a, b)
-        reach = pitch * (hops + 1) + float(model.module_radius[[a, b]].max())
-        rate = float(joint_speeds[joints].sum()) * reach if joints else 0.0
+        rate = rate_of(a, b)
         # Where the pair was not a candidate, its bounding spheres were apart: that gap is a clearance.
         gap = np.linalg.norm(module_centres[:, a] - module_centres[:, b], axis=1) - model.module_radius[[a, b]].sum()
         pair_hit = np.zeros(len(times), dtype=bool)
@@ -477,6 +484,67 @@ def _candidates_chunked(
     return sample, np.concatenate([p[1] for p in parts]), np.concatenate([p[2] for p in parts])
 
 
+GRID = 8  # the sample pass evaluates every GRID-th sample; those between only where the motion bound cannot clear them
+
+
+def _evaluate_on_grid(
+    model: CollisionModel,
+    states: Array,
+    times: Array,
+    module_centres: Array,
+    sample: NDArray[np.int64],
+    i: NDArray[np.int64],
+    j: NDArray[np.int64],
+    rate_of: Callable[[int, int], float],
+) -> tuple[NDArray[np.bool_], Array, NDArray[np.int64]]:
+    """:func:`_evaluate_distinct` for the candidates (sample, i, j), but exactly only where needed.
+
+    Candidates at every :data:`GRID`-th sample (and the last) are evaluated. A candidate between two
+    grid samples is certified apart when the clearance at either of them, less how far the motion
+    bound lets it shrink since or until then, stays positive (where the pair was not a candidate at a
+    grid sample, its bounding spheres' gap is that clearance); it gets that bound as its clearance and
+    no overlap. Only the others are evaluated. Every clearance stays a lower bound, so the refinement
+    between samples keeps its guarantee.
+    """
+    count = len(sample)
+    hit = np.zeros(count, dtype=bool)
+    clearance = np.zeros(count)
+    culprit = np.full((count, 2), -1, dtype=np.int64)
+    if count == 0:
+        return hit, clearance, culprit
+    last = len(times) - 1
+    grid = (sample % GRID == 0) | (sample == last)
+    rows = np.flatnonzero(grid)
+    hit[rows], clearance[rows], culprit[rows] = _evaluate_distinct(model, states, sample[rows], i[rows], j[rows])
+    between = np.flatnonzero(~grid)
+    if between.size:
+        modules = model.config.module_count
+        key = i.astype(np.int64) * modules + j
+        grid_code = key[rows] * (last + 1) + sample[rows]
+        sort = np.argsort(grid_code)
+        grid_code, grid_clear = grid_code[sort], clearance[rows][sort]
+        pairs, inverse = np.unique(key[between], return_inverse=True)
+        rates = np.array([rate_of(int(p // modules), int(p % modules)) for p in pairs])[inverse.reshape(-1)]
+        a, b, s = i[between], j[between], sample[between]
+        bound = np.full(between.size, -np.inf)
+        for side in (s // GRID * GRID, np.minimum(s // GRID * GRID + GRID, last)):
+            code = key[between] * (last + 1) + side
+            at = np.minimum(np.searchsorted(grid_code, code), len(grid_code) - 1)
+            found = grid_code[at] == code if len(grid_code) else np.zeros(between.size, dtype=bool)
+            # Not a candidate there: its bounding spheres were apart by this much.
+            gap = np.linalg.norm(module_centres[side, a] - module_centres[side, b], axis=1) - (
+                model.module_radius[a] + model.module_radius[b]
+            )
+            there = np.where(found, grid_clear[at] if len(grid_code) else 0.0, np.maximum(gap, 0.0))
+            bound = np.maximum(bound, there - rates * np.abs(times[s] - times[side]))
+        clear = bound > 0.0
+        clearance[between[clear]] = bound[clear]
+        rest = between[~clear]
+        if rest.size:
+            hit[rest], clearance[rest], culprit[rest] = _evaluate_distinct(model, states, sample[rest], i[rest], j[rest])
+    return hit, clearance, culprit
+
+
 def _evaluate_distinct(
     model: CollisionModel,
     states: Array,
@@ -502,7 +570,7 @@ def _evaluate_distinct(
         joints, _ = model.path(int(i[rows[0]]), int(j[rows[0]]))
         # Rows are in sample order within a pair: a row whose path joints have the angles of the pair's
         # previous candidate row takes that row's answer (as many as distinct poses, and far cheaper).
-        keys = np.round(states[sample[rows]][:, joints], 12) if joints else np.zeros((len(rows), 1))
+        keys = np.round(states[sample[rows][:, None], joints], 12) if joints else np.zeros((len(rows), 1))
         new = np.ones(len(rows), dtype=bool)
         new[1:] = (keys[1:] != keys[:-1]).any(axis=1)
         owner[rows] = rows[np.maximum.accumulate(np.where(new, np.arange(len(rows)), 0))]

@@ -75,16 +75,19 @@ def centre_of_mass(config: Configuration, solution: Solution, payload: Array | N
 
     ``payload`` (N, modules), kg: masses the modules hold at their centres (a carried box), counted too.
     """
+    # Each module's first moment of mass in its own body frame (its links' centres posed by the local
+    # link poses), then turned and moved by the module's pose: no link's world pose is needed.
     tables = config.tables
-    poses = solution.link_poses  # (N, M, L, 4, 4)
-    n = poses.shape[0]
-    total = np.zeros((n, 3))
-    for m in range(config.module_count):
-        module_masses, module_com = tables.module_link_masses(m), tables.module_link_centres(m)
-        rotation = poses[:, m, : len(module_masses), :3, :3]
-        origin = poses[:, m, : len(module_masses), :3, 3]
-        world = rotate(rotation, module_com) + origin
-        total += np.einsum("l,nli->ni", module_masses, world)
+    local = solution.local  # (N, M, L, 4, 4)
+    counts = np.diff(tables.link_start)
+    mass = np.zeros(local.shape[1:3])  # (M, L), zero past a module's own links
+    centre = np.zeros(local.shape[1:3] + (3,))
+    present = np.arange(local.shape[2])[None, :] < counts[:, None]
+    mass[present], centre[present] = tables.link_mass, tables.link_centre_of_mass
+    body = np.einsum("ml,nmli->nmi", mass, rotate(local[..., :3, :3], centre) + local[..., :3, 3])  # (N, M, 3)
+    module_mass = mass.sum(axis=1)
+    poses = solution.module_poses
+    total = (rotate(poses[..., :3, :3], body) + module_mass[None, :, None] * poses[..., :3, 3]).sum(axis=1)
     if payload is None:
         return total / config.mass
     total += np.einsum("nm,nmi->ni", payload, solution.module_poses[..., :3, 3])
