@@ -41,10 +41,15 @@ class Background(Generic[T]):
         if can_fork():
             context = multiprocessing.get_context("fork")
             receive, send = context.Pipe(duplex=False)
-            self._process = context.Process(target=_child, args=(work, send), daemon=True)
-            self._process.start()
-            send.close()
-            self._receive = receive
+            process = context.Process(target=_child, args=(work, send), daemon=True)
+            try:
+                process.start()
+            except OSError:  # no memory or no process left for a child: the work runs here when asked
+                receive.close()
+            else:
+                self._process, self._receive = process, receive
+            finally:
+                send.close()
 
     @property
     def forked(self) -> bool:

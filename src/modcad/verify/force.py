@@ -61,7 +61,7 @@ CONNECTOR_FORCE_STIFFNESS = CONNECTOR_MOMENT_STIFFNESS / 0.05**2
 # links' small displacements (a sparse system of 6 unknowns a link on a loop, one state at a time).
 DENSE_LOOPS = 12
 # From this many states at once (a behavior's samples), the loads are computed by the compiled kernel
-# (modcad.verify.force_kernel), state by state; below it (one state, as the studio and a configuration
+# (modcad.verify.kernels), state by state; below it (one state, as the studio and a configuration
 # check ask), by the NumPy statement of the method here, which needs no compilation.
 COMPILED_STATES = 64
 
@@ -403,8 +403,8 @@ class LoadModel:
         stiffness: Array | None,
         payload: Array | None,
     ) -> Loads:
-        """:meth:`loads` by :func:`~modcad.verify.force_kernel.loads_kernel`: the same arithmetic, state by state."""
-        from modcad.verify.force_kernel import loads_kernel
+        """:meth:`loads` by :func:`~modcad.verify.kernels.loads_kernel`: the same arithmetic, state by state."""
+        from modcad.verify.kernels import loads_kernel
 
         n = solution.module_poses.shape[0]
         a = self._kernel_arrays

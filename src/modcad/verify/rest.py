@@ -67,14 +67,16 @@ def come_to_rest(
     tolerance: float = CONTACT_TOLERANCE,
     *,
     certify: bool = False,
+    lowest: Array | None = None,
 ) -> Resting:
     """Let every ground-placed state roll on its wheels to where it rests; judge its support there.
 
     ``payload`` (N, modules), kg: what the modules hold, counted in the centre of mass. ``certify``:
     the states are a behavior's, in time order; a state the bound of :mod:`~modcad.verify.stability`
     proves standing is not judged (its margin is the bound, never below the smallest one judged).
+    ``lowest``: each shape's lowest z in these states, if known (see :func:`~modcad.verify.stability.contacts`).
     """
-    found = contacts(config, solution, tolerance)
+    found = contacts(config, solution, tolerance, lowest)
     stable = support(config, solution, tolerance, found, payload, certify=certify)
     n = len(stable.margin)
     rolled = np.zeros(n)

@@ -33,6 +33,7 @@ from scipy.spatial import ConvexHull, QhullError
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import Solution
 from modcad.transforms import rotate
+from modcad.verify.force import COMPILED_STATES
 
 Array = NDArray[np.float64]
 # m: a point this close to the lowest one is in contact (numerical slack, not a stance: a plate 2.5 mm
@@ -84,9 +85,16 @@ def centre_of_mass(config: Configuration, solution: Solution, payload: Array | N
     centre = np.zeros(local.shape[1:3] + (3,))
     present = np.arange(local.shape[2])[None, :] < counts[:, None]
     mass[present], centre[present] = tables.link_mass, tables.link_centre_of_mass
+    poses = solution.module_poses
+    if len(poses) >= COMPILED_STATES:
+        from modcad.verify.kernels import centre_of_mass_kernel
+
+        out = np.empty((len(poses), 3))
+        held = np.zeros(poses.shape[:2]) if payload is None else np.ascontiguousarray(payload, dtype=float)
+        centre_of_mass_kernel(np.ascontiguousarray(poses), np.ascontiguousarray(local), mass, centre, held, out)
+        return out
     body = np.einsum("ml,nmli->nmi", mass, rotate(local[..., :3, :3], centre) + local[..., :3, 3])  # (N, M, 3)
     module_mass = mass.sum(axis=1)
-    poses = solution.module_poses
     total = (rotate(poses[..., :3, :3], body) + module_mass[None, :, None] * poses[..., :3, 3]).sum(axis=1)
     if payload is None:
         return total / config.mass
@@ -113,9 +121,16 @@ class Contacts:
     touching: NDArray[np.bool_]  # (N, C)
 
 
-def contacts(config: Configuration, solution: Solution, tolerance: float = CONTACT_TOLERANCE) -> Contacts:
-    """Contact points, computed only for shapes whose lowest point comes near the ground in some state."""
-    lowest = config.kinematics.shapes.lowest_z(solution.module_poses, solution.local)  # (N, S)
+def contacts(
+    config: Configuration, solution: Solution, tolerance: float = CONTACT_TOLERANCE, lowest: Array | None = None
+) -> Contacts:
+    """Contact points, computed only for shapes whose lowest point comes near the ground in some state.
+
+    ``lowest`` (N, S): each shape's lowest z in these states, or in the same states moved up or down
+    (only heights relative to each state's lowest point are read), when the caller has it already.
+    """
+    if lowest is None:
+        lowest = config.kinematics.shapes.lowest_z(solution.module_poses, solution.local)  # (N, S)
     near = np.flatnonzero((lowest <= lowest.min(axis=1, keepdims=True) + tolerance + 1e-9).any(axis=0))
     points, owners = contact_points(config, solution, near)
     low = points[..., 2].min(axis=1, keepdims=True)

@@ -14,6 +14,7 @@ import functools
 import math
 import weakref
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,8 +22,9 @@ from numpy.typing import NDArray
 from modcad.behavior.nodes import Named, Node
 from modcad.behavior.schedule import Run, execute
 from modcad.configuration.configuration import Configuration
+from modcad.configuration.kinematics import LoopClosure
 from modcad.errors import ModcadError
-from modcad.parallel import Background
+from modcad.parallel import Background, can_fork
 from modcad.verify import checks
 from modcad.verify.collision import CollisionModel, SweepResult, collision_findings_for_run, collision_findings_for_state
 from modcad.verify.force import LoadModel, Loads
@@ -35,6 +37,7 @@ Progress = Callable[[str, float], None]
 CHUNK = 400  # states per batch: bounds the memory of the per-sample arrays
 STABILITY_WARNING = 0.005  # m: a margin under this is reported as a warning
 LOAD_WARNING = 0.8  # a load above this fraction of its limit is reported as a warning
+_CHILD_SHARE = 4  # the child takes the collision sweep and 1/4 of the statics chunks
 PARALLEL_SAMPLES = 4_000  # samples from which the collision sweep runs on a second core (forking costs ~0.1 s)
 MAX_SAMPLES = 2_000_000  # samples of one behavior check: 5.5 hours of behavior at 10 ms, 33 minutes at 1 ms
 
@@ -242,22 +245,71 @@ def _verify_run(
     min_duration: float,
     progress: Progress | None,
 ) -> Report:
-    collision_model, _ = _models(config)
     times = np.arange(0.0, run.settled, dt)
     times = np.append(times, run.settled) if (len(times) == 0 or times[-1] < run.settled - 1e-12) else times
-    # A long behavior's collision sweep runs on a second core while the statics run here.
-    background = (
-        Background(
-            functools.partial(collision_findings_for_run, collision_model, run.sample, times, run.max_speeds(), min_duration)
-        )
-        if len(times) >= PARALLEL_SAMPLES
-        else None
-    )
+    payloads = run.payloads(times)
+    chunks = list(_chunks(len(times)))
+    # A long behavior's work is shared with a second core: its collision sweep and the last third of its
+    # statics run in a forked child while the rest of the statics run here.
+    background: Background[tuple[SweepResult, list[_Statics]]] | None = None
+    mine = chunks
+    if len(times) >= PARALLEL_SAMPLES and can_fork():
+        split = len(chunks) - (len(chunks) // _CHILD_SHARE if _CHILD_SHARE else 0)
+        mine, theirs = chunks[:split], chunks[split:]
+        background = Background(functools.partial(_sweep_and_statics, config, run, times, payloads, theirs, min_duration))
+        if not background.forked:
+            background, mine = None, chunks
     try:
-        return _check_run(config, node, name, run, times, dt, t_max, min_duration, progress, background)
+        return _check_run(config, node, name, run, times, payloads, mine, dt, t_max, min_duration, progress, background)
     finally:
         if background is not None:
             background.close()
+
+
+@dataclass(frozen=True)
+class _Statics:
+    """The statics of one chunk of samples."""
+
+    margin: Array
+    kind: NDArray[np.str_]
+    rolled: Array
+    rolled_over: NDArray[np.bool_]
+    fraction: Array
+    detail: Array
+    lowest: Array  # (n, shapes) each shape's lowest z, the root at the origin
+    closures: tuple[LoopClosure, ...]
+    module_centres: Array  # (n, M, 3), the root at the origin: the collision sweep's broad phase needs them
+
+
+def _statics(config: Configuration, run: Run, times: Array, payloads: Array | None, chunk: slice) -> _Statics:
+    _, load_model = _models(config)
+    rooted = config.kinematics.solve(run.sample(times[chunk]), placement="root")
+    oriented = rooted.oriented()
+    lowest = config.kinematics.shapes.lowest_z(oriented.module_poses, oriented.local)
+    solution = oriented.on_ground(lowest)  # the same kinematics, lifted onto the ground
+    payload = None if payloads is None else payloads[chunk]
+    resting = come_to_rest(config, solution, payload, certify=True, lowest=lowest)  # where each state rests, rolled
+    loads = load_model.loads(resting.solution, *_link_contact(config, resting.contacts), payload=payload)
+    return _Statics(
+        resting.support.margin,
+        resting.support.kind,
+        resting.rolled,
+        resting.rolled_over,
+        loads.fraction,
+        loads.detail,
+        lowest,
+        rooted.loop_closures,
+        rooted.module_poses[:, :, :3, 3],
+    )
+
+
+def _sweep_and_statics(
+    config: Configuration, run: Run, times: Array, payloads: Array | None, chunks: list[slice], min_duration: float
+) -> tuple[SweepResult, list[_Statics]]:
+    """The second core's share of a behavior check: the collision sweep, then the statics of ``chunks``."""
+    collision_model, _ = _models(config)
+    sweep = collision_findings_for_run(collision_model, run.sample, times, run.max_speeds(), min_duration)
+    return sweep, [_statics(config, run, times, payloads, chunk) for chunk in chunks]
 
 
 def _check_run(
@@ -266,12 +318,16 @@ def _check_run(
     name: str,
     run: Run,
     times: Array,
+    payloads: Array | None,
+    chunks: list[slice],
     dt: float,
     t_max: float,
     min_duration: float,
     progress: Progress | None,
-    background: Background[SweepResult] | None,
+    background: Background[tuple[SweepResult, list[_Statics]]] | None,
 ) -> Report:
+    """The checks of a sampled run: here the statics of ``chunks``; the collision sweep and the other chunks'
+    statics from ``background`` if given, else here too."""
     collision_model, load_model = _models(config)
     report = progress or (lambda _stage, _fraction: None)
     findings: list[Finding] = []
@@ -279,44 +335,32 @@ def _check_run(
     findings += checks.dynamic_conflicts(run)
     findings += checks.state_limits(config, run.start_state)
     findings += checks.behavior_limits(config, run)
-    margins = np.empty(len(times))
-    kinds = np.empty(len(times), dtype="<U7")
-    rolled = np.empty(len(times))
-    rolled_over = np.empty(len(times), dtype=bool)
-    payloads = run.payloads(times)
-    fractions: list[Array] = []
-    details: list[Array] = []
-    lowest_parts: list[Array] = []
-    closures: list[tuple] = []
-    module_centres: list[Array] = []  # the collision sweep's broad phase needs them too
-    start_offset = None
-    for chunk in _chunks(len(times)):
-        states = run.sample(times[chunk])
-        rooted = config.kinematics.solve(states, placement="root")
-        oriented = rooted.oriented()
-        lowest = config.kinematics.shapes.lowest_z(oriented.module_poses, oriented.local)
-        solution = oriented.on_ground(lowest)  # the same kinematics, lifted onto the ground
-        payload = None if payloads is None else payloads[chunk]
-        resting = come_to_rest(config, solution, payload, certify=True)  # where each state rests, rolled on its wheels
-        stable = resting.support
-        margins[chunk], kinds[chunk] = stable.margin, stable.kind
-        rolled[chunk], rolled_over[chunk] = resting.rolled, resting.rolled_over
-        loads = load_model.loads(resting.solution, *_link_contact(config, resting.contacts), payload=payload)
-        fractions.append(loads.fraction)
-        details.append(loads.detail)
-        if start_offset is None:
-            start_offset = -float(lowest[0].min())  # the height the start state puts the root at
-        lowest_parts.append(lowest + start_offset)
-        closures.append(rooted.loop_closures)
-        module_centres.append(rooted.module_poses[:, :, :3, 3])
+    parts: list[_Statics] = []
+    for chunk in chunks:
+        parts.append(_statics(config, run, times, payloads, chunk))
         report("statics", chunk.stop / len(times))
+    if background is not None:
+        sweep, theirs = background.result()
+        parts += theirs
+    else:
+        report("collision", 0.0)
+        centres = np.concatenate([part.module_centres for part in parts])
+        sweep = collision_findings_for_run(collision_model, run.sample, times, run.max_speeds(), min_duration, centres)
+    report("collision", 1.0)
+    margins = np.concatenate([part.margin for part in parts])
+    kinds = np.concatenate([part.kind for part in parts])
+    rolled = np.concatenate([part.rolled for part in parts])
+    rolled_over = np.concatenate([part.rolled_over for part in parts])
+    start_offset = -float(parts[0].lowest[0].min())  # the height the start state puts the root at
+    lowest_parts = [part.lowest + start_offset for part in parts]
+    closures = [part.closures for part in parts]
+    fractions = [part.fraction for part in parts]
+    details = [part.detail for part in parts]
     findings += _stability_run(margins, np.where(rolled_over, "rolled", kinds), times, t_max, run.duration)
     all_loads = Loads(load_model.cuts, np.concatenate(fractions), np.concatenate(details))
     findings += _load_findings(all_loads, times)
     findings += checks.ground_findings(config, np.concatenate(lowest_parts), times)
     if closures and closures[0]:
-        from modcad.configuration.kinematics import LoopClosure
-
         merged = tuple(
             LoopClosure(
                 parts[0].connection,
@@ -326,15 +370,7 @@ def _check_run(
             for parts in zip(*closures)
         )
         findings += checks.loop_findings(merged, times)
-    report("collision", 0.0)
-    if background is not None and background.forked:
-        sweep = background.result()
-    else:
-        sweep = collision_findings_for_run(
-            collision_model, run.sample, times, run.max_speeds(), min_duration, np.concatenate(module_centres)
-        )
     findings += sweep.findings
-    report("collision", 1.0)
     guarantee = (
         f"checked every {dt * 1000:g} ms ({sweep.samples} samples, {sweep.refined_samples} more between them where "
         f"parts came close); self-collisions lasting ≥ {min_duration * 1000:g} ms cannot be missed"

@@ -1,13 +1,14 @@
-"""The quasi-static loads of :mod:`modcad.verify.force`, compiled, one state at a time.
+"""The statics of a behavior's many samples, compiled (numba), one state at a time.
 
-:meth:`LoadModel.loads <modcad.verify.force.LoadModel.loads>` states the method with NumPy over a
-batch of states; a behavior check asks it for tens of thousands of states, where the batch's
-temporaries (every link's pose, every cut's frame, the loops' least-energy systems) cost far more
-than the arithmetic. This module does the same arithmetic state by state in compiled loops (numba),
-in the same order of operations where it matters (depth-first prefix sums, the ground's active set
-letting go of the most negative link first), so the two agree to rounding; the tests compare them on
-every behavior of the library. Only designs with few loops (:data:`~modcad.verify.force.DENSE_LOOPS`)
-come here; a lattice's sparse system stays with SciPy.
+:meth:`LoadModel.loads <modcad.verify.force.LoadModel.loads>` and
+:func:`~modcad.verify.stability.centre_of_mass` state the methods with NumPy over a batch of states;
+a behavior check asks them for tens of thousands of states, where the batch's temporaries (every
+link's pose, every cut's frame, the loops' least-energy systems) cost far more than the arithmetic.
+These kernels do the same arithmetic state by state in compiled loops, in the same order of
+operations where it matters (depth-first prefix sums, the ground's active set letting go of the most
+negative link first), so the two agree to rounding; the tests compare them on every behavior of the
+library and the examples. Only designs with few loops (:data:`~modcad.verify.force.DENSE_LOOPS`)
+come to the loads kernel; a lattice's sparse system stays with SciPy.
 
 Pseudo-inverses of the 3 × 3 symmetric systems (a module or the design standing on its touching
 links) are taken as NumPy's ``pinv(hermitian=True)`` does: eigenvalues under 1e-15 of the largest
@@ -483,9 +484,49 @@ def _close_loops(  # noqa: PLR0913  # pragma: no cover - compiled
             moment[c, 2] += sign * (lx * fy - ly * fx) + sign * right[half + 3 * k + 2]
 
 
+@njit(cache=True)
+def centre_of_mass_kernel(  # pragma: no cover - compiled
+    module_poses: np.ndarray,  # (N, M, 4, 4)
+    local: np.ndarray,  # (N, M, L, 4, 4)
+    mass: np.ndarray,  # (M, L), zero past a module's own links
+    centre: np.ndarray,  # (M, L, 3) each link's centre of mass in its frame
+    payload: np.ndarray,  # (N, M) kg held at each module's centre
+    out: np.ndarray,  # (N, 3)
+) -> None:
+    """Each state's centre of mass: each module's first moment in its own frame, turned and moved."""
+    n, modules, links = local.shape[0], local.shape[1], local.shape[2]
+    design_mass = 0.0
+    for m in range(modules):
+        for li in range(links):
+            design_mass += mass[m, li]
+    for s in range(n):
+        tx, ty, tz = 0.0, 0.0, 0.0
+        held = 0.0
+        for m in range(modules):
+            bx, by, bz, module_mass = 0.0, 0.0, 0.0, 0.0
+            for li in range(links):
+                w = mass[m, li]
+                if w == 0.0:
+                    continue
+                pose = local[s, m, li]
+                c0, c1, c2 = centre[m, li, 0], centre[m, li, 1], centre[m, li, 2]
+                bx += w * (pose[0, 0] * c0 + pose[0, 1] * c1 + pose[0, 2] * c2 + pose[0, 3])
+                by += w * (pose[1, 0] * c0 + pose[1, 1] * c1 + pose[1, 2] * c2 + pose[1, 3])
+                bz += w * (pose[2, 0] * c0 + pose[2, 1] * c1 + pose[2, 2] * c2 + pose[2, 3])
+                module_mass += w
+            p = module_poses[s, m]
+            weight = module_mass + payload[s, m]
+            tx += p[0, 0] * bx + p[0, 1] * by + p[0, 2] * bz + weight * p[0, 3]
+            ty += p[1, 0] * bx + p[1, 1] * by + p[1, 2] * bz + weight * p[1, 3]
+            tz += p[2, 0] * bx + p[2, 1] * by + p[2, 2] * bz + weight * p[2, 3]
+            held += payload[s, m]
+        total = design_mass + held
+        out[s, 0], out[s, 1], out[s, 2] = tx / total, ty / total, tz / total
+
+
 def precompile() -> None:
-    """Compile the kernel into numba's cache (``python -m modcad.verify.force_kernel``, run at install), so
-    that a first behavior check does not wait for it: the loads of a short behavior of the library's walker."""
+    """Compile the kernels into numba's cache (``python -m modcad.verify.kernels``, run at install), so
+    that a first behavior check does not wait for them: the statics of a short behavior of the library's walker."""
     import modcad.loading as loading
     from modcad.behavior.schedule import execute
     from modcad.verify.force import COMPILED_STATES
