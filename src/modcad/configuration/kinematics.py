@@ -226,6 +226,15 @@ class Kinematics:
         return self.solve(states, "root").loop_closures
 
     @cached_property
+    def _loop_frames(self) -> tuple[Array, Array]:
+        """Per loop connection: its parent face · joining, and its child face (E, 4, 4) each."""
+        edges = self.loop_edges
+        return (
+            np.array([e.parent_face @ e.joining for e in edges]).reshape(-1, 4, 4),
+            np.array([rigid_inverse(e.child_face_inverse) for e in edges]).reshape(-1, 4, 4),
+        )
+
+    @cached_property
     def face_table(self) -> tuple[NDArray[np.int64], NDArray[np.int64], Array]:
         """For every face of :attr:`Configuration.faces`: module index, link index, local frame."""
         modules, links, frames = [], [], []
@@ -282,12 +291,6 @@ class Solution:
         """World link poses ``(N, M, L, 4, 4)``."""
         return self.module_poses[:, :, None] @ self.local
 
-    def link_pose(self, module: int, link: int) -> Array:
-        """One link's world poses ``(N, 4, 4)``, without computing every link's (:attr:`link_poses`)."""
-        if "link_poses" in self.__dict__:
-            return self.link_poses[:, module, link]
-        return self.module_poses[:, module] @ self.local[:, module, link]
-
     @cached_property
     def face_poses(self) -> Array:
         """World face frames ``(N, F, 4, 4)`` in :attr:`Configuration.faces` order."""
@@ -296,16 +299,22 @@ class Solution:
 
     @cached_property
     def loop_closures(self) -> tuple[LoopClosure, ...]:
-        out = []
-        for e in self.kinematics.loop_edges:
-            expected = self.link_pose(e.parent, e.parent_link) @ e.parent_face @ e.joining
-            actual = self.link_pose(e.child, e.child_link) @ rigid_inverse(e.child_face_inverse)
-            difference = rigid_inverse(expected) @ actual
-            out.append(
-                LoopClosure(
-                    connection=e.connection,
-                    position_error=np.linalg.norm(difference[:, :3, 3], axis=1),
-                    angle_error=rotation_angle(difference),
-                )
-            )
-        return tuple(out)
+        edges = self.kinematics.loop_edges
+        if not edges:
+            return ()
+        # All loop connections at once: (N, E, 4, 4) poses of the links each joins.
+        parent, parent_link = [e.parent for e in edges], [e.parent_link for e in edges]
+        child, child_link = [e.child for e in edges], [e.child_link for e in edges]
+        if "link_poses" in self.__dict__:
+            near, far = self.link_poses[:, parent, parent_link], self.link_poses[:, child, child_link]
+        else:
+            near = self.module_poses[:, parent] @ self.local[:, parent, parent_link]
+            far = self.module_poses[:, child] @ self.local[:, child, child_link]
+        joined, face = self.kinematics._loop_frames
+        difference = rigid_inverse(near @ joined) @ (far @ face)
+        position = np.linalg.norm(difference[..., :3, 3], axis=-1)  # (N, E)
+        angle = rotation_angle(difference)
+        return tuple(
+            LoopClosure(connection=e.connection, position_error=position[:, k], angle_error=angle[:, k])
+            for k, e in enumerate(edges)
+        )
