@@ -9,7 +9,7 @@ $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[test,dev]"
-	$(BIN)/python -m modcad.verify.kernels  # compile the statics kernels once, into numba's cache
+	$(BIN)/python -m modcad.verify.precompile  # compile the statics kernels once, into numba's cache
 	touch $@
 
 ## run: the design studio on http://127.0.0.1:8080 (designs you save go to workspace/)

@@ -522,21 +522,3 @@ def centre_of_mass_kernel(  # pragma: no cover - compiled
             held += payload[s, m]
         total = design_mass + held
         out[s, 0], out[s, 1], out[s, 2] = tx / total, ty / total, tz / total
-
-
-def precompile() -> None:
-    """Compile the kernels into numba's cache (``python -m modcad.verify.kernels``, run at install), so
-    that a first behavior check does not wait for them: the statics of a short behavior of the library's walker."""
-    import modcad.loading as loading
-    from modcad.behavior.schedule import execute
-    from modcad.verify.force import COMPILED_STATES
-    from modcad.verify.verify import verify
-
-    config = loading.load("walkbot")
-    name = next(iter(config.behaviors))
-    duration = execute(config, config.behavior(name)).settled
-    verify(config, name, dt=duration / (2 * COMPILED_STATES))  # enough samples for the compiled path
-
-
-if __name__ == "__main__":
-    precompile()
