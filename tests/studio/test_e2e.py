@@ -192,7 +192,9 @@ def test_compose_play_save_and_find_it_again(browser: object, studio: tuple[str,
     tab.wait_for("### my_grasper|my_grasper")
     tab.tab("Behaviors")
     tab.page.get_by_label("Behavior", exact=True).click()
-    assert tab.page.get_by_role("option", name="open_close", exact=True).count() == 1
+    option = tab.page.get_by_role("option", name="open_close", exact=True)
+    option.first.wait_for(timeout=10_000)  # the list opens after a frame of the page, later on a busy machine
+    assert option.count() == 1
     tab.shot("5-saved-behavior-found-after-reload")
 
 

@@ -233,7 +233,10 @@ def test_a_lone_module_is_order_0_in_the_header_the_library_line_and_the_verdict
     assert grasper.describe("grasper") == "grasper: 9 modules, order 2, 4 behaviors"
 
 
-def test_preview_and_timeline_pictures(session: Session, tmp_path: Path) -> None:
+def test_preview_and_timeline_pictures(session: Session, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    scratch = tmp_path / "scratch"  # this test's own temporary directory: other processes' files are not ours
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
     preview = session.preview_image("module")
     assert preview.dtype == np.uint8 and preview.ndim == 3 and preview.shape[2] == 3
     assert preview.shape[:2] <= (240, 320) and (preview.shape[0] == 240 or preview.shape[1] == 320)  # fitted in 320 × 240
@@ -244,7 +247,8 @@ def test_preview_and_timeline_pictures(session: Session, tmp_path: Path) -> None
     assert (timeline < 128).any() and (timeline == 255).any()  # drawn on white
     with pytest.raises(BehaviorError, match="'grasper' has no behavior 'nope'"):
         session.timeline_image("nope")
-    assert not list(Path(tempfile.gettempdir()).glob("modcad-studio-*"))  # nothing left behind
+    assert tempfile.gettempdir() == str(scratch)
+    assert not list(scratch.glob("modcad-studio-*"))  # nothing left behind
 
 
 def test_simulate_records_the_links_for_playback(session: Session) -> None:
