@@ -38,7 +38,7 @@ CHUNK = 400  # states per batch: bounds the memory of the per-sample arrays
 STABILITY_WARNING = 0.005  # m: a margin under this is reported as a warning
 LOAD_WARNING = 0.8  # a load above this fraction of its limit is reported as a warning
 _CHILD_SHARE = 4  # the child takes the collision sweep and 1/4 of the statics chunks
-PARALLEL_SAMPLES = 4_000  # samples from which the collision sweep runs on a second core (forking costs ~0.1 s)
+PARALLEL_SAMPLES = 4_000  # samples from which the sweep and a share of the statics run on a second core (a fork costs ~0.1 s)
 MAX_SAMPLES = 2_000_000  # samples of one behavior check: 5.5 hours of behavior at 10 ms, 33 minutes at 1 ms
 
 
@@ -249,7 +249,7 @@ def _verify_run(
     times = np.append(times, run.settled) if (len(times) == 0 or times[-1] < run.settled - 1e-12) else times
     payloads = run.payloads(times)
     chunks = list(_chunks(len(times)))
-    # A long behavior's work is shared with a second core: its collision sweep and the last third of its
+    # A long behavior's work is shared with a second core: its collision sweep and the last quarter of its
     # statics run in a forked child while the rest of the statics run here.
     background: Background[tuple[SweepResult, list[_Statics]]] | None = None
     mine = chunks
