@@ -136,14 +136,7 @@ def test_a_bound_between_grid_samples_never_exceeds_the_exact_clearance() -> Non
     solution = config.kinematics.solve(states, placement="root")
     centres = solution.module_poses[:, :, :3, 3]
     sample, i, j = model.candidates(centres)
-    speeds = run.max_speeds()
-    pitch = max(t.pitch for t in config.module_types)
-
-    def rate_of(a: int, b: int) -> float:
-        joints, hops = model.path(a, b)
-        return float(speeds[joints].sum()) * (pitch * (hops + 1) + float(model.module_radius[[a, b]].max())) if joints else 0.0
-
-    _, bounded, _ = collision._evaluate_on_grid(model, states, times, centres, sample, i, j, rate_of)
+    _, bounded, _ = collision._evaluate_on_grid(model, states, times, centres, sample, i, j, run.max_speeds())
     _, exact, _ = collision._evaluate_distinct(model, states, sample, i, j)
     off_grid = sample % collision.GRID != 0
     assert off_grid.any()

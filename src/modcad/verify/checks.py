@@ -184,6 +184,14 @@ def loop_findings(closures: tuple[LoopClosure, ...], times: Array | None = None)
     return out
 
 
+CHUNK = 400  # states per batch: bounds the memory of the per-sample arrays and keeps them in the CPU's caches
+
+
+def chunks(count: int, size: int = CHUNK) -> list[slice]:
+    """``count`` samples as consecutive slices of at most ``size``."""
+    return [slice(start, min(start + size, count)) for start in range(0, count, size)]
+
+
 def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
     """Index ranges [start, end] where ``mask`` is true."""
     return [(start, end) for _, start, end in column_runs(np.asarray(mask, dtype=bool)[:, None])]

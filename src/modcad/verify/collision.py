@@ -40,6 +40,7 @@ from modcad.configuration.configuration import Configuration
 from modcad.configuration.shapes import ShapeTable
 from modcad.modules.module_type import ModuleType
 from modcad.transforms import rotation
+from modcad.verify.checks import chunks
 from modcad.verify.convex import Shapes, clearance_lower_bound, intersect
 from modcad.verify.report import Finding
 
@@ -232,6 +233,16 @@ class CollisionModel:
             joints += self._joints_between(i, set(self.table.link[self.shape_start[i] : self.shape_stop[i]].tolist()))
         return sorted(set(joints)), hops
 
+    def closing_speed(self, i: int, j: int, joint_speeds: Array) -> float:
+        """How fast (m/s) the clearance between modules i and j can shrink when the joints move at most at
+        ``joint_speeds`` (rad/s, state order): the speeds of the joints on their path times how far any
+        point of the pair can be from those joints' axes (the module pitch per hop, plus a module's radius)."""
+        joints, hops = self.path(i, j)
+        if not joints:
+            return 0.0
+        pitch = max(t.pitch for t in self.config.module_types)
+        return float(joint_speeds[joints].sum()) * (pitch * (hops + 1) + float(self.module_radius[[i, j]].max()))
+
     @cached_property
     def _joint_links(self) -> tuple[NDArray[np.int64], NDArray[np.int64], Array]:
         """For every joint of the state vector: its module, the link it turns, and its axis in that link."""
@@ -383,7 +394,7 @@ def collision_findings_for_run(
     states = sample_states(times)
     if module_centres is None:
         module_centres = np.concatenate(
-            [config.kinematics.solve(states[c], placement="root").module_poses[:, :, :3, 3] for c in _chunks(len(states))]
+            [config.kinematics.solve(states[c], placement="root").module_poses[:, :, :3, 3] for c in chunks(len(states))]
         )
     sample, i, j = _candidates_chunked(model, module_centres)
     start = config.kinematics.solve(states[:1], placement="root")
@@ -393,14 +404,7 @@ def collision_findings_for_run(
         codes = np.array(sorted(a * count + b for a, b in certified))
         keep = ~np.isin(i.astype(np.int64) * count + j, codes)
         sample, i, j = sample[keep], i[keep], j[keep]
-    pitch = max(t.pitch for t in config.module_types)
-
-    def rate_of(a: int, b: int) -> float:  # how fast the pair's clearance can shrink, m/s
-        joints, hops = model.path(a, b)
-        reach = pitch * (hops + 1) + float(model.module_radius[[a, b]].max())
-        return float(joint_speeds[joints].sum()) * reach if joints else 0.0
-
-    hit, clearance, culprit = _evaluate_on_grid(model, states, times, module_centres, sample, i, j, rate_of)
+    hit, clearance, culprit = _evaluate_on_grid(model, states, times, module_centres, sample, i, j, joint_speeds)
     timelines: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int]]]] = {}
     pending: dict[tuple[int, int], list[tuple[float, float]]] = {}
     rates: dict[tuple[int, int], float] = {}
@@ -418,7 +422,7 @@ def collision_findings_for_run(
         if (a, b) in certified:
             continue
         rows = groups.get(a * config.module_count + b, no_rows)
-        rate = rate_of(a, b)
+        rate = model.closing_speed(a, b, joint_speeds)
         # Where the pair was not a candidate, its bounding spheres were apart: that gap is a clearance.
         gap = np.linalg.norm(module_centres[:, a] - module_centres[:, b], axis=1) - model.module_radius[[a, b]].sum()
         pair_hit = np.zeros(len(times), dtype=bool)
@@ -467,21 +471,17 @@ def collision_findings_for_run(
     return SweepResult(_collision_intervals(config, model, timelines), len(times), refined, min_duration)
 
 
-def _chunks(count: int, size: int = 500) -> list[slice]:
-    """Slices of at most ``size`` samples: the per-sample arrays of a chunk stay in the CPU's caches."""
-    return [slice(start, min(start + size, count)) for start in range(0, count, size)]
-
-
 def _candidates_chunked(
     model: CollisionModel, module_centres: Array
 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
     """:meth:`CollisionModel.candidates` a chunk of samples at a time (the same rows, in sample order)."""
-    parts = [model.candidates(module_centres[c]) for c in _chunks(len(module_centres))]
-    if not parts:
-        empty = np.zeros(0, dtype=np.int64)
-        return empty, empty, empty
-    sample = np.concatenate([s + c.start for (s, _, _), c in zip(parts, _chunks(len(module_centres)), strict=True)])
-    return sample, np.concatenate([p[1] for p in parts]), np.concatenate([p[2] for p in parts])
+    samples, first, second = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]
+    for chunk in chunks(len(module_centres)):
+        sample, i, j = model.candidates(module_centres[chunk])
+        samples.append(sample + chunk.start)
+        first.append(i)
+        second.append(j)
+    return np.concatenate(samples), np.concatenate(first), np.concatenate(second)
 
 
 GRID = 8  # the sample pass evaluates every GRID-th sample; those between only where the motion bound cannot clear them
@@ -495,7 +495,7 @@ def _evaluate_on_grid(
     sample: NDArray[np.int64],
     i: NDArray[np.int64],
     j: NDArray[np.int64],
-    rate_of: Callable[[int, int], float],
+    joint_speeds: Array,
 ) -> tuple[NDArray[np.bool_], Array, NDArray[np.int64]]:
     """:func:`_evaluate_distinct` for the candidates (sample, i, j), but exactly only where needed.
 
@@ -524,7 +524,9 @@ def _evaluate_on_grid(
         sort = np.argsort(grid_code)
         grid_code, grid_clear = grid_code[sort], clearance[rows][sort]
         pairs, inverse = np.unique(key[between], return_inverse=True)
-        rates = np.array([rate_of(int(p // modules), int(p % modules)) for p in pairs])[inverse.reshape(-1)]
+        rates = np.array([model.closing_speed(int(p // modules), int(p % modules), joint_speeds) for p in pairs])[
+            inverse.reshape(-1)
+        ]
         a, b, s = i[between], j[between], sample[between]
         bound = np.full(between.size, -np.inf)
         for side in (s // GRID * GRID, np.minimum(s // GRID * GRID + GRID, last)):
@@ -578,7 +580,7 @@ def _evaluate_distinct(
     needed, at = np.unique(sample[representative], return_inverse=True)
     frames = [
         model.table.world_frames(model.config.kinematics.solve(states[needed[c]], placement="root").link_poses)
-        for c in _chunks(len(needed))
+        for c in chunks(len(needed))
     ]
     centres = np.concatenate([f[0] for f in frames])
     rotations = np.concatenate([f[1] for f in frames])

@@ -13,7 +13,7 @@ from __future__ import annotations
 import functools
 import math
 import weakref
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,17 +34,11 @@ from modcad.verify.stability import CONTACT_TOLERANCE, Contacts
 
 Array = NDArray[np.float64]
 Progress = Callable[[str, float], None]
-CHUNK = 400  # states per batch: bounds the memory of the per-sample arrays
 STABILITY_WARNING = 0.005  # m: a margin under this is reported as a warning
 LOAD_WARNING = 0.8  # a load above this fraction of its limit is reported as a warning
 _CHILD_SHARE = 4  # the child takes the collision sweep and 1/4 of the statics chunks
 PARALLEL_SAMPLES = 4_000  # samples from which the sweep and a share of the statics run on a second core (a fork costs ~0.1 s)
 MAX_SAMPLES = 2_000_000  # samples of one behavior check: 5.5 hours of behavior at 10 ms, 33 minutes at 1 ms
-
-
-def _chunks(count: int, size: int = CHUNK) -> Iterator[slice]:
-    for start in range(0, count, size):
-        yield slice(start, min(start + size, count))
 
 
 _MODELS: weakref.WeakKeyDictionary[Configuration, tuple[CollisionModel, LoadModel]] = weakref.WeakKeyDictionary()
@@ -248,13 +242,13 @@ def _verify_run(
     times = np.arange(0.0, run.settled, dt)
     times = np.append(times, run.settled) if (len(times) == 0 or times[-1] < run.settled - 1e-12) else times
     payloads = run.payloads(times)
-    chunks = list(_chunks(len(times)))
+    chunks = checks.chunks(len(times))
     # A long behavior's work is shared with a second core: its collision sweep and the last quarter of its
     # statics run in a forked child while the rest of the statics run here.
     background: Background[tuple[SweepResult, list[_Statics]]] | None = None
     mine = chunks
     if len(times) >= PARALLEL_SAMPLES and can_fork():
-        split = len(chunks) - (len(chunks) // _CHILD_SHARE if _CHILD_SHARE else 0)
+        split = len(chunks) - len(chunks) // _CHILD_SHARE
         mine, theirs = chunks[:split], chunks[split:]
         background = Background(functools.partial(_sweep_and_statics, config, run, times, payloads, theirs, min_duration))
         if not background.forked:
@@ -363,11 +357,11 @@ def _check_run(
     if closures and closures[0]:
         merged = tuple(
             LoopClosure(
-                parts[0].connection,
-                np.concatenate([p.position_error for p in parts]),
-                np.concatenate([p.angle_error for p in parts]),
+                pieces[0].connection,
+                np.concatenate([p.position_error for p in pieces]),
+                np.concatenate([p.angle_error for p in pieces]),
             )
-            for parts in zip(*closures)
+            for pieces in zip(*closures)
         )
         findings += checks.loop_findings(merged, times)
     findings += sweep.findings
