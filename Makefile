@@ -3,7 +3,7 @@ VENV ?= .venv
 PYTHON ?= python3
 BIN := $(VENV)/bin
 
-.PHONY: run check-library test test-fast lint bench docs clean
+.PHONY: run check-library test test-slow test-all lint bench docs clean
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,16 +22,20 @@ check-library: $(BIN)/.installed
 	for name in $$($(BIN)/modcad library --names); do $(BIN)/modcad verify $$name --all-behaviors || exit 1; done
 	$(BIN)/modcad render --all -o renders
 
-## test: the whole test suite (slow tests included)
+## test: the default test suite (every test not marked slow; a few minutes on two cores)
 test: $(BIN)/.installed
-	$(BIN)/python -m pytest
-
-## test-fast: the suite without the tests marked slow
-test-fast: $(BIN)/.installed
 	$(BIN)/python -m pytest -m "not slow"
 
+## test-slow: the tests marked slow (the command line, a browser, long simulations); CI runs them after `test`
+test-slow: $(BIN)/.installed
+	$(BIN)/python -m pytest -m slow
+
+## test-all: every test
+test-all: $(BIN)/.installed
+	$(BIN)/python -m pytest
+
 lint: $(BIN)/.installed
-	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/mypy src
 
 bench: $(BIN)/.installed

@@ -12,7 +12,7 @@ import pytest
 from modcad.loading import load as load_design
 
 
-# Each call starts the command afresh (about a second): a quick few run in test-fast, the rest are marked slow.
+# Each call starts the command afresh (about a second): a quick few run in `make test`, the rest are marked slow.
 def modcad(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "modcad", *args], capture_output=True, text=True, cwd=cwd, timeout=120)
 

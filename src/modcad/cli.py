@@ -436,17 +436,111 @@ def studio(
         server.stop()
 
 
+@app.command()
+def embed(
+    sub: Annotated[
+        str,
+        typer.Argument(help="the design to look for (a library name or a design file); with --library, the design to look in"),
+    ],
+    design: Annotated[str | None, typer.Argument(help="the design to look in (a library name or a design file)")] = None,
+    exact: Annotated[bool, typer.Option("--exact", help="only exact embeddings (same faces, offsets and joints)")] = False,
+    library_designs: Annotated[
+        bool, typer.Option("--library", help="which standard-library designs the design contains")
+    ] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
+    output: Annotated[
+        Path | None,
+        typer.Option("-o", "--output", help="write the design with the found designs' behaviors adopted (a .yaml design file)"),
+    ] = None,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="replace an existing output file")] = False,
+) -> None:
+    """Find where one design sits inside another (exit 0 when found, 1 when not), or with --library which library
+    designs a design contains; -o writes the design with their behaviors adopted through every embedding."""
+    from modcad.embedding import adopt, adopt_all, contents_text, embedding_label, library_contents
+    from modcad.embedding import embed as find
+    from modcad.library import library_names
+    from modcad.loading import load
+
+    if library_designs:
+        if design is not None:
+            raise ModcadError(f"--library takes one design, not two ('{sub}' and '{design}'): modcad embed --library DESIGN")
+        target = load(sub)
+        _check_output(output, overwrite)
+        found = library_contents(target, exact=exact)
+        if output is not None:
+            _save(adopt_all(target, {c.name: load(c.name) for c in found}, found), output)
+        if as_json:
+            rows = [{"name": c.name, "count": c.count, "embeddings": [e.to_json() for e in c.embeddings]} for c in found]
+            print(json.dumps({"design": target.name, "contains": rows}, indent=2))
+        else:
+            console.print(f"{target.name} contains {contents_text(found)}", highlight=False)
+        raise typer.Exit(0 if found else 1)
+    if design is None:
+        raise ModcadError(
+            f"give the design to look for '{sub}' in: modcad embed SUB DESIGN (or modcad embed --library DESIGN); "
+            f"library designs are {', '.join(library_names())}"
+        )
+    part, target = load(sub), load(design)
+    _check_output(output, overwrite)
+    embeddings = find(part, target, exact=exact)
+    if output is not None:
+        _save(adopt(target, part, embeddings), output)
+    if as_json:
+        print(json.dumps({"sub": part.name, "design": target.name, "embeddings": [e.to_json() for e in embeddings]}, indent=2))
+    else:
+        console.print(
+            f"{part.name} in {target.name}: {len(embeddings)} embedding{'s' if len(embeddings) != 1 else ''}", highlight=False
+        )
+        for k, e in enumerate(embeddings, start=1):
+            level = {1: "exact", 2: "up to the modules' symmetries", 3: "with held joints"}[e.level]
+            turned = sorted(j for j, m in e.joints.items() if m.sign < 0 or m.offset != 0.0)
+            console.print(
+                f"  {k}. {level}: {part.root} at {e.modules[part.root]}; behaviors as {embedding_label(part, e)}_<name>"
+                + (f"; reversed or offset joints: {', '.join(turned)}" if turned else "")
+                + (f"; held: {', '.join(f'{j}={np.degrees(v):.1f}deg' for j, v in e.held.items())}" if e.held else ""),
+                highlight=False,
+            )
+    raise typer.Exit(0 if embeddings else 1)
+
+
+def _check_output(output: Path | None, overwrite: bool) -> None:
+    """Refuse, before any work, an output that would replace a file or go into a folder that does not exist."""
+    if output is None:
+        return
+    if output.suffix not in (".yaml", ".yml"):
+        raise ModcadError(f"cannot write '{output}': choose a design file ending in .yaml")
+    if output.exists() and not overwrite:
+        raise ModcadError(f"'{output}' already exists; choose another name or pass --overwrite")
+    if not output.parent.resolve().is_dir():
+        raise ModcadError(f"cannot write '{output}': folder '{output.parent}' does not exist")
+
+
+def _save(config: Configuration, output: Path) -> None:
+    from modcad.loading import save
+
+    save(config, output, overwrite=True)
+    Console(stderr=True, soft_wrap=True).print(f"wrote {output}", highlight=False)
+
+
 @app.command("import")
 def import_command(
     file: Annotated[Path, typer.Argument(help="a .conf, .struct, .gait or .control file of the original SMORES tool")],
     output: Annotated[Path | None, typer.Option("-o", "--output", help="design file to write (default: stdout)")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="replace existing files")] = False,
+    adopt: Annotated[bool, typer.Option("--adopt", help="add the behaviors of the library designs found in it")] = False,
 ) -> None:
-    """Import a design or gait from the SMORES lab's original design tool as a modcad design file."""
+    """Import a design or gait from the SMORES lab's original design tool as a modcad design file, and say which
+    library designs it contains."""
+    from dataclasses import replace
+
+    from modcad.embedding import adopt_all, contents_text, library_contents
     from modcad.importer import import_file
-    from modcad.loading import dumps, save
+    from modcad.loading import dumps, load, save
 
     result = import_file(file)
+    found = library_contents(result.config)
+    if adopt and found:
+        result = replace(result, config=adopt_all(result.config, {c.name: load(c.name) for c in found}, found))
     err = Console(stderr=True, soft_wrap=True)
     err.print(
         f"imported {file}: {result.config.module_count} modules, order {result.config.order}"
@@ -456,6 +550,11 @@ def import_command(
     )
     for warning in result.warnings:
         err.print(f"[yellow]warning:[/] {warning}", highlight=False)
+    err.print(
+        f"it contains {contents_text(found)}"
+        + ("; their behaviors are adopted" if adopt and found else "; --adopt adds their behaviors" if found else ""),
+        highlight=False,
+    )
     if output is None:
         if result.parts:
             what = (

@@ -266,3 +266,91 @@ def test_simulate_records_the_links_for_playback(session: Session) -> None:
     assert np.array_equal(simulated.frame_at(1e6), simulated.link_poses[-1])
     with pytest.raises(BehaviorError, match="'grasper' has no behavior 'nope'"):
         session.simulate("nope")
+
+
+def test_the_library_designs_a_walkbot_contains_found_once_per_structure(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import modcad.studio.session as session_module
+    from modcad.embedding import contents_text, library_contents
+
+    calls: list[str] = []
+
+    def counted(design: Any) -> Any:
+        calls.append(design.name)
+        return library_contents(design)
+
+    monkeypatch.setattr(session_module, "library_contents", counted)
+    walkbot = Session(tmp_path / "workspace", "walkbot")
+    # Its palms close into a ring of six modules joined front to back (a.palm m1 m2 m3, then b.palm's):
+    # a chain3 is any three in a row of the ring (6) or a finger (4 of them, joined at a palm's left face,
+    # which no chain3 uses); a puma is a module and a chain3 in a row, any four of the ring (6); a grasper
+    # needs fingers at both ends of three in a row, which only the two palms have; the walkbot is itself.
+    assert walkbot.contents_text() == "walkbot ×1, grasper ×2, puma ×6, chain3 ×10"
+    assert walkbot.contents_text() == contents_text(library_contents(loading.load("walkbot")))
+    assert [c.name for c in walkbot.contents()] == ["walkbot", "grasper", "puma", "chain3"]
+    grasper = walkbot.contents()[1]
+    assert sorted(e.modules["palm.m2"] for e in grasper.embeddings) == ["a.palm.m2", "b.palm.m2"]
+    assert len(calls) == 1
+    walkbot.set_joint("a.f1.m1.tilt", math.radians(20))  # a pose is no new structure
+    walkbot.add_behavior("wave", "set(a.f1.m1.tilt, 30deg)")  # nor is a behavior
+    assert walkbot.contents_text().startswith("walkbot ×1") and len(calls) == 1
+    walkbot.rename_part("a", "left")  # the same designs, at other names
+    assert walkbot.contents_text() == "walkbot ×1, grasper ×2, puma ×6, chain3 ×10" and len(calls) == 2
+    assert "grasper_left_palm_m2_grasp" in walkbot.adoptable()
+    walkbot.undo()
+    walkbot.undo()
+    assert "grasper_a_palm_m2_grasp" in walkbot.adoptable() and len(calls) == 2  # remembered
+
+
+def test_a_lone_module_contains_no_library_design_and_three_in_a_row_are_a_chain3(tmp_path: Path) -> None:
+    session = Session(tmp_path / "workspace", "module")
+    assert session.contents() == () and session.contents_text() == "no library design" and session.adoptable() == {}
+    session.attach("m1.front", "module", "module.back", 0)
+    assert session.contents_text() == "no library design"  # chain3, the smallest, has three modules
+    session.attach("module1.front", "module", "module.back", 0)  # m1, module1, module2 joined as chain3's are
+    assert session.contents_text() == "chain3 ×1"
+    # chain3's root is its middle module, here module1: the prefix of what it brings.
+    assert list(session.adoptable()) == ["chain3_module1_drive", "chain3_module1_turn_left", "chain3_module1_turn_right"]
+
+
+def test_adopt_a_grasper_behavior_into_the_walkbot_and_run_it(tmp_path: Path) -> None:
+    session = Session(tmp_path / "workspace", "walkbot")
+    own = list(session.design.behaviors)
+    # grasp is series(open, close): it comes with the two it uses, in one undo step.
+    added = session.adopt_behavior("grasper_a_palm_m2_grasp")
+    assert added == ["grasper_a_palm_m2_close", "grasper_a_palm_m2_open", "grasper_a_palm_m2_grasp"]
+    assert session.design.behaviors["grasper_a_palm_m2_grasp"] == "series(grasper_a_palm_m2_open, grasper_a_palm_m2_close)"
+    assert set(added) <= set(session.behaviors()) and not set(added) & set(session.adoptable())
+    # Grasper a sits in the walkbot as it is (every joint its own, turned by nothing), so the adopted grasp
+    # moves the joints part a's own grasp moves, the same way.
+    adopted, inherited = session.run("grasper_a_palm_m2_grasp"), session.run("a.grasp")
+    assert adopted.settled == pytest.approx(inherited.settled)
+    assert [(r.node, r.start, r.end) for r in adopted.records] == [(r.node, r.start, r.end) for r in inherited.records]
+    assert np.array_equal(adopted.sample(adopted.settled), inherited.sample(inherited.settled))
+    # Checked as any behavior: in the walkbot a's fingers are legs beside b's, so opening them (a pan of 4°,
+    # f1 one way and f2 the other) swings each into its neighbour, as a.grasp does.
+    report = session.behavior_report("grasper_a_palm_m2_grasp")
+    assert not report.valid and {f.modules for f in report.by_check("collision")} == {
+        ("a.f1.m2", "b.f2.m2"),
+        ("a.f1.m3", "b.f2.m3"),
+        ("a.f2.m2", "b.f1.m2"),
+        ("a.f2.m3", "b.f1.m3"),
+    }
+    assert report.findings == session.behavior_report("a.grasp").findings
+    assert session.undo() and list(session.design.behaviors) == own
+    with pytest.raises(ModcadError) as error:
+        session.adopt_behavior("grasper_c_palm_m2_grasp")
+    assert type(error.value) is ModcadError
+    assert str(error.value).startswith("no adoptable behavior 'grasper_c_palm_m2_grasp'; the adoptable behaviors are ")
+    assert "grasper_b_palm_m2_grasp" in str(error.value)
+    assert list(session.design.behaviors) == own
+
+
+def test_adopt_all_of_the_grasper_s_library_designs_in_one_step(session: Session, tmp_path: Path) -> None:
+    # A grasper is itself (4 behaviors) and three chain3 (palm, f1, f2: 3 behaviors each).
+    assert session.contents_text() == "grasper ×1, chain3 ×3" and len(session.adoptable()) == 4 + 3 * 3
+    added = session.adopt_all()
+    assert len(added) == 13 and set(added) <= set(session.design.behaviors)
+    assert session.adoptable() == {} and session.adopt_all() == []
+    path = session.save("adopted")
+    assert "chain3_f1_m2_drive" in loading.load(path).behaviors
+    assert session.undo() and list(session.design.behaviors) == ["open", "close", "release", "grasp"]

@@ -66,17 +66,19 @@ class Tab:
         self.header.status(text)
 
     def refresh(self) -> None:
-        """After a change of design: redraw, refill the lists, verdicts."""
+        """After a change of design: redraw, verdicts, refill the lists (after the verdicts, which come first,
+        as finding the library designs a new structure contains takes up to seconds)."""
         self.scene.draw(self.session.design, self.session.free_faces(), self.session.pose)
-        self.refill()
         self.verify_now()
+        self.refill()
 
     def refill(self) -> None:
-        """Every panel's lists, and the title."""
+        """Every panel's lists, the library designs the design contains, and the title."""
         self.build.refill()
         self.pose.refill()
         self.behaviors.refill()
         self.header.show_title(self.session)
+        self.build.show_contents()
 
     def verify_now(self) -> None:
         """The verdicts of the design in its pose, and how long they took to show."""

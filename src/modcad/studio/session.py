@@ -2,11 +2,12 @@
 
 Everything a browser tab does goes through a :class:`Session`, so it can be tested without a
 browser: building, posing, behaviors, their checks, the pictures the page shows and the MuJoCo
-simulation it plays back. A session reads designs from the standard library and from its
-workspace folder, and writes only into the workspace; a path that leads anywhere else (the file
-named, or a part file it names) is refused. A change that fails (a face already used, a file that
-does not load, a behavior with a syntax error) raises a :class:`~modcad.errors.ModcadError` and
-leaves the session as it was.
+simulation it plays back, and which standard-library designs the design contains, whose behaviors
+(carried through each embedding) it can adopt as its own. A session reads designs from the standard
+library and from its workspace folder, and writes only into the workspace; a path that leads
+anywhere else (the file named, or a part file it names) is refused. A change that fails (a face
+already used, a file that does not load, a behavior with a syntax error) raises a
+:class:`~modcad.errors.ModcadError` and leaves the session as it was.
 """
 
 from __future__ import annotations
@@ -24,7 +25,8 @@ from modcad.behavior import language
 from modcad.behavior.schedule import Run, execute
 from modcad.configuration.configuration import Configuration, compose
 from modcad.configuration.design_file import parse_design
-from modcad.errors import ModcadError
+from modcad.embedding import Contained, adopted_behaviors, contents_text, library_contents
+from modcad.errors import ModcadError, choices
 from modcad.library import LIBRARY_DIR, library_names, library_path
 from modcad.loading import is_path_like, load, save
 from modcad.studio.pictures import Picture, design_preview, timeline_picture
@@ -37,6 +39,7 @@ from modcad.verify.stability import Support
 Array = NDArray[np.float64]
 NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 OFFSETS = (0, 90, 180, 270)
+KEPT_CONTENTS = 16  # structures whose library contents a session remembers (undo and redo go back to them)
 
 
 def size_text(modules: int, order: int) -> str:
@@ -89,6 +92,12 @@ class Draft:
             offsets=tuple(config.own_offsets.items()),
         )
 
+    @property
+    def structure(self) -> tuple[object, ...]:
+        """What the library designs it contains depend on: its parts (by identity, as loading shares them),
+        their names and how they are joined; not its pose, state or behaviors."""
+        return (tuple((name, id(part)) for name, part in self.parts), self.connections, self.offsets)
+
     def build(self) -> Configuration:
         return compose(
             dict(self.parts),
@@ -131,6 +140,11 @@ class Session:
     pose: Array = field(init=False)
     undo_stack: list[tuple[Draft, Array]] = field(default_factory=list)
     redo_stack: list[tuple[Draft, Array]] = field(default_factory=list)
+    # by structure: the draft it was found for (keeping its parts, so their ids stay theirs), the library
+    # designs found, and every behavior adoptable through them
+    _found: dict[tuple[object, ...], tuple[Draft, tuple[Contained, ...], dict[str, str]]] = field(
+        default_factory=dict, init=False, repr=False
+    )
 
     def __post_init__(self) -> None:
         self.workspace = Path(self.workspace).resolve()
@@ -335,13 +349,19 @@ class Session:
 
     def add_behavior(self, name: str, text: str) -> None:
         """Add (or replace) an own behavior; a syntax or name error leaves the design as it was."""
-        if not NAME.match(name):
-            raise ModcadError(f"behavior name '{name}' is not a name: use letters, digits and '_'")
+        self._add_behaviors({name: text})
+
+    def _add_behaviors(self, new: dict[str, str]) -> None:
+        """Add (or replace) own behaviors in one undo step; an error in any leaves the design as it was."""
+        for name in new:
+            if not NAME.match(name):
+                raise ModcadError(f"behavior name '{name}' is not a name: use letters, digits and '_'")
         behaviors = dict(self.draft.behaviors)
-        behaviors[name] = text.strip()
+        behaviors.update({name: text.strip() for name, text in new.items()})
         draft = replace(self.draft, behaviors=tuple(behaviors.items()))
         candidate = draft.build()
-        candidate.behavior(name)  # parses and resolves: raises BehaviorError with line and column
+        for name in new:
+            candidate.behavior(name)  # parses and resolves: raises BehaviorError with line and column
         self._change(draft, self._pose_by_name())
 
     def compose_behaviors(self, name: str, how: str, members: list[str]) -> str:
@@ -352,6 +372,66 @@ class Session:
         text = f"{how}({', '.join(members)})"
         self.add_behavior(name, text)
         return text
+
+    # --- library designs it contains, and their behaviors ------------------------------
+    def contents(self) -> tuple[Contained, ...]:
+        """The standard-library designs the design contains, largest first, each with its embeddings
+        (found once per structure: a pose or a behavior does not change them)."""
+        return self._library()[0]
+
+    def contents_text(self) -> str:
+        """``grasper ×2, chain3 ×10``, or ``no library design``."""
+        return contents_text(self.contents())
+
+    def adoptable(self) -> dict[str, str]:
+        """The contained designs' behaviors carried into this one through each embedding (name -> text),
+        but for those whose name the design's behaviors already have."""
+        taken = set(self.behaviors())
+        return {name: text for name, text in self._library()[1].items() if name not in taken}
+
+    def adopt_behavior(self, name: str) -> list[str]:
+        """Add an adoptable behavior as an own one, with the adoptable ones it uses by name (one undo
+        step); the names added, ``name`` last."""
+        offered = self.adoptable()
+        if name not in offered:
+            raise ModcadError(f"no adoptable behavior '{name}'; the adoptable behaviors are {choices(offered)}")
+        added: dict[str, str] = {}
+        self._with_uses(name, offered, added)
+        self._add_behaviors(added)
+        return list(added)
+
+    def adopt_all(self) -> list[str]:
+        """Add every adoptable behavior as an own one (one undo step); the names added."""
+        offered = self.adoptable()
+        if offered:
+            self._add_behaviors(offered)
+        return list(offered)
+
+    def _with_uses(self, name: str, offered: dict[str, str], added: dict[str, str]) -> None:
+        """Into ``added``: the offered behaviors ``name`` uses by name, theirs before them, then ``name``."""
+        if name in added:
+            return
+        tree = language.parse(offered[name])
+        used = {".".join(map(str, t.children)) for t in tree.iter_subtrees() if t.data == "name"}
+        for other in sorted(used & offered.keys() - {name}):
+            self._with_uses(other, offered, added)
+        added[name] = offered[name]
+
+    def _library(self) -> tuple[tuple[Contained, ...], dict[str, str]]:
+        key = self.draft.structure
+        if key not in self._found:
+            found = library_contents(self.design)
+            offered: dict[str, str] = {}
+            for contained in found:
+                sub = load(contained.name)
+                for embedding in contained.embeddings:
+                    for name, text in adopted_behaviors(sub, embedding).items():
+                        offered.setdefault(name, text)
+            if len(self._found) >= KEPT_CONTENTS:
+                del self._found[next(iter(self._found))]
+            self._found[key] = (self.draft, found, offered)
+        _, found, offered = self._found[key]
+        return found, offered
 
     def run(self, behavior: str) -> Run:
         return execute(self.design, self.design.behavior(behavior), start_state=self.pose)

@@ -1,5 +1,6 @@
-"""The *Build* panel: a design of the library or the workspace (its size and picture), *Open* it or
-*Attach* it at a face of the current design; undo and redo, rename a part, save to the workspace."""
+"""The *Build* panel: the standard-library designs the current design contains, and their behaviors
+to adopt; a design of the library or the workspace (its size and picture), *Open* it or *Attach* it
+at a face of the current design; undo and redo, rename a part, save to the workspace."""
 
 # viser declares its widgets' value setter apart from the getter, which mypy reads as read-only:
 # mypy: disable-error-code="misc"
@@ -21,6 +22,10 @@ class BuildPanel:
     def __init__(self, tab: Tab, start: str) -> None:
         self.tab = tab
         gui, s = tab.client.gui, tab.session
+        self.contents = gui.add_markdown("Contains: …")
+        self.adoptable = gui.add_dropdown("Adoptable", [NONE])
+        adopt_button = gui.add_button("Adopt")
+        adopt_all_button = gui.add_button("Adopt all")
         gui.add_markdown("**Library and workspace**")
         self.designs = gui.add_dropdown("Design", s.designs(), initial_value=start if start in s.designs() else None)
         self.design_info = gui.add_markdown("")
@@ -42,6 +47,8 @@ class BuildPanel:
             self.overwrite = gui.add_checkbox("Overwrite", False)
             save_button = gui.add_button("Save to workspace")
 
+        adopt_button.on_click(tab.guarded(self.adopt))
+        adopt_all_button.on_click(tab.guarded(self.adopt_all))
         self.designs.on_update(tab.guarded(self.describe_chosen))
         open_button.on_click(tab.guarded(self.open))
         attach_button.on_click(tab.guarded(self.attach))
@@ -60,6 +67,12 @@ class BuildPanel:
             self.face.value = self.tab.chosen_face
         self.part.options = [name for name, _ in s.draft.parts]
         self.designs.options = s.designs()
+
+    def show_contents(self) -> None:
+        """The library designs the current design contains, and the behaviors it can adopt from them."""
+        s = self.tab.session
+        self.contents.content = f"**Contains:** {s.contents_text()}"
+        self.adoptable.options = list(s.adoptable()) or [NONE]
 
     def show_face(self, face: str) -> None:
         """Show ``face`` (chosen in the 3D view) as this face."""
@@ -84,6 +97,17 @@ class BuildPanel:
         self.tab.chosen_face = None
         self.tab.refresh()
         self.tab.status(f"attached {self.designs.value} as part '{part}'")
+
+    def adopt(self) -> None:
+        added = self.tab.session.adopt_behavior(self.adoptable.value)
+        self.tab.refill()
+        self.tab.behaviors.behavior.value = added[-1]
+        self.tab.status(f"adopted {', '.join(added)}")
+
+    def adopt_all(self) -> None:
+        added = self.tab.session.adopt_all()
+        self.tab.refill()
+        self.tab.status(f"adopted {len(added)} behaviors" if added else "no behavior to adopt")
 
     def undo(self) -> None:
         if self.tab.session.undo():

@@ -1,0 +1,116 @@
+"""Adopting a sub's behaviors through its embeddings, and which library designs a design contains.
+
+An adopted behavior is the sub's behavior with every joint, target, speed and condition carried
+through the embedding's map (``design joint = sign · q + offset``; a reversed joint turns the other
+way and its conditions compare the other way), every module it holds a payload at mapped too, and
+the held joints set first. It is named ``<sub>_<image of the sub's root module>_<behavior>`` (dots
+as underscores), so a person can tell which embedding it belongs to: ``grasper_a_palm_m2_grasp``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, replace
+
+from modcad.behavior.nodes import Action, Carry, Condition, Drop, Named, Node, Operator, Parallel, Series
+from modcad.configuration.configuration import Configuration
+from modcad.embedding.embedding import Embedding, embed
+
+_FLIPPED: dict[Operator, Operator] = {">=": "<=", "<=": ">=", ">": "<", "<": ">"}
+
+
+@dataclass(frozen=True)
+class Contained:
+    """A library design found in a design: its name, and each embedding of it."""
+
+    name: str
+    embeddings: tuple[Embedding, ...]
+
+    @property
+    def count(self) -> int:
+        return len(self.embeddings)
+
+
+def embedding_label(sub: Configuration, embedding: Embedding) -> str:
+    """``<sub>_<image of the sub's root>``: the prefix of the behaviors adopted through it."""
+    return f"{sub.name}_{embedding.modules[sub.root].replace('.', '_')}"
+
+
+def adopted_behaviors(sub: Configuration, embedding: Embedding) -> dict[str, str]:
+    """The sub's own behaviors (and those it inherits that they use) carried into the design through
+    ``embedding``: new name -> behavior text. A behavior that commands a sub joint the embedding does
+    not map is left out."""
+    prefix = embedding_label(sub, embedding)
+    names = {name: f"{prefix}_{name}" for name in sub.behaviors}
+    out: dict[str, str] = {}
+    for name in sub.behaviors:
+        node = sub.behavior(name).body
+        if not node.joints | node.condition_joints <= set(embedding.joints):
+            continue
+        carried = _carry(node, embedding, names)
+        if embedding.held:
+            held = Parallel(tuple(Action(joint, target=value) for joint, value in sorted(embedding.held.items())))
+            carried = Series((held, carried))
+        out[names[name]] = carried.text()
+    return {n: t for n, t in out.items() if _references_kept(t, out, names)}
+
+
+def _references_kept(text: str, kept: Mapping[str, str], names: Mapping[str, str]) -> bool:
+    return all(new in kept or new not in text for new in names.values())
+
+
+def _carry(node: Node, embedding: Embedding, names: Mapping[str, str]) -> Node:
+    """``node`` with the embedding applied (see the module docstring)."""
+    if isinstance(node, Named):
+        body = _carry(node.body, embedding, names)
+        return Named(names[node.name], body) if node.name in names else body
+    if isinstance(node, Action):
+        image = embedding.joints[node.joint]
+        until = None
+        if node.until is not None:
+            cond = embedding.joints[node.until.joint]
+            op = node.until.op if cond.sign > 0 else _FLIPPED[node.until.op]
+            until = Condition(cond.joint, op, cond.sign * node.until.value + cond.offset)
+        if node.mode == "velocity":
+            return replace(node, joint=image.joint, speed=None if node.speed is None else image.sign * node.speed, until=until)
+        target = image.sign * node.target + (0.0 if node.relative else image.offset)
+        return replace(node, joint=image.joint, target=target, until=until)
+    if isinstance(node, Carry | Drop):
+        return replace(node, modules=tuple(embedding.modules[m] for m in node.modules))
+    return node.with_children(tuple(_carry(c, embedding, names) for c in node.children()))
+
+
+def adopt(design: Configuration, sub: Configuration, embeddings: Iterable[Embedding]) -> Configuration:
+    """``design`` with the sub's behaviors adopted through every embedding, beside its own."""
+    behaviors = dict(design.behaviors)
+    for embedding in embeddings:
+        for name, text in adopted_behaviors(sub, embedding).items():
+            behaviors.setdefault(name, text)
+    return design.with_behaviors(behaviors)
+
+
+def contained(design: Configuration, library: Mapping[str, Configuration], *, exact: bool = False) -> tuple[Contained, ...]:
+    """Which of ``library``'s designs ``design`` contains (each with one module at least, the bare
+    module left out as it is in every design), largest first."""
+    out = []
+    for name, sub in library.items():
+        if sub.is_module or sub.module_count > design.module_count:
+            continue
+        found = embed(sub, design, exact=exact)
+        if found:
+            out.append(Contained(name, found))
+    out.sort(key=lambda c: (-library[c.name].module_count, c.name))
+    return tuple(out)
+
+
+def contents_text(found: Iterable[Contained]) -> str:
+    """``grasper ×2, chain3 ×6``, or ``no library design``."""
+    parts = [f"{c.name} ×{c.count}" for c in found]
+    return ", ".join(parts) if parts else "no library design"
+
+
+def adopt_all(design: Configuration, library: Mapping[str, Configuration], found: Iterable[Contained]) -> Configuration:
+    """``design`` with the behaviors of every contained library design adopted through each embedding."""
+    for c in found:
+        design = adopt(design, library[c.name], c.embeddings)
+    return design

@@ -1,0 +1,441 @@
+"""Embedding: where a design (the sub) sits inside another (the design), and how its joints map there.
+
+A design embeds the sub when the sub's modules map one to one onto some of the design's so that
+the sub's behaviors can run there (after Mantzouratos, Tosun, Khanna and Yim, *On Embeddability of
+Modular Robot Designs*, ICRA 2015). Three levels, each marked in an :class:`Embedding`:
+
+1. **Exact** (``exact``): every connection of the sub maps to a connection of the design between
+   the images, with the same faces and offset; every joint maps to the same joint of its image.
+2. **Up to the module's symmetries** (``exact`` false): an image may be its module turned (see
+   :mod:`modcad.embedding.symmetry`), so a sub connection maps to a design connection between the
+   faces the turns give, with the offset the turns give; each joint then maps with a sign and an
+   offset.
+3. **General** (``held`` not empty): a sub connection may map to a short path of design modules
+   outside the images, whose joints are held. The contract (``held``, :class:`Route` with several
+   steps, the check below) carries it, but its search (inverse kinematics for the held angles) is not
+   written yet: :func:`embed` finds levels 1 and 2.
+
+Levels 1 and 2 match on the whole connection graph (a subgraph monomorphism, rustworkx's VF2 with
+module types on nodes and face labels on edges), so loops in the sub must be loops in the design.
+A match is kept only when the meaning holds: for random states ``q`` of the sub, the design with
+``joint = sign·q + offset`` on the mapped joints and ``held`` on the held ones places the images
+with the same relative module positions as the sub (up to one rigid motion).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import networkx as nx
+import numpy as np
+import rustworkx as rx
+from numpy.typing import NDArray
+
+from modcad import naming
+from modcad.configuration.configuration import Configuration
+from modcad.configuration.connection import Connection
+from modcad.embedding.symmetry import Symmetry, face_orbits, symmetries
+from modcad.modules.kinematics import link_poses
+from modcad.transforms import joining_transform, rigid_inverse
+
+Array = NDArray[np.float64]
+POSITION_TOLERANCE = 1e-6  # m: how closely the images must sit where the sub's modules do
+TRIALS = 6  # random sub states of the check (besides the zero state)
+SEARCH_LIMIT = 100_000  # partial assignments the symmetry search visits before it keeps the best found
+
+
+@dataclass(frozen=True)
+class JointMap:
+    """A sub joint's image: ``design joint = sign · q + offset`` (radians)."""
+
+    joint: str
+    sign: int
+    offset: float
+
+
+@dataclass(frozen=True)
+class Route:
+    """How a sub connection from module ``start`` to ``end`` is reached in the design: the design
+    connections walked from ``start``'s image to ``end``'s (one for levels 1 and 2)."""
+
+    start: str  # sub module
+    end: str  # sub module
+    steps: tuple[tuple[str, str, float], ...]  # (design face left, design face entered, offset deg)
+
+
+@dataclass(frozen=True)
+class Embedding:
+    """One way the sub sits in the design (see the module docstring for the meaning)."""
+
+    exact: bool
+    modules: dict[str, str]  # sub module path -> design module path
+    joints: dict[str, JointMap]  # sub joint -> its image
+    held: dict[str, float] = field(default_factory=dict)  # design joint -> radians
+    routes: tuple[Route, ...] = ()  # one per sub connection (tree and loops)
+    turns: dict[str, Array] = field(default_factory=dict, compare=False, repr=False)  # sub module -> its image's turn
+
+    @property
+    def level(self) -> int:
+        return 1 if self.exact else 3 if self.held else 2
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "exact": self.exact,
+            "modules": dict(self.modules),
+            "joints": {j: {"joint": m.joint, "sign": m.sign, "offset": m.offset} for j, m in self.joints.items()},
+            "held": dict(self.held),
+        }
+
+    def design_state(self, sub: Configuration, design: Configuration, sub_states: Array) -> Array:
+        """Design states (N, design joints) for sub states (N, sub joints): the design's default state
+        with the held joints held and the mapped joints at ``sign · q + offset``."""
+        q = np.atleast_2d(np.asarray(sub_states, dtype=float))
+        out = np.tile(design.default_state, (len(q), 1))
+        index = design.joint_index
+        for joint, value in self.held.items():
+            out[:, index[joint]] = value
+        sub_index = sub.joint_index
+        for joint, image in self.joints.items():
+            out[:, index[image.joint]] = image.sign * q[:, sub_index[joint]] + image.offset
+        return out
+
+
+# --- graphs ------------------------------------------------------------------------------------------
+
+
+def connection_graph(config: Configuration) -> nx.DiGraph:
+    """Modules as nodes (``type``), each connection as two directed edges whose ``links`` list the
+    (face here, face there, offset) of every connection between the two modules."""
+    graph = nx.DiGraph()
+    kinds: dict[int, Any] = {}
+    for module, module_type in zip(config.modules, config.module_types):
+        if id(module_type) not in kinds:  # one key a module type, however many times it was loaded
+            kinds[id(module_type)] = (module_type.name, hash(module_type.spec))
+        graph.add_node(module, type=module_type, kind=kinds[id(module_type)])
+    for c in config.connections:
+        (a, fa), (b, fb) = naming.split(c.face_a), naming.split(c.face_b)
+        offset = c.offset_deg % 360.0
+        for here, there, face_here, face_there in ((a, b, fa, fb), (b, a, fb, fa)):
+            if graph.has_edge(here, there):
+                graph.edges[here, there]["links"].append((face_here, face_there, offset))
+            else:
+                graph.add_edge(here, there, links=[(face_here, face_there, offset)])
+    return graph
+
+
+def _exact_labels(links: Sequence[tuple[str, str, float]]) -> frozenset[tuple[str, str, float]]:
+    return frozenset(links)
+
+
+def structural_matches(sub: nx.DiGraph, design: nx.DiGraph, *, exact: bool) -> Iterator[dict[str, str]]:
+    """Sub module → design module maps that keep module types and connections (faces and offsets for
+    ``exact``, else faces up to the module's symmetries): rustworkx's VF2 (subgraph monomorphism)."""
+    orbits: dict[int, dict[str, frozenset[str]]] = {}
+
+    def orbit(module_type: Any, face: str) -> frozenset[str]:
+        key = id(module_type)
+        if key not in orbits:
+            orbits[key] = face_orbits(module_type)
+        return orbits[key][face]
+
+    def compiled(graph: nx.DiGraph) -> tuple[rx.PyDiGraph, list[str]]:
+        out, names = rx.PyDiGraph(), list(graph.nodes)
+        index = {name: out.add_node(graph.nodes[name]["kind"]) for name in names}
+        for here, there, data in graph.edges(data=True):
+            if exact:
+                label = frozenset(data["links"])
+            else:
+                t_here, t_there = graph.nodes[here]["type"], graph.nodes[there]["type"]
+                label = frozenset((orbit(t_here, f), orbit(t_there, g)) for f, g, _ in data["links"])
+            out.add_edge(index[here], index[there], label)
+        return out, names
+
+    (design_rx, design_names), (sub_rx, sub_names) = compiled(design), compiled(sub)
+    for mapping in rx.vf2_mapping(
+        design_rx,
+        sub_rx,
+        node_matcher=lambda d, s: d == s,
+        edge_matcher=lambda d, s: s <= d,
+        subgraph=True,
+        induced=False,
+        id_order=False,
+    ):
+        yield {sub_names[s]: design_names[d] for d, s in mapping.items()}
+
+
+# --- symmetries per module: a small constraint problem -----------------------------------------------
+
+
+def _turns_for(
+    sub: Configuration, design_graph: nx.DiGraph, mapping: Mapping[str, str], exact: bool
+) -> tuple[dict[str, Symmetry], dict[Connection, tuple[str, str, float]]] | None:
+    """A symmetry for every sub module such that every sub connection maps to a design connection
+    between the images (faces and offset as the symmetries give), as few turns and offsets as can be
+    (branch and bound; all identities when the map is exact), and the design connection each sub
+    connection maps to; None when there is none."""
+    connections: dict[str, list[Connection]] = {m: [] for m in sub.modules}
+    for c in sub.connections:
+        connections[naming.owner(c.face_a)].append(c)
+        connections[naming.owner(c.face_b)].append(c)
+    types = dict(zip(sub.modules, sub.module_types))
+    domains = {
+        m: _distinct_on(symmetries(t)[:1] if exact else symmetries(t), _faces_used(m, connections[m])) for m, t in types.items()
+    }
+    order = list(nx.bfs_tree(nx.Graph([(naming.owner(c.face_a), naming.owner(c.face_b)) for c in sub.connections]), sub.root))
+    order += [m for m in sub.modules if m not in order]
+    chosen: dict[str, Symmetry] = {}
+    used: dict[Connection, tuple[str, str, float]] = {}
+
+    def image_link(c: Connection) -> tuple[str, str, float] | None:
+        (a, fa), (b, fb) = naming.split(c.face_a), naming.split(c.face_b)
+        sa, sb = chosen[a], chosen[b]
+        ia, ib = sa.faces[fa], sb.faces[fb]
+        offset = (c.offset_deg - ia.turn_deg - ib.turn_deg) % 360.0
+        for link in design_graph.edges[mapping[a], mapping[b]]["links"]:
+            if link[0] == ia.face and link[1] == ib.face and _same_angle(link[2], offset):
+                return link
+        return None
+
+    best: list[Any] = [None, np.inf]  # (symmetries, links), cost
+    visits = [0]
+
+    def assign(k: int, cost: float) -> None:
+        if cost >= best[1] or visits[0] > SEARCH_LIMIT:
+            return
+        if k == len(order):
+            best[0], best[1] = (dict(chosen), dict(used)), cost
+            return
+        visits[0] += 1
+        module = order[k]
+        for symmetry in domains[module]:
+            chosen[module] = symmetry
+            ready = [c for c in connections[module] if naming.owner(c.face_a) in chosen and naming.owner(c.face_b) in chosen]
+            links = [image_link(c) for c in ready]
+            if all(link is not None for link in links):
+                for c, link in zip(ready, links):
+                    assert link is not None
+                    used[c] = link
+                assign(k + 1, cost + _cost(symmetry))
+            del chosen[module]
+
+    assign(0, 0.0)
+    return best[0]
+
+
+def _cost(symmetry: Symmetry) -> int:
+    """How far a symmetry is from the identity: a turn counts one, and so does each joint offset."""
+    return int(not np.allclose(symmetry.turn, np.eye(4))) + sum(j.offset != 0.0 for j in symmetry.joints)
+
+
+def _faces_used(module: str, connections: Sequence[Connection]) -> tuple[str, ...]:
+    faces = []
+    for c in connections:
+        for face in (c.face_a, c.face_b):
+            owner, name = naming.split(face)
+            if owner == module:
+                faces.append(name)
+    return tuple(sorted(set(faces)))
+
+
+def _distinct_on(candidates: Sequence[Symmetry], faces: tuple[str, ...]) -> list[Symmetry]:
+    """One symmetry for each way of placing the given faces (the first, so the simplest, of each):
+    the others differ only on faces the sub leaves free, and would be tried in vain."""
+    seen: dict[tuple[tuple[str, float], ...], Symmetry] = {}
+    for symmetry in candidates:
+        key = tuple((symmetry.faces[f].face, symmetry.faces[f].turn_deg % 360.0) for f in faces)
+        seen.setdefault(key, symmetry)
+    return list(seen.values())
+
+
+def _same_angle(a: float, b: float) -> bool:
+    return abs((a - b + 180.0) % 360.0 - 180.0) < 1e-6
+
+
+# --- the search ----------------------------------------------------------------------------------------
+
+
+def embed(sub: Configuration, design: Configuration, *, exact: bool = False) -> tuple[Embedding, ...]:
+    """Every embedding of ``sub`` in ``design`` at levels 1 and 2, one per set of design modules (the
+    exact one when several share a set), in the order of the design's modules. ``exact`` keeps level 1
+    only."""
+    sub_graph, design_graph = connection_graph(sub), connection_graph(design)
+    found: dict[frozenset[str], Embedding] = {}
+    for mapping in structural_matches(sub_graph, design_graph, exact=exact):
+        key = frozenset(mapping.values())
+        if key in found and found[key].exact:
+            continue
+        solved = _turns_for(sub, design_graph, mapping, exact)
+        if solved is None:
+            continue
+        turns, links = solved
+        embedding = _embedding(sub, mapping, turns, links)
+        if key in found and not embedding.exact:
+            continue
+        if reproduces(sub, design, embedding):
+            found[key] = embedding
+    position = design.module_index
+    return tuple(sorted(found.values(), key=lambda e: sorted(position[m] for m in e.modules.values())))
+
+
+def _embedding(
+    sub: Configuration,
+    mapping: Mapping[str, str],
+    turns: Mapping[str, Symmetry],
+    links: Mapping[Connection, tuple[str, str, float]],
+) -> Embedding:
+    joints: dict[str, JointMap] = {}
+    for module, module_type in zip(sub.modules, sub.module_types):
+        for j, name in enumerate(module_type.joint_names):
+            image = turns[module].joints[j]
+            joints[naming.join(module, name)] = JointMap(
+                naming.join(mapping[module], module_type.joint_names[image.joint]), int(image.sign), _angle(image.offset)
+            )
+    routes = []
+    for c in sub.connections:
+        (a, _), (b, _) = naming.split(c.face_a), naming.split(c.face_b)
+        routes.append(Route(a, b, (links[c],)))
+    exact = all(turns[m].is_identity for m in sub.modules)
+    return Embedding(exact, dict(mapping), joints, {}, tuple(routes), {m: s.turn for m, s in turns.items()})
+
+
+def _angle(radians: float) -> float:
+    """An angle in (-π, π] (a full turn is 0, never a rounding error away from it)."""
+    wrapped = float(np.pi - (np.pi - radians) % (2 * np.pi))
+    return 0.0 if abs(wrapped) < 1e-12 else wrapped
+
+
+# --- the meaning, checked --------------------------------------------------------------------------------
+
+
+def module_positions(
+    config: Configuration, states: Array, edges: Sequence[tuple[str, str, tuple[tuple[str, str, float], ...]]], root: str
+) -> dict[str, Array]:
+    """Module centres (N, 3) in ``root``'s frame for states (N, joints), walking ``edges`` (from module,
+    to module, the connections walked: (face left, face entered, offset deg)) in order from ``root``."""
+    q = np.atleast_2d(states)
+    poses = {root: np.broadcast_to(np.eye(4), (len(q), 4, 4))}
+    module_links = _LinkPoses(config, q)
+    for start, end, steps in edges:
+        pose = poses[start]
+        here = start
+        for k, (face_left, face_entered, offset) in enumerate(steps):
+            there = end if k == len(steps) - 1 else naming.owner(face_entered)
+            pose = pose @ face_to_face(
+                config, naming.join(here, face_left), naming.join(there, face_entered), offset, module_links
+            )
+            here = there
+        poses[end] = pose
+    return {m: p[:, :3, 3] for m, p in poses.items()}
+
+
+def face_to_face(config: Configuration, face_a: str, face_b: str, offset_deg: float, module_links: Any) -> Array:
+    """The pose (N, 4, 4) of face_b's module in face_a's module's frame when the two faces are joined."""
+    (a, fa), (b, fb) = naming.split(face_a), naming.split(face_b)
+    ta, tb = config.module_type_of(a), config.module_type_of(b)
+    la = module_links(a)[:, ta.link_names.index(ta.face(fa).link)]
+    lb = module_links(b)[:, tb.link_names.index(tb.face(fb).link)]
+    joined = ta.face_frames[fa] @ joining_transform(np.radians(offset_deg)) @ tb.face_frame_inverses[fb]
+    return la @ joined @ rigid_inverse(lb)
+
+
+def reproduces(sub: Configuration, design: Configuration, embedding: Embedding, trials: int = TRIALS, seed: int = 0) -> bool:
+    """Whether ``embedding`` means what it says, at the zero state and ``trials`` random sub states:
+    the images sit where the sub's modules do, up to one rigid motion, within POSITION_TOLERANCE."""
+    rng = np.random.default_rng(seed)
+    limits = np.clip(np.vstack([t.joint_limits for t in sub.module_types]), -np.pi, np.pi)
+    states = np.vstack([np.zeros(sub.joint_count), rng.uniform(limits[:, 0], limits[:, 1], (trials, sub.joint_count))])
+    tree = _sub_tree(sub)
+    sub_edges = [(e.start, e.end, (_sub_step(e.connection, e.start),)) for e in tree]
+    ours = module_positions(sub, states, sub_edges, sub.root)
+    routes = {(r.start, r.end): r for r in embedding.routes}
+    design_edges = []
+    for e in tree:
+        route = routes.get((e.start, e.end)) or _reversed(routes[(e.end, e.start)], embedding)
+        design_edges.append((embedding.modules[e.start], embedding.modules[e.end], route.steps))
+    theirs = module_positions(design, embedding.design_state(sub, design, states), design_edges, embedding.modules[sub.root])
+    a = np.stack([ours[m] for m in sub.modules], axis=1)
+    b = np.stack([theirs[embedding.modules[m]] for m in sub.modules], axis=1)
+    if not all(_rigidly_equal(x, y) for x, y in zip(a, b)):
+        return False
+    # Loop connections of the sub must close the same way in the design (the walk above used a tree).
+    return all(_closes(sub, design, embedding, c, states) for c in _loop_connections(sub, tree))
+
+
+@dataclass(frozen=True)
+class _TreeEdge:
+    start: str
+    end: str
+    connection: Connection
+
+
+def _sub_tree(sub: Configuration) -> list[_TreeEdge]:
+    graph = nx.Graph()
+    graph.add_nodes_from(sub.modules)
+    for c in sub.connections:
+        a, b = naming.owner(c.face_a), naming.owner(c.face_b)
+        if not graph.has_edge(a, b):
+            graph.add_edge(a, b, connection=c)
+    return [_TreeEdge(a, b, graph.edges[a, b]["connection"]) for a, b in nx.bfs_edges(graph, sub.root)]
+
+
+def _loop_connections(sub: Configuration, tree: list[_TreeEdge]) -> list[Connection]:
+    in_tree = {e.connection for e in tree}
+    return [c for c in sub.connections if c not in in_tree]
+
+
+def _sub_step(c: Connection, start: str) -> tuple[str, str, float]:
+    (a, fa), (_, fb) = naming.split(c.face_a), naming.split(c.face_b)
+    return (fa, fb, c.offset_deg) if a == start else (fb, fa, c.offset_deg)
+
+
+def _reversed(route: Route, embedding: Embedding) -> Route:
+    """The same route walked the other way (a joining is its own inverse, so offsets stay)."""
+    steps = route.steps
+    if len(steps) != 1:
+        raise ValueError("a path route is walked from its start")
+    face_left, face_entered, offset = steps[0]
+    return Route(route.end, route.start, ((face_entered, face_left, offset),))
+
+
+def _closes(sub: Configuration, design: Configuration, embedding: Embedding, c: Connection, states: Array) -> bool:
+    """A loop connection relates its two images, seen from their turned frames, as it relates the two
+    sub modules: ``design pose = turn_a⁻¹ · sub pose · turn_b``."""
+    a, b = naming.owner(c.face_a), naming.owner(c.face_b)
+    route = next((r for r in embedding.routes if (r.start, r.end) == (a, b)), None)
+    if route is None or len(route.steps) != 1:
+        return False
+    design_states = embedding.design_state(sub, design, states)
+    ours = _joined(sub, states, naming.split(c.face_a)[1], a, naming.split(c.face_b)[1], b, c.offset_deg)
+    left, entered, offset = route.steps[0]
+    theirs = _joined(design, design_states, left, embedding.modules[a], entered, embedding.modules[b], offset)
+    expected = rigid_inverse(embedding.turns[a]) @ ours @ embedding.turns[b]
+    return bool(np.allclose(theirs, expected, atol=POSITION_TOLERANCE))
+
+
+def _joined(config: Configuration, states: Array, face_a: str, a: str, face_b: str, b: str, offset: float) -> Array:
+    return face_to_face(config, naming.join(a, face_a), naming.join(b, face_b), offset, _LinkPoses(config, states))
+
+
+class _LinkPoses:
+    """A module's link poses (N, links, 4, 4) at the states, computed when first asked for."""
+
+    def __init__(self, config: Configuration, states: Array) -> None:
+        self.config, self.states = config, states
+        self.cache: dict[str, Array] = {}
+
+    def __call__(self, module: str) -> Array:
+        if module not in self.cache:
+            index = self.config.module_index[module]
+            self.cache[module] = link_poses(self.config.module_types[index], self.states[:, self.config.joint_slices[index]])
+        return self.cache[module]
+
+
+def _rigidly_equal(a: Array, b: Array) -> bool:
+    """Whether point sets a and b (n, 3) are one rigid motion apart (Kabsch), within the tolerance."""
+    ca, cb = a - a.mean(axis=0), b - b.mean(axis=0)
+    u, _, vt = np.linalg.svd(ca.T @ cb)
+    d = 1.0 if np.linalg.det(vt.T @ u.T) >= 0 else -1.0
+    rotation = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+    return bool(np.max(np.linalg.norm(ca @ rotation.T - cb, axis=1)) < POSITION_TOLERANCE)
