@@ -32,9 +32,12 @@ def flat_copy(config: Configuration, seed: int) -> tuple[Configuration, dict[str
     return flat, names
 
 
-def images_design(sub: Configuration, design: Configuration, embedding: Embedding) -> Configuration:
-    """The images alone, joined by the design's connections between them, as a design of its own."""
+def images_design(sub: Configuration, design: Configuration, embedding: Embedding, through_path: bool = False) -> Configuration:
+    """The images alone, joined by the design's connections between them, as a design of its own (with
+    ``through_path``, the held modules of its paths too)."""
     images = set(embedding.modules.values())
+    if through_path:
+        images |= {naming.owner(face) for route in embedding.routes for step in route.steps for face in step[:2]}
     module = module_configuration(load_module_type())
     inside = [c for c in design.connections if naming.owner(c.face_a) in images and naming.owner(c.face_b) in images]
     return compose(
@@ -45,14 +48,17 @@ def images_design(sub: Configuration, design: Configuration, embedding: Embeddin
     )
 
 
-def max_position_error(sub: Configuration, design: Configuration, embedding: Embedding, trials: int = 5, seed: int = 7) -> float:
+def max_position_error(
+    sub: Configuration, design: Configuration, embedding: Embedding, trials: int = 5, seed: int = 7, through_path: bool = False
+) -> float:
     """The largest distance (m) between the sub's module centres and their images' after the best rigid
     motion, over random sub states, computed with each design's own forward kinematics (the images taken
     as a design of their own, so that the rest of the design's loops do not enter)."""
     rng = np.random.default_rng(seed)
     limits = np.clip(np.vstack([t.joint_limits for t in sub.module_types]), -np.pi, np.pi)
-    images = images_design(sub, design, embedding)
-    assert len(images.connections) == len(sub.connections), "the images are joined by more connections than the sub"
+    images = images_design(sub, design, embedding, through_path)
+    if not through_path:
+        assert len(images.connections) == len(sub.connections), "the images are joined by more connections than the sub"
     worst = 0.0
     for _ in range(trials):
         q = rng.uniform(limits[:, 0], limits[:, 1])

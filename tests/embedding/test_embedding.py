@@ -185,3 +185,46 @@ def test_a_reversed_joint_turns_the_other_way_in_an_adopted_behavior():
     expected = original.sample(np.array([original.duration]))[0][chain3.joint_index["m2.left"]]
     assert math.isclose(end[index["n2.right"]], -expected)  # m2.left is n2.right, reversed
     assert math.isclose(end[index["n1.left"]], expected)
+
+
+def _square(closed: bool):
+    """Four modules around a square (A.right to B.left, B.back to C.back, C.right to D.left), and A and D
+    back to back: joined there when ``closed``, only touching when not."""
+    module = module_configuration(SMORES)
+    joins = [("A.right", "B.left", 0), ("B.back", "C.back", 0), ("C.right", "D.left", 0)]
+    return compose([(m, module) for m in "ABCD"], joins + ([("D.back", "A.back", 0)] if closed else []), name="square")
+
+
+def test_a_connection_maps_to_a_path_of_held_modules():
+    """Two modules back to back sit at A and D of an open square: the path A-B-C-D holds the four wheels
+    that carry it (A.right, B.left, C.right, D.left) where the square is square, at 0 (the design's own
+    angles); the sub's a.right and b.left turn nothing of the sub (no module beyond them), so they need no
+    image. Closed, the square's D.back to A.back is an exact map instead."""
+    module = module_configuration(SMORES)
+    back_to_back = compose([("a", module), ("b", module)], [("a.back", "b.back", 0)], name="back_to_back")
+    found = embed(back_to_back, _square(closed=False))
+    general = [e for e in found if e.held]
+    assert len(general) == 1
+    (embedding,) = general
+    assert embedding.level == 3 and not embedding.exact
+    assert set(embedding.modules.values()) == {"A", "D"}
+    assert embedding.held == {"A.right": 0.0, "B.left": 0.0, "C.right": 0.0, "D.left": 0.0}
+    wheel_a = "a.right" if embedding.modules["a"] == "A" else "a.left"
+    assert wheel_a not in embedding.joints and len(embedding.joints) == 6
+    assert reproduces(back_to_back, _square(closed=False), embedding)
+    # The images' own positions follow the sub for random states, the held angles applied.
+    assert max_position_error(back_to_back, _square(closed=False), embedding, through_path=True) < 1e-9
+    closed = embed(back_to_back, _square(closed=True))
+    assert all(not e.held for e in closed) and any(set(e.modules.values()) == {"A", "D"} and e.exact for e in closed)
+
+
+def test_a_path_is_never_taken_where_the_sub_needs_the_joints_it_would_hold():
+    """chain3's joins are at front faces, which its tilts and pans move: none may become a path, so in a
+    chain of five with one module left out of the joins nothing is found at level 3."""
+    module = module_configuration(SMORES)
+    skipping = compose(
+        [(f"n{i}", module) for i in range(4)],
+        [("n0.front", "n1.back", 0), ("n1.right", "n2.left", 0), ("n2.front", "n3.back", 0)],
+        name="bent",
+    )
+    assert all(not e.held for e in embed(modcad.load("chain3"), skipping))

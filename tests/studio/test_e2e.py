@@ -139,8 +139,10 @@ def test_a_module_on_the_grasper_then_a_lone_module_that_rolls_over(browser: obj
     tab.shot("1-module-on-the-grasper-stable")
     tab.choose("Design", "module")
     tab.click("Open")
-    body = tab.wait_for("stable after rolling 2.9° on its wheels: margin 10.7 mm")
-    # A lone module is order 0 in the header, in the verdicts' first line and in the chosen design's line.
+    tab.wait_for("stable after rolling 2.9° on its wheels: margin 10.7 mm")
+    # A lone module is order 0 in the header, in the verdicts' first line and in the chosen design's line
+    # (the lists below the verdicts are refilled after them).
+    body = tab.wait_for("1 module, order 0(.|\n)*1 module, order 0(.|\n)*1 module, order 0")
     assert body.count("1 module, order 0") == 3 and "1 modules" not in body and "order 1" not in body
     tab.tab("Pose")
     tab.choose("Joint", "m1.tilt")

@@ -10,7 +10,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from modcad.embedding.adopt import Contained, adopt, adopt_all, adopted_behaviors, contained, contents_text, embedding_label
-from modcad.embedding.embedding import Embedding, JointMap, embed, reproduces
+from modcad.embedding.embedding import Embedding, JointMap, reproduces
+from modcad.embedding.search import embed
 from modcad.embedding.symmetry import Symmetry, face_orbits, symmetries
 
 if TYPE_CHECKING:

@@ -14,7 +14,8 @@ from dataclasses import dataclass, replace
 
 from modcad.behavior.nodes import Action, Carry, Condition, Drop, Named, Node, Operator, Parallel, Series
 from modcad.configuration.configuration import Configuration
-from modcad.embedding.embedding import Embedding, embed
+from modcad.embedding.embedding import Embedding
+from modcad.embedding.search import embed
 
 _FLIPPED: dict[Operator, Operator] = {">=": "<=", "<=": ">=", ">": "<", "<": ">"}
 

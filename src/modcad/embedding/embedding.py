@@ -10,10 +10,11 @@ Modular Robot Designs*, ICRA 2015). Three levels, each marked in an :class:`Embe
    :mod:`modcad.embedding.symmetry`), so a sub connection maps to a design connection between the
    faces the turns give, with the offset the turns give; each joint then maps with a sign and an
    offset.
-3. **General** (``held`` not empty): a sub connection may map to a short path of design modules
-   outside the images, whose joints are held. The contract (``held``, :class:`Route` with several
-   steps, the check below) carries it, but its search (inverse kinematics for the held angles) is not
-   written yet: :func:`embed` finds levels 1 and 2.
+3. **General** (``held`` not empty): a sub connection of a tree may map to a short path of design
+   modules outside the images, whose joints are held at angles found by inverse kinematics so that
+   the far image sits where the sub's module would (:mod:`modcad.embedding.kinematic`).
+
+:func:`modcad.embedding.search.embed` runs the levels in turn.
 
 Levels 1 and 2 match on the whole connection graph (a subgraph monomorphism, rustworkx's VF2 with
 module types on nodes and face labels on edges), so loops in the sub must be loops in the design.
@@ -62,7 +63,7 @@ class Route:
 
     start: str  # sub module
     end: str  # sub module
-    steps: tuple[tuple[str, str, float], ...]  # (design face left, design face entered, offset deg)
+    steps: tuple[tuple[str, str, float], ...]  # (design face left, design face entered, offset deg), full paths
 
 
 @dataclass(frozen=True)
@@ -172,64 +173,125 @@ def _turns_for(
     sub: Configuration, design_graph: nx.DiGraph, mapping: Mapping[str, str], exact: bool
 ) -> tuple[dict[str, Symmetry], dict[Connection, tuple[str, str, float]]] | None:
     """A symmetry for every sub module such that every sub connection maps to a design connection
-    between the images (faces and offset as the symmetries give), as few turns and offsets as can be
-    (branch and bound; all identities when the map is exact), and the design connection each sub
-    connection maps to; None when there is none."""
+    between the images (faces and offset as the symmetries give), as few turns and offsets as can be,
+    and the design connection each sub connection maps to; None when there is none.
+
+    A small constraint problem: each connection allows some pairs of its two modules' symmetries;
+    arc consistency prunes the choices, then branch and bound (with forward checking, and the cheapest
+    choice left for each module as the bound) finds the cheapest (all identities when the map is exact).
+    """
     connections: dict[str, list[Connection]] = {m: [] for m in sub.modules}
     for c in sub.connections:
         connections[naming.owner(c.face_a)].append(c)
         connections[naming.owner(c.face_b)].append(c)
-    types = dict(zip(sub.modules, sub.module_types))
-    domains = {
-        m: _distinct_on(symmetries(t)[:1] if exact else symmetries(t), _faces_used(m, connections[m])) for m, t in types.items()
+    candidates = {
+        m: distinct_on(symmetries(t)[:1] if exact else symmetries(t), faces_used(m, connections[m]))
+        for m, t in zip(sub.modules, sub.module_types)
     }
-    order = list(nx.bfs_tree(nx.Graph([(naming.owner(c.face_a), naming.owner(c.face_b)) for c in sub.connections]), sub.root))
-    order += [m for m in sub.modules if m not in order]
-    chosen: dict[str, Symmetry] = {}
-    used: dict[Connection, tuple[str, str, float]] = {}
-
-    def image_link(c: Connection) -> tuple[str, str, float] | None:
+    # allowed[c][(i, j)]: the design connection c maps to with symmetry i of its first module and j of its second.
+    allowed: dict[Connection, dict[tuple[int, int], tuple[str, str, float]]] = {}
+    for c in sub.connections:
         (a, fa), (b, fb) = naming.split(c.face_a), naming.split(c.face_b)
-        sa, sb = chosen[a], chosen[b]
-        ia, ib = sa.faces[fa], sb.faces[fb]
-        offset = (c.offset_deg - ia.turn_deg - ib.turn_deg) % 360.0
-        for link in design_graph.edges[mapping[a], mapping[b]]["links"]:
-            if link[0] == ia.face and link[1] == ib.face and _same_angle(link[2], offset):
-                return link
+        links = design_graph.edges[mapping[a], mapping[b]]["links"]
+        pairs = {}
+        for i, sa in enumerate(candidates[a]):
+            for j, sb in enumerate(candidates[b]):
+                ia, ib = sa.faces[fa], sb.faces[fb]
+                offset = (c.offset_deg - ia.turn_deg - ib.turn_deg) % 360.0
+                link = next((k for k in links if k[0] == ia.face and k[1] == ib.face and same_degrees(k[2], offset)), None)
+                if link is not None:
+                    pairs[(i, j)] = link
+        if not pairs:
+            return None
+        allowed[c] = pairs
+    domains = {m: set(range(len(candidates[m]))) for m in sub.modules}
+    if not _arc_consistent(sub, connections, allowed, domains):
         return None
-
-    best: list[Any] = [None, np.inf]  # (symmetries, links), cost
+    joined = nx.Graph()
+    joined.add_nodes_from(sub.modules)
+    joined.add_edges_from((naming.owner(c.face_a), naming.owner(c.face_b)) for c in sub.connections)
+    order = list(nx.bfs_tree(joined, sub.root))
+    costs = {m: [candidates[m][i].cost for i in range(len(candidates[m]))] for m in sub.modules}
+    chosen: dict[str, int] = {}
+    best: list[Any] = [None, np.inf]
     visits = [0]
 
-    def assign(k: int, cost: float) -> None:
-        if cost >= best[1] or visits[0] > SEARCH_LIMIT:
+    def assign(k: int, cost: float, live: dict[str, set[int]]) -> None:
+        bound = cost + sum(min(costs[m][i] for i in live[m]) for m in order[k:])
+        if bound >= best[1] or visits[0] > SEARCH_LIMIT:
             return
         if k == len(order):
-            best[0], best[1] = (dict(chosen), dict(used)), cost
+            best[0], best[1] = dict(chosen), cost
             return
         visits[0] += 1
         module = order[k]
-        for symmetry in domains[module]:
-            chosen[module] = symmetry
-            ready = [c for c in connections[module] if naming.owner(c.face_a) in chosen and naming.owner(c.face_b) in chosen]
-            links = [image_link(c) for c in ready]
-            if all(link is not None for link in links):
-                for c, link in zip(ready, links):
-                    assert link is not None
-                    used[c] = link
-                assign(k + 1, cost + _cost(symmetry))
+        for i in sorted(live[module], key=lambda i: costs[module][i]):
+            chosen[module] = i
+            narrowed = _forward_checked(module, i, connections[module], allowed, live, chosen)
+            if narrowed is not None:
+                assign(k + 1, cost + costs[module][i], narrowed)
             del chosen[module]
 
-    assign(0, 0.0)
-    return best[0]
+    assign(0, 0.0, domains)
+    if best[0] is None:
+        return None
+    picked = {m: candidates[m][i] for m, i in best[0].items()}
+    used = {}
+    for c in sub.connections:
+        a, b = naming.owner(c.face_a), naming.owner(c.face_b)
+        used[c] = allowed[c][(best[0][a], best[0][b])]
+    return picked, used
 
 
-def _cost(symmetry: Symmetry) -> int:
-    """How far a symmetry is from the identity: a turn counts one, and so does each joint offset."""
-    return int(not np.allclose(symmetry.turn, np.eye(4))) + sum(j.offset != 0.0 for j in symmetry.joints)
+def _arc_consistent(
+    sub: Configuration,
+    connections: Mapping[str, list[Connection]],
+    allowed: Mapping[Connection, Mapping[tuple[int, int], Any]],
+    domains: dict[str, set[int]],
+) -> bool:
+    """Drop every choice that some connection leaves no partner for (AC-3); False when one runs out."""
+    queue = list(sub.connections)
+    while queue:
+        c = queue.pop()
+        a, b = naming.owner(c.face_a), naming.owner(c.face_b)
+        pairs = allowed[c]
+        for here, there, first in ((a, b, True), (b, a, False)):
+            keep = {i for i in domains[here] if any(((i, j) if first else (j, i)) in pairs for j in domains[there])}
+            if keep != domains[here]:
+                if not keep:
+                    return False
+                domains[here] = keep
+                queue.extend(d for d in connections[here] if d is not c)
+    return True
 
 
-def _faces_used(module: str, connections: Sequence[Connection]) -> tuple[str, ...]:
+def _forward_checked(
+    module: str,
+    choice: int,
+    connections: Sequence[Connection],
+    allowed: Mapping[Connection, Mapping[tuple[int, int], Any]],
+    live: Mapping[str, set[int]],
+    chosen: Mapping[str, int],
+) -> dict[str, set[int]] | None:
+    """The choices left to the other modules once ``module`` takes ``choice``; None if one has none."""
+    out = dict(live)
+    out[module] = {choice}
+    for c in connections:
+        a, b = naming.owner(c.face_a), naming.owner(c.face_b)
+        other, first = (b, True) if a == module else (a, False)
+        if other in chosen and other != module:
+            pair = (choice, chosen[other]) if first else (chosen[other], choice)
+            if pair not in allowed[c]:
+                return None
+            continue
+        keep = {j for j in out[other] if ((choice, j) if first else (j, choice)) in allowed[c]}
+        if not keep:
+            return None
+        out[other] = keep
+    return out
+
+
+def faces_used(module: str, connections: Sequence[Connection]) -> tuple[str, ...]:
     faces = []
     for c in connections:
         for face in (c.face_a, c.face_b):
@@ -239,7 +301,7 @@ def _faces_used(module: str, connections: Sequence[Connection]) -> tuple[str, ..
     return tuple(sorted(set(faces)))
 
 
-def _distinct_on(candidates: Sequence[Symmetry], faces: tuple[str, ...]) -> list[Symmetry]:
+def distinct_on(candidates: Sequence[Symmetry], faces: tuple[str, ...]) -> list[Symmetry]:
     """One symmetry for each way of placing the given faces (the first, so the simplest, of each):
     the others differ only on faces the sub leaves free, and would be tried in vain."""
     seen: dict[tuple[tuple[str, float], ...], Symmetry] = {}
@@ -249,20 +311,21 @@ def _distinct_on(candidates: Sequence[Symmetry], faces: tuple[str, ...]) -> list
     return list(seen.values())
 
 
-def _same_angle(a: float, b: float) -> bool:
+def same_degrees(a: float, b: float) -> bool:
     return abs((a - b + 180.0) % 360.0 - 180.0) < 1e-6
 
 
 # --- the search ----------------------------------------------------------------------------------------
 
 
-def embed(sub: Configuration, design: Configuration, *, exact: bool = False) -> tuple[Embedding, ...]:
-    """Every embedding of ``sub`` in ``design`` at levels 1 and 2, one per set of design modules (the
-    exact one when several share a set), in the order of the design's modules. ``exact`` keeps level 1
-    only."""
-    sub_graph, design_graph = connection_graph(sub), connection_graph(design)
+def connection_embeddings(
+    sub: Configuration, design: Configuration, design_graph: nx.DiGraph, *, exact: bool, check: bool = True
+) -> dict[frozenset[str], Embedding]:
+    """Levels 1 and 2: every embedding whose connections are design connections, by its set of design
+    modules (the exact one when several share a set). ``exact`` keeps level 1 only; ``check`` False
+    skips the random-state check (for a part of a map that is checked whole)."""
     found: dict[frozenset[str], Embedding] = {}
-    for mapping in structural_matches(sub_graph, design_graph, exact=exact):
+    for mapping in structural_matches(connection_graph(sub), design_graph, exact=exact):
         key = frozenset(mapping.values())
         if key in found and found[key].exact:
             continue
@@ -273,10 +336,9 @@ def embed(sub: Configuration, design: Configuration, *, exact: bool = False) -> 
         embedding = _embedding(sub, mapping, turns, links)
         if key in found and not embedding.exact:
             continue
-        if reproduces(sub, design, embedding):
+        if not check or reproduces(sub, design, embedding):
             found[key] = embedding
-    position = design.module_index
-    return tuple(sorted(found.values(), key=lambda e: sorted(position[m] for m in e.modules.values())))
+    return found
 
 
 def _embedding(
@@ -290,17 +352,18 @@ def _embedding(
         for j, name in enumerate(module_type.joint_names):
             image = turns[module].joints[j]
             joints[naming.join(module, name)] = JointMap(
-                naming.join(mapping[module], module_type.joint_names[image.joint]), int(image.sign), _angle(image.offset)
+                naming.join(mapping[module], module_type.joint_names[image.joint]), int(image.sign), wrapped_angle(image.offset)
             )
     routes = []
     for c in sub.connections:
         (a, _), (b, _) = naming.split(c.face_a), naming.split(c.face_b)
-        routes.append(Route(a, b, (links[c],)))
+        face_left, face_entered, offset = links[c]
+        routes.append(Route(a, b, ((naming.join(mapping[a], face_left), naming.join(mapping[b], face_entered), offset),)))
     exact = all(turns[m].is_identity for m in sub.modules)
     return Embedding(exact, dict(mapping), joints, {}, tuple(routes), {m: s.turn for m, s in turns.items()})
 
 
-def _angle(radians: float) -> float:
+def wrapped_angle(radians: float) -> float:
     """An angle in (-π, π] (a full turn is 0, never a rounding error away from it)."""
     wrapped = float(np.pi - (np.pi - radians) % (2 * np.pi))
     return 0.0 if abs(wrapped) < 1e-12 else wrapped
@@ -313,21 +376,23 @@ def module_positions(
     config: Configuration, states: Array, edges: Sequence[tuple[str, str, tuple[tuple[str, str, float], ...]]], root: str
 ) -> dict[str, Array]:
     """Module centres (N, 3) in ``root``'s frame for states (N, joints), walking ``edges`` (from module,
-    to module, the connections walked: (face left, face entered, offset deg)) in order from ``root``."""
+    to module, the connections walked: (face left, face entered, offset deg), full paths) from ``root``."""
     q = np.atleast_2d(states)
     poses = {root: np.broadcast_to(np.eye(4), (len(q), 4, 4))}
-    module_links = _LinkPoses(config, q)
+    module_links = LinkPoses(config, q)
     for start, end, steps in edges:
-        pose = poses[start]
-        here = start
-        for k, (face_left, face_entered, offset) in enumerate(steps):
-            there = end if k == len(steps) - 1 else naming.owner(face_entered)
-            pose = pose @ face_to_face(
-                config, naming.join(here, face_left), naming.join(there, face_entered), offset, module_links
-            )
-            here = there
-        poses[end] = pose
+        poses[end] = poses[start] @ walk(config, steps, module_links)
     return {m: p[:, :3, 3] for m, p in poses.items()}
+
+
+def walk(config: Configuration, steps: Sequence[tuple[str, str, float]], module_links: Any) -> Array:
+    """The pose (N, 4, 4) of the last step's module in the first step's, across the joined faces."""
+    pose = None
+    for face_left, face_entered, offset in steps:
+        step = face_to_face(config, face_left, face_entered, offset, module_links)
+        pose = step if pose is None else pose @ step
+    assert pose is not None
+    return pose
 
 
 def face_to_face(config: Configuration, face_a: str, face_b: str, offset_deg: float, module_links: Any) -> Array:
@@ -386,17 +451,12 @@ def _loop_connections(sub: Configuration, tree: list[_TreeEdge]) -> list[Connect
 
 
 def _sub_step(c: Connection, start: str) -> tuple[str, str, float]:
-    (a, fa), (_, fb) = naming.split(c.face_a), naming.split(c.face_b)
-    return (fa, fb, c.offset_deg) if a == start else (fb, fa, c.offset_deg)
+    return (c.face_a, c.face_b, c.offset_deg) if naming.owner(c.face_a) == start else (c.face_b, c.face_a, c.offset_deg)
 
 
 def _reversed(route: Route, embedding: Embedding) -> Route:
     """The same route walked the other way (a joining is its own inverse, so offsets stay)."""
-    steps = route.steps
-    if len(steps) != 1:
-        raise ValueError("a path route is walked from its start")
-    face_left, face_entered, offset = steps[0]
-    return Route(route.end, route.start, ((face_entered, face_left, offset),))
+    return Route(route.end, route.start, tuple((entered, left, offset) for left, entered, offset in reversed(route.steps)))
 
 
 def _closes(sub: Configuration, design: Configuration, embedding: Embedding, c: Connection, states: Array) -> bool:
@@ -407,18 +467,13 @@ def _closes(sub: Configuration, design: Configuration, embedding: Embedding, c: 
     if route is None or len(route.steps) != 1:
         return False
     design_states = embedding.design_state(sub, design, states)
-    ours = _joined(sub, states, naming.split(c.face_a)[1], a, naming.split(c.face_b)[1], b, c.offset_deg)
-    left, entered, offset = route.steps[0]
-    theirs = _joined(design, design_states, left, embedding.modules[a], entered, embedding.modules[b], offset)
+    ours = walk(sub, [(c.face_a, c.face_b, c.offset_deg)], LinkPoses(sub, states))
+    theirs = walk(design, route.steps, LinkPoses(design, design_states))
     expected = rigid_inverse(embedding.turns[a]) @ ours @ embedding.turns[b]
     return bool(np.allclose(theirs, expected, atol=POSITION_TOLERANCE))
 
 
-def _joined(config: Configuration, states: Array, face_a: str, a: str, face_b: str, b: str, offset: float) -> Array:
-    return face_to_face(config, naming.join(a, face_a), naming.join(b, face_b), offset, _LinkPoses(config, states))
-
-
-class _LinkPoses:
+class LinkPoses:
     """A module's link poses (N, links, 4, 4) at the states, computed when first asked for."""
 
     def __init__(self, config: Configuration, states: Array) -> None:

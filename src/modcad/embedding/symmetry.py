@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -69,6 +69,11 @@ class Symmetry:
             and all(f == image.face and image.turn_deg == 0.0 for f, image in self.faces.items())
         )
 
+    @cached_property
+    def cost(self) -> int:
+        """How far it is from the identity: a turn counts one, and so does each joint offset."""
+        return int(not np.allclose(self.turn, np.eye(4))) + sum(j.offset != 0.0 for j in self.joints)
+
     def image_state(self, q: Array) -> Array:
         """The image's joint angles for the module's ``q`` (…, joints)."""
         out = np.empty_like(q)
@@ -89,7 +94,7 @@ def symmetries(module_type: ModuleType) -> tuple[Symmetry, ...]:
             symmetry = _confirmed(module_type, turn, links, joints)
             if symmetry is not None:
                 out.append(symmetry)
-    out.sort(key=lambda s: (not s.is_identity, not np.allclose(s.turn, np.eye(4)), sum(j.offset != 0.0 for j in s.joints)))
+    out.sort(key=lambda s: (not s.is_identity, s.cost))
     return tuple(out)
 
 
