@@ -456,7 +456,7 @@ def embed(
 ) -> None:
     """Find where one design sits inside another (exit 0 when found, 1 when not), or with --library which library
     designs a design contains; -o writes the design with their behaviors adopted through every embedding."""
-    from modcad.embedding import adopt, adopt_all, contents_text, embedding_label, library_contents
+    from modcad.embedding import adopt, adopt_all, contents_text, embedding_labels, library_contents
     from modcad.embedding import embed as find
     from modcad.library import library_names
     from modcad.loading import load
@@ -468,7 +468,7 @@ def embed(
         _check_output(output, overwrite)
         found = library_contents(target, exact=exact)
         if output is not None:
-            _save(adopt_all(target, {c.name: load(c.name) for c in found}, found), output)
+            _save_if(found, lambda: adopt_all(target, {c.name: load(c.name) for c in found}, found), output)
         if as_json:
             rows = [{"name": c.name, "count": c.count, "embeddings": [e.to_json() for e in c.embeddings]} for c in found]
             print(json.dumps({"design": target.name, "contains": rows}, indent=2))
@@ -484,18 +484,18 @@ def embed(
     _check_output(output, overwrite)
     embeddings = find(part, target, exact=exact)
     if output is not None:
-        _save(adopt(target, part, embeddings), output)
+        _save_if(embeddings, lambda: adopt(target, part, embeddings), output)
     if as_json:
         print(json.dumps({"sub": part.name, "design": target.name, "embeddings": [e.to_json() for e in embeddings]}, indent=2))
     else:
         console.print(
             f"{part.name} in {target.name}: {len(embeddings)} embedding{'s' if len(embeddings) != 1 else ''}", highlight=False
         )
-        for k, e in enumerate(embeddings, start=1):
-            level = {1: "exact", 2: "up to the modules' symmetries", 3: "with held joints"}[e.level]
+        for k, (e, label) in enumerate(zip(embeddings, embedding_labels(part, embeddings)), start=1):
+            level = {1: "exact", 2: "up to the modules' symmetries", 3: "through a path of held modules"}[e.level]
             turned = sorted(j for j, m in e.joints.items() if m.sign < 0 or m.offset != 0.0)
             console.print(
-                f"  {k}. {level}: {part.root} at {e.modules[part.root]}; behaviors as {embedding_label(part, e)}_<name>"
+                f"  {k}. {level}: {part.root} at {e.modules[part.root]}; behaviors as {label}_<name>"
                 + (f"; reversed or offset joints: {', '.join(turned)}" if turned else "")
                 + (f"; held: {', '.join(f'{j}={np.degrees(v):.1f}deg' for j, v in e.held.items())}" if e.held else ""),
                 highlight=False,
@@ -515,11 +515,16 @@ def _check_output(output: Path | None, overwrite: bool) -> None:
         raise ModcadError(f"cannot write '{output}': folder '{output.parent}' does not exist")
 
 
-def _save(config: Configuration, output: Path) -> None:
+def _save_if(found: Any, adopted: Any, output: Path) -> None:
+    """Write the adopted design when something was found (else say so and write nothing)."""
     from modcad.loading import save
 
-    save(config, output, overwrite=True)
-    Console(stderr=True, soft_wrap=True).print(f"wrote {output}", highlight=False)
+    err = Console(stderr=True, soft_wrap=True)
+    if not found:
+        err.print(f"nothing found, so nothing to adopt: {output} not written", highlight=False)
+        return
+    save(adopted(), output, overwrite=True)
+    err.print(f"wrote {output}", highlight=False)
 
 
 @app.command("import")
@@ -538,9 +543,6 @@ def import_command(
     from modcad.loading import dumps, load, save
 
     result = import_file(file)
-    found = library_contents(result.config)
-    if adopt and found:
-        result = replace(result, config=adopt_all(result.config, {c.name: load(c.name) for c in found}, found))
     err = Console(stderr=True, soft_wrap=True)
     err.print(
         f"imported {file}: {result.config.module_count} modules, order {result.config.order}"
@@ -550,28 +552,31 @@ def import_command(
     )
     for warning in result.warnings:
         err.print(f"[yellow]warning:[/] {warning}", highlight=False)
+    if output is None and result.parts:
+        what = (
+            f"comes apart into {len(result.groups)} unconnected groups, one design each"
+            if len(result.groups) > 1
+            else f"is composed of {len(result.parts)} part designs"
+        )
+        raise ModcadError(f"{file} {what}; give -o DESIGN.yaml to write them beside it")
+    targets = [] if output is None else [output] + [output.parent / name for name in result.parts]
+    if not overwrite:
+        for target in targets:
+            if target.exists():
+                raise ModcadError(f"'{target}' already exists; choose another name or pass --overwrite")
+    if output is not None and not output.parent.is_dir():
+        raise ModcadError(f"cannot write '{output}': folder '{output.parent}' does not exist")
+    found = library_contents(result.config)
+    if adopt and found:
+        result = replace(result, config=adopt_all(result.config, {c.name: load(c.name) for c in found}, found))
     err.print(
         f"it contains {contents_text(found)}"
         + ("; their behaviors are adopted" if adopt and found else "; --adopt adds their behaviors" if found else ""),
         highlight=False,
     )
     if output is None:
-        if result.parts:
-            what = (
-                f"comes apart into {len(result.groups)} unconnected groups, one design each"
-                if len(result.groups) > 1
-                else f"is composed of {len(result.parts)} part designs"
-            )
-            raise ModcadError(f"{file} {what}; give -o DESIGN.yaml to write them beside it")
         sys.stdout.write(dumps(result.config, relative_to=Path.cwd()))
         return
-    targets = [output] + [output.parent / name for name in result.parts]
-    if not overwrite:
-        for target in targets:
-            if target.exists():
-                raise ModcadError(f"'{target}' already exists; choose another name or pass --overwrite")
-    if not output.parent.is_dir():
-        raise ModcadError(f"cannot write '{output}': folder '{output.parent}' does not exist")
     for name, part in result.parts.items():  # parts first, then the design that names them
         save(part, output.parent / name, overwrite=True)
     save(result.config, output, overwrite=True)

@@ -35,7 +35,10 @@ def test_embed_json_is_the_contract_and_writes_the_adopted_design(flat_walkbot: 
     adopted = modcad.load(out)
     grasps = sorted(b for b in adopted.behaviors if b.endswith("_grasp"))
     assert len(grasps) == 2
-    assert command("verify", str(out), "--behavior", grasps[0], "--json").returncode in (0, 1)  # it runs and is judged
+    # It runs and is judged like any behavior: in the walkbot the grasper's fingers are legs, so opening
+    # them swings each into its neighbour (as the walkbot's own a.grasp does).
+    verdict = command("verify", str(out), "--behavior", grasps[0], "--json")
+    assert verdict.returncode == 1 and "collision" in {f["check"] for f in json.loads(verdict.stdout)["findings"]}
     # An existing output is never replaced without --overwrite, and nothing else is written.
     again = command("embed", "grasper", str(flat_walkbot), "-o", str(out))
     assert again.returncode == 2 and "already exists" in again.stderr and "Traceback" not in again.stderr
@@ -47,7 +50,7 @@ def test_embed_exit_codes_and_messages(flat_walkbot: Path) -> None:
     assert command("embed", "grasper", str(flat_walkbot), "--exact").returncode == 0
     for args, message in (
         (("embed", "grasper", "missing.yaml"), "does not exist"),
-        (("embed", "grasperr", str(flat_walkbot)), "grasper"),
+        (("embed", "grasperr", str(flat_walkbot)), "unknown design 'grasperr'"),
         (("embed", "grasper"), "modcad embed SUB DESIGN"),
         (("embed", "grasper", str(flat_walkbot), "-o", "out.txt"), "ending in .yaml"),
         (("embed", "--library", "walkbot", "car"), "--library takes one design"),

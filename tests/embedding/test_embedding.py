@@ -4,6 +4,7 @@ in flat copies, turned modules, loops, and adopted behaviors that run and verify
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -228,3 +229,56 @@ def test_a_path_is_never_taken_where_the_sub_needs_the_joints_it_would_hold():
         name="bent",
     )
     assert all(not e.held for e in embed(modcad.load("chain3"), skipping))
+
+
+def test_a_reversed_joint_is_caught_by_the_check():
+    """Positions alone cannot tell a tilt reversed from one that is not (three centres fit either way after a
+    mirror-free turn); the check also compares each connection's relative pose, so a flipped sign fails."""
+    chain3, turned = modcad.load("chain3"), _turned_chain()
+    middle = embed(chain3, turned)[1]
+    tilt = middle.joints["m2.tilt"]
+    flipped = replace(middle, joints=middle.joints | {"m2.tilt": replace(tilt, sign=-tilt.sign)})
+    assert reproduces(chain3, turned, middle) and not reproduces(chain3, turned, flipped)
+
+
+def test_a_lone_module_embeds_at_every_module():
+    found = embed(module_configuration(SMORES), _turned_chain())
+    assert [list(e.modules.values()) for e in found] == [["n0"], ["n1"], ["n2"], ["n3"], ["n4"]] and all(e.exact for e in found)
+
+
+def test_two_embeddings_at_one_root_image_get_two_labels():
+    """A sub of two modules (a.left to b.back) in a design whose hub has one on each wheel: a at the hub both
+    times, b on the left (exact) or the right (a turned: its left wheel is the hub's right)."""
+    module = module_configuration(SMORES)
+    sub = compose([("a", module), ("b", module)], [("a.left", "b.back", 0)], name="side", behaviors={"nod": "set(b.tilt, 20deg)"})
+    hub = compose(
+        [(m, module) for m in ("x", "l", "r")], [("x.left", "l.back", 0), ("x.right", "r.back", 0)], name="hub", root="x"
+    )
+    found = [e for e in embed(sub, hub) if e.modules["a"] == "x"]
+    assert len(found) == 2
+    adopted = adopt(hub, sub, found)
+    assert {"side_x_nod", "side_x_2_nod"} <= set(adopted.behaviors)
+    targets = {adopted.behaviors[n].split(",")[0] for n in ("side_x_nod", "side_x_2_nod")}
+    assert targets == {"set(l.tilt", "set(r.tilt"}  # one per embedding, none lost
+
+
+def test_adopting_carries_targets_speeds_conditions_relative_moves_and_payloads():
+    """Through the turned module (m2 at n2: left and right swapped and reversed, tilt reversed) and a pan
+    taken up by a half turn (m1 at n2 in the last window), every part of a behavior is carried the right way."""
+    chain3, turned = modcad.load("chain3"), _turned_chain()
+    behaviors = {
+        "roll": "spin(m2.left, 90deg/s, until=m2.tilt >= 30deg)",
+        "nudge": "move(m2.tilt, 10deg)",
+        "aim": "set(m1.pan, 20deg, speed=30deg/s)",
+        "hold": "series(carry(50g, m1, m3), drop(m1, m3))",
+    }
+    sub = chain3.with_behaviors(behaviors)
+    middle, last = embed(sub, turned)[1], embed(sub, turned)[2]
+    carried = adopted_behaviors(sub, middle, "mid")
+    assert carried["mid_roll"] == "spin(n2.right, -90deg/s, until=n2.tilt <= -30deg)"
+    assert carried["mid_nudge"] == "move(n2.tilt, -10deg)"
+    assert carried["mid_hold"] == "series(carry(50g, n1, n3), drop(n1, n3))"
+    pan = last.joints["m1.pan"]
+    assert (pan.joint, pan.sign) == ("n2.pan", 1) and math.isclose(abs(pan.offset), math.pi)
+    aimed = adopted_behaviors(sub, last, "end")["end_aim"]
+    assert aimed in ("set(n2.pan, 200deg, speed=30deg/s)", "set(n2.pan, -160deg, speed=30deg/s)")

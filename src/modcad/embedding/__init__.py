@@ -9,7 +9,17 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from modcad.embedding.adopt import Contained, adopt, adopt_all, adopted_behaviors, contained, contents_text, embedding_label
+from modcad.embedding.adopt import (
+    Contained,
+    adopt,
+    adopt_all,
+    adopted_behaviors,
+    adoptions,
+    contained,
+    contents_text,
+    embedding_label,
+    embedding_labels,
+)
 from modcad.embedding.embedding import Embedding, JointMap, reproduces
 from modcad.embedding.search import embed
 from modcad.embedding.symmetry import Symmetry, face_orbits, symmetries
@@ -34,10 +44,12 @@ __all__ = [
     "adopt",
     "adopt_all",
     "adopted_behaviors",
+    "adoptions",
     "contained",
     "contents_text",
     "embed",
     "embedding_label",
+    "embedding_labels",
     "face_orbits",
     "library_contents",
     "reproduces",

@@ -32,16 +32,30 @@ class Contained:
         return len(self.embeddings)
 
 
-def embedding_label(sub: Configuration, embedding: Embedding) -> str:
-    """``<sub>_<image of the sub's root>``: the prefix of the behaviors adopted through it."""
-    return f"{sub.name}_{embedding.modules[sub.root].replace('.', '_')}"
+def embedding_label(sub: Configuration, embedding: Embedding, number: int = 1) -> str:
+    """``<sub>_<image of the sub's root>``: the prefix of the behaviors adopted through it (with
+    ``_<number>`` after it from the second embedding on with the same root image)."""
+    label = f"{sub.name}_{embedding.modules[sub.root].replace('.', '_')}"
+    return label if number == 1 else f"{label}_{number}"
 
 
-def adopted_behaviors(sub: Configuration, embedding: Embedding) -> dict[str, str]:
-    """The sub's own behaviors (and those it inherits that they use) carried into the design through
-    ``embedding``: new name -> behavior text. A behavior that commands a sub joint the embedding does
-    not map is left out."""
-    prefix = embedding_label(sub, embedding)
+def embedding_labels(sub: Configuration, embeddings: Iterable[Embedding]) -> list[str]:
+    """Each embedding's label, told apart where two share the sub root's image."""
+    out: list[str] = []
+    seen: dict[str, int] = {}
+    for embedding in embeddings:
+        base = embedding_label(sub, embedding)
+        seen[base] = seen.get(base, 0) + 1
+        out.append(embedding_label(sub, embedding, seen[base]))
+    return out
+
+
+def adopted_behaviors(sub: Configuration, embedding: Embedding, label: str | None = None) -> dict[str, str]:
+    """The sub's own behaviors carried into the design through ``embedding`` (the behaviors of its
+    parts that they use are written out in them): new name -> behavior text, named ``<label>_<name>``
+    (the label :func:`embedding_label` by default). A behavior that commands or reads a sub joint the
+    embedding does not map (a level-3 path holds it) is left out, and so is one that uses it."""
+    prefix = label or embedding_label(sub, embedding)
     names = {name: f"{prefix}_{name}" for name in sub.behaviors}
     out: dict[str, str] = {}
     for name in sub.behaviors:
@@ -53,11 +67,7 @@ def adopted_behaviors(sub: Configuration, embedding: Embedding) -> dict[str, str
             held = Parallel(tuple(Action(joint, target=value) for joint, value in sorted(embedding.held.items())))
             carried = Series((held, carried))
         out[names[name]] = carried.text()
-    return {n: t for n, t in out.items() if _references_kept(t, out, names)}
-
-
-def _references_kept(text: str, kept: Mapping[str, str], names: Mapping[str, str]) -> bool:
-    return all(new in kept or new not in text for new in names.values())
+    return out
 
 
 def _carry(node: Node, embedding: Embedding, names: Mapping[str, str]) -> Node:
@@ -81,12 +91,21 @@ def _carry(node: Node, embedding: Embedding, names: Mapping[str, str]) -> Node:
     return node.with_children(tuple(_carry(c, embedding, names) for c in node.children()))
 
 
+def adoptions(sub: Configuration, embeddings: Iterable[Embedding]) -> dict[str, str]:
+    """The sub's behaviors adopted through every embedding, each embedding's under its own label."""
+    embeddings = list(embeddings)
+    out: dict[str, str] = {}
+    for embedding, label in zip(embeddings, embedding_labels(sub, embeddings)):
+        out.update(adopted_behaviors(sub, embedding, label))
+    return out
+
+
 def adopt(design: Configuration, sub: Configuration, embeddings: Iterable[Embedding]) -> Configuration:
-    """``design`` with the sub's behaviors adopted through every embedding, beside its own."""
+    """``design`` with the sub's behaviors adopted through every embedding, beside its own (a name the
+    design already has keeps its own behavior)."""
     behaviors = dict(design.behaviors)
-    for embedding in embeddings:
-        for name, text in adopted_behaviors(sub, embedding).items():
-            behaviors.setdefault(name, text)
+    for name, text in adoptions(sub, embeddings).items():
+        behaviors.setdefault(name, text)
     return design.with_behaviors(behaviors)
 
 

@@ -64,6 +64,7 @@ class Route:
     start: str  # sub module
     end: str  # sub module
     steps: tuple[tuple[str, str, float], ...]  # (design face left, design face entered, offset deg), full paths
+    connection: Connection | None = None  # the sub connection it carries
 
 
 @dataclass(frozen=True)
@@ -79,7 +80,8 @@ class Embedding:
 
     @property
     def level(self) -> int:
-        return 1 if self.exact else 3 if self.held else 2
+        """1 exact, 2 up to the modules' symmetries, 3 with a connection carried by a path."""
+        return 1 if self.exact else 3 if any(len(r.steps) > 1 for r in self.routes) else 2
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -117,17 +119,13 @@ def connection_graph(config: Configuration) -> nx.DiGraph:
         graph.add_node(module, type=module_type, kind=kinds[id(module_type)])
     for c in config.connections:
         (a, fa), (b, fb) = naming.split(c.face_a), naming.split(c.face_b)
-        offset = c.offset_deg % 360.0
+        offset = round(c.offset_deg % 360.0, 6) % 360.0  # so that 359.9999999 and 0 are one offset
         for here, there, face_here, face_there in ((a, b, fa, fb), (b, a, fb, fa)):
             if graph.has_edge(here, there):
                 graph.edges[here, there]["links"].append((face_here, face_there, offset))
             else:
                 graph.add_edge(here, there, links=[(face_here, face_there, offset)])
     return graph
-
-
-def _exact_labels(links: Sequence[tuple[str, str, float]]) -> frozenset[tuple[str, str, float]]:
-    return frozenset(links)
 
 
 def structural_matches(sub: nx.DiGraph, design: nx.DiGraph, *, exact: bool) -> Iterator[dict[str, str]]:
@@ -164,6 +162,11 @@ def structural_matches(sub: nx.DiGraph, design: nx.DiGraph, *, exact: bool) -> I
         id_order=False,
     ):
         yield {sub_names[s]: design_names[d] for d, s in mapping.items()}
+
+
+def connections_among(design_graph: nx.DiGraph, modules: frozenset[str]) -> int:
+    """How many design connections join two of ``modules``."""
+    return sum(len(data["links"]) for here, there, data in design_graph.subgraph(modules).edges(data=True)) // 2
 
 
 # --- symmetries per module: a small constraint problem -----------------------------------------------
@@ -329,6 +332,8 @@ def connection_embeddings(
         key = frozenset(mapping.values())
         if key in found and found[key].exact:
             continue
+        if connections_among(design_graph, key) != len(sub.connections):
+            continue  # the design joins the images more than the sub does: not every sub state is possible
         solved = _turns_for(sub, design_graph, mapping, exact)
         if solved is None:
             continue
@@ -358,7 +363,7 @@ def _embedding(
     for c in sub.connections:
         (a, _), (b, _) = naming.split(c.face_a), naming.split(c.face_b)
         face_left, face_entered, offset = links[c]
-        routes.append(Route(a, b, ((naming.join(mapping[a], face_left), naming.join(mapping[b], face_entered), offset),)))
+        routes.append(Route(a, b, ((naming.join(mapping[a], face_left), naming.join(mapping[b], face_entered), offset),), c))
     exact = all(turns[m].is_identity for m in sub.modules)
     return Embedding(exact, dict(mapping), joints, {}, tuple(routes), {m: s.turn for m, s in turns.items()})
 
@@ -414,18 +419,29 @@ def reproduces(sub: Configuration, design: Configuration, embedding: Embedding, 
     tree = _sub_tree(sub)
     sub_edges = [(e.start, e.end, (_sub_step(e.connection, e.start),)) for e in tree]
     ours = module_positions(sub, states, sub_edges, sub.root)
-    routes = {(r.start, r.end): r for r in embedding.routes}
+    routes = {r.connection: r for r in embedding.routes}
+    if set(routes) != set(sub.connections):
+        return False
     design_edges = []
     for e in tree:
-        route = routes.get((e.start, e.end)) or _reversed(routes[(e.end, e.start)], embedding)
+        route = routes[e.connection]
+        if route.start != e.start:
+            route = _reversed(route)
         design_edges.append((embedding.modules[e.start], embedding.modules[e.end], route.steps))
-    theirs = module_positions(design, embedding.design_state(sub, design, states), design_edges, embedding.modules[sub.root])
+    design_states = embedding.design_state(sub, design, states)
+    theirs = module_positions(design, design_states, design_edges, embedding.modules[sub.root])
     a = np.stack([ours[m] for m in sub.modules], axis=1)
     b = np.stack([theirs[embedding.modules[m]] for m in sub.modules], axis=1)
     if not all(_rigidly_equal(x, y) for x, y in zip(a, b)):
         return False
-    # Loop connections of the sub must close the same way in the design (the walk above used a tree).
-    return all(_closes(sub, design, embedding, c, states) for c in _loop_connections(sub, tree))
+    # Each connection the design carries as one connection relates the two images as it relates the two
+    # sub modules, orientation included (so a reversed joint must be reversed, not just in place), and so
+    # the sub's loops close the same way (the walk above used a tree).
+    return all(
+        _relates(sub, design, embedding, routes[c], c, states, design_states)
+        for c in sub.connections
+        if len(routes[c].steps) == 1
+    )
 
 
 @dataclass(frozen=True)
@@ -445,28 +461,29 @@ def _sub_tree(sub: Configuration) -> list[_TreeEdge]:
     return [_TreeEdge(a, b, graph.edges[a, b]["connection"]) for a, b in nx.bfs_edges(graph, sub.root)]
 
 
-def _loop_connections(sub: Configuration, tree: list[_TreeEdge]) -> list[Connection]:
-    in_tree = {e.connection for e in tree}
-    return [c for c in sub.connections if c not in in_tree]
-
-
 def _sub_step(c: Connection, start: str) -> tuple[str, str, float]:
     return (c.face_a, c.face_b, c.offset_deg) if naming.owner(c.face_a) == start else (c.face_b, c.face_a, c.offset_deg)
 
 
-def _reversed(route: Route, embedding: Embedding) -> Route:
+def _reversed(route: Route) -> Route:
     """The same route walked the other way (a joining is its own inverse, so offsets stay)."""
-    return Route(route.end, route.start, tuple((entered, left, offset) for left, entered, offset in reversed(route.steps)))
+    steps = tuple((entered, left, offset) for left, entered, offset in reversed(route.steps))
+    return Route(route.end, route.start, steps, route.connection)
 
 
-def _closes(sub: Configuration, design: Configuration, embedding: Embedding, c: Connection, states: Array) -> bool:
-    """A loop connection relates its two images, seen from their turned frames, as it relates the two
-    sub modules: ``design pose = turn_a⁻¹ · sub pose · turn_b``."""
+def _relates(
+    sub: Configuration,
+    design: Configuration,
+    embedding: Embedding,
+    route: Route,
+    c: Connection,
+    states: Array,
+    design_states: Array,
+) -> bool:
+    """``design pose = turn_a⁻¹ · sub pose · turn_b`` for connection ``c`` and the route carrying it."""
     a, b = naming.owner(c.face_a), naming.owner(c.face_b)
-    route = next((r for r in embedding.routes if (r.start, r.end) == (a, b)), None)
-    if route is None or len(route.steps) != 1:
-        return False
-    design_states = embedding.design_state(sub, design, states)
+    if route.start != a:
+        route = _reversed(route)
     ours = walk(sub, [(c.face_a, c.face_b, c.offset_deg)], LinkPoses(sub, states))
     theirs = walk(design, route.steps, LinkPoses(design, design_states))
     expected = rigid_inverse(embedding.turns[a]) @ ours @ embedding.turns[b]

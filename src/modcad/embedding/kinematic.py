@@ -40,6 +40,7 @@ from modcad.embedding.embedding import (
     LinkPoses,
     Route,
     connection_embeddings,
+    connections_among,
     reproduces,
     walk,
     wrapped_angle,
@@ -89,8 +90,12 @@ def general_embeddings(
                     key = frozenset(images)
                     if len(images) != sub.module_count or key in covered or key in out:
                         continue
-                    joined = _joined_by_path(sub, c, first, second, paths[(start, end)], images, design_graph, free, solver)
-                    if joined is not None and reproduces(sub, design, joined):
+                    if connections_among(design_graph, key) != len(sub.connections) - 1:
+                        continue  # the design joins the images more than the sub does
+                    joined = _joined_by_path(
+                        sub, design, c, first, second, paths[(start, end)], images, design_graph, free, solver
+                    )
+                    if joined is not None:
                         out[key] = joined
     return list(out.values())
 
@@ -117,6 +122,7 @@ def _side_embeddings(
         name="side",
         root=names[modules[0]],
     )
+    carried = dict(zip(part.connections, inside))  # the part's connections are the sub's, renamed, in order
     out = []
     for embedding in connection_embeddings(part, design, design_graph, exact=False, check=False).values():
         out.append(
@@ -125,7 +131,9 @@ def _side_embeddings(
                 {back[m]: d for m, d in embedding.modules.items()},
                 {_renamed(j, back): image for j, image in embedding.joints.items()},
                 {},
-                tuple(Route(back[r.start], back[r.end], r.steps) for r in embedding.routes),
+                tuple(
+                    Route(back[r.start], back[r.end], r.steps, carried[r.connection]) for r in embedding.routes if r.connection
+                ),
                 {back[m]: t for m, t in embedding.turns.items()},
             )
         )
@@ -139,6 +147,7 @@ def _renamed(path: str, names: Mapping[str, str]) -> str:
 
 def _joined_by_path(
     sub: Configuration,
+    design: Configuration,
     c: Connection,
     first: Embedding,
     second: Embedding,
@@ -149,7 +158,8 @@ def _joined_by_path(
     solver: _PathSolver,
 ) -> Embedding | None:
     """The two sides' embeddings joined by the first path between their ends that inverse kinematics
-    closes, or None. A sub joint whose image the path holds must move nothing (it is then not mapped)."""
+    closes and the random-state check passes, or None. A sub joint whose image the path holds must move
+    nothing (it is then not mapped)."""
     a, b = naming.owner(c.face_a), naming.owner(c.face_b)
     for modules in between:
         if images & set(modules):
@@ -161,8 +171,10 @@ def _joined_by_path(
             joints = {j: m for j, m in (first.joints | second.joints).items() if m.joint not in choice.held}
             if any(j not in free for j in (first.joints | second.joints) if j not in joints):
                 continue
-            routes = (*first.routes, *second.routes, Route(a, b, choice.steps))
-            return Embedding(False, first.modules | second.modules, joints, choice.held, routes, first.turns | second.turns)
+            routes = (*first.routes, *second.routes, Route(a, b, choice.steps, c))
+            joined = Embedding(False, first.modules | second.modules, joints, choice.held, routes, first.turns | second.turns)
+            if reproduces(sub, design, joined):
+                return joined
     return None
 
 
@@ -339,8 +351,9 @@ def _inverse_kinematics(
     if not unknowns:
         return () if np.max(np.abs(residual(np.zeros(0)))) < SOLVED else None
     rng = np.random.default_rng(3)
-    lower = np.where(np.isfinite(limits[:, 0]), limits[:, 0], -np.inf)
-    upper = np.where(np.isfinite(limits[:, 1]), limits[:, 1], np.inf)
+    lower, upper = limits[:, 0], limits[:, 1]
+    if np.any(upper <= lower):
+        return None  # a joint that cannot move: not a path this solve handles
     current = np.clip(np.array([local[m][j] for m, j in slots]), lower, upper)  # first the design's own angles
     if np.max(np.abs(residual(current))) < SOLVED:
         return tuple(float(v) for v in current)

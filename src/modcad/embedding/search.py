@@ -11,6 +11,8 @@ def embed(sub: Configuration, design: Configuration, *, exact: bool = False) -> 
     """Every embedding of ``sub`` in ``design``, one per set of design modules (the exact one when
     several share a set, and a level-3 one only where levels 1 and 2 find none), in the order of the
     design's modules. ``exact`` keeps level 1 only (see :mod:`modcad.embedding.embedding`)."""
+    if sub.module_count > design.module_count:
+        return ()
     design_graph = connection_graph(design)
     found = connection_embeddings(sub, design, design_graph, exact=exact)
     whole = sub.module_count == design.module_count and found  # the only set there is, already found

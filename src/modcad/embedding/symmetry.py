@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from functools import cache, cached_property
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -82,9 +82,19 @@ class Symmetry:
         return out
 
 
-@cache
 def symmetries(module_type: ModuleType) -> tuple[Symmetry, ...]:
-    """Every symmetry of ``module_type``, the identity first."""
+    """Every symmetry of ``module_type``, the identity first (derived once per module type, however many
+    times its file was loaded)."""
+    key = (module_type.name, hash(module_type.spec))
+    if key not in _DERIVED:
+        _DERIVED[key] = _derived(module_type)
+    return _DERIVED[key]
+
+
+_DERIVED: dict[tuple[str, int], tuple[Symmetry, ...]] = {}
+
+
+def _derived(module_type: ModuleType) -> tuple[Symmetry, ...]:
     out: list[Symmetry] = []
     for turn in _candidate_turns(module_type):
         links = _link_images(module_type, turn)
@@ -131,10 +141,11 @@ def _link_images(module_type: ModuleType, turn: Array) -> list[int] | None:
     spec = module_type.spec.links
     names = module_type.link_names
     zero = _zero_poses(module_type)
+    back = rigid_inverse(turn)  # link i at q is turn · its image at q', so the image sits at turn⁻¹ · link i
     images = [0]
     for i, link in enumerate(spec[1:], start=1):
         parent_image = images[names.index(link.parent or "")]
-        point = turn[:3, :3] @ zero[i][:3, 3] + turn[:3, 3]
+        point = back[:3, :3] @ zero[i][:3, 3] + back[:3, 3]
         found = None
         for k, other in enumerate(spec[1:], start=1):
             if k in images or names.index(other.parent or "") != parent_image or (other.joint is None) != (link.joint is None):
@@ -142,8 +153,9 @@ def _link_images(module_type: ModuleType, turn: Array) -> list[int] | None:
             if link.axis is None or other.axis is None:
                 if np.allclose(zero[k][:3, 3], point, atol=TOLERANCE):
                     found = k
-                break
-            direction = turn[:3, :3] @ zero[i][:3, :3] @ np.asarray(link.axis)
+                    break
+                continue
+            direction = back[:3, :3] @ zero[i][:3, :3] @ np.asarray(link.axis)
             other_direction = zero[k][:3, :3] @ np.asarray(other.axis)
             if np.allclose(zero[k][:3, 3], point, atol=TOLERANCE) and abs(abs(direction @ other_direction) - 1.0) < TOLERANCE:
                 found = k
@@ -165,7 +177,7 @@ def _joint_images(module_type: ModuleType, links: list[int], turn: Array) -> lis
         i = next(k for k, link in enumerate(spec.links) if link.joint == joint.name)
         image_link = spec.links[links[i]]
         target = module_type.joint_names.index(image_link.joint or "")
-        direction = turn[:3, :3] @ zero[i][:3, :3] @ np.asarray(spec.links[i].axis)
+        direction = rigid_inverse(turn)[:3, :3] @ zero[i][:3, :3] @ np.asarray(spec.links[i].axis)
         sign = float(np.sign(direction @ (zero[links[i]][:3, :3] @ np.asarray(image_link.axis))))
         if joint.kind == "revolute":
             lower, upper = sorted(sign * np.array(joint.limits_rad))

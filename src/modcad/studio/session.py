@@ -25,7 +25,7 @@ from modcad.behavior import language
 from modcad.behavior.schedule import Run, execute
 from modcad.configuration.configuration import Configuration, compose
 from modcad.configuration.design_file import parse_design
-from modcad.embedding import Contained, adopted_behaviors, contents_text, library_contents
+from modcad.embedding import Contained, adoptions, contents_text, library_contents
 from modcad.errors import ModcadError, choices
 from modcad.library import LIBRARY_DIR, library_names, library_path
 from modcad.loading import is_path_like, load, save
@@ -423,10 +423,8 @@ class Session:
             found = library_contents(self.design)
             offered: dict[str, str] = {}
             for contained in found:
-                sub = load(contained.name)
-                for embedding in contained.embeddings:
-                    for name, text in adopted_behaviors(sub, embedding).items():
-                        offered.setdefault(name, text)
+                for name, text in adoptions(load(contained.name), contained.embeddings).items():
+                    offered.setdefault(name, text)
             if len(self._found) >= KEPT_CONTENTS:
                 del self._found[next(iter(self._found))]
             self._found[key] = (self.draft, found, offered)
