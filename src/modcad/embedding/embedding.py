@@ -37,7 +37,7 @@ from numpy.typing import NDArray
 from modcad import naming
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.connection import Connection
-from modcad.embedding.symmetry import Symmetry, face_orbits, symmetries
+from modcad.embedding.symmetry import Symmetry, face_orbits, symmetries, type_key
 from modcad.modules.kinematics import link_poses
 from modcad.transforms import joining_transform, rigid_inverse
 
@@ -112,10 +112,8 @@ def connection_graph(config: Configuration) -> nx.DiGraph:
     """Modules as nodes (``type``), each connection as two directed edges whose ``links`` list the
     (face here, face there, offset) of every connection between the two modules."""
     graph = nx.DiGraph()
-    kinds: dict[int, Any] = {}
+    kinds = {id(t): type_key(t) for t in config.module_types}
     for module, module_type in zip(config.modules, config.module_types):
-        if id(module_type) not in kinds:  # one key a module type, however many times it was loaded
-            kinds[id(module_type)] = (module_type.name, hash(module_type.spec))
         graph.add_node(module, type=module_type, kind=kinds[id(module_type)])
     for c in config.connections:
         (a, fa), (b, fb) = naming.split(c.face_a), naming.split(c.face_b)
@@ -131,13 +129,6 @@ def connection_graph(config: Configuration) -> nx.DiGraph:
 def structural_matches(sub: nx.DiGraph, design: nx.DiGraph, *, exact: bool) -> Iterator[dict[str, str]]:
     """Sub module → design module maps that keep module types and connections (faces and offsets for
     ``exact``, else faces up to the module's symmetries): rustworkx's VF2 (subgraph monomorphism)."""
-    orbits: dict[int, dict[str, frozenset[str]]] = {}
-
-    def orbit(module_type: Any, face: str) -> frozenset[str]:
-        key = id(module_type)
-        if key not in orbits:
-            orbits[key] = face_orbits(module_type)
-        return orbits[key][face]
 
     def compiled(graph: nx.DiGraph) -> tuple[rx.PyDiGraph, list[str]]:
         out, names = rx.PyDiGraph(), list(graph.nodes)
@@ -147,7 +138,8 @@ def structural_matches(sub: nx.DiGraph, design: nx.DiGraph, *, exact: bool) -> I
                 label = frozenset(data["links"])
             else:
                 t_here, t_there = graph.nodes[here]["type"], graph.nodes[there]["type"]
-                label = frozenset((orbit(t_here, f), orbit(t_there, g)) for f, g, _ in data["links"])
+                here_orbits, there_orbits = face_orbits(t_here), face_orbits(t_there)
+                label = frozenset((here_orbits[f], there_orbits[g]) for f, g, _ in data["links"])
             out.add_edge(index[here], index[there], label)
         return out, names
 
@@ -378,13 +370,18 @@ def wrapped_angle(radians: float) -> float:
 
 
 def module_positions(
-    config: Configuration, states: Array, edges: Sequence[tuple[str, str, tuple[tuple[str, str, float], ...]]], root: str
+    config: Configuration,
+    states: Array,
+    edges: Sequence[tuple[str, str, tuple[tuple[str, str, float], ...]]],
+    root: str,
+    links: LinkPoses | None = None,
 ) -> dict[str, Array]:
     """Module centres (N, 3) in ``root``'s frame for states (N, joints), walking ``edges`` (from module,
-    to module, the connections walked: (face left, face entered, offset deg), full paths) from ``root``."""
+    to module, the connections walked: (face left, face entered, offset deg), full paths) from ``root``;
+    ``links``, the link poses at those states when already at hand."""
     q = np.atleast_2d(states)
     poses = {root: np.broadcast_to(np.eye(4), (len(q), 4, 4))}
-    module_links = LinkPoses(config, q)
+    module_links = links if links is not None else LinkPoses(config, q)
     for start, end, steps in edges:
         poses[end] = poses[start] @ walk(config, steps, module_links)
     return {m: p[:, :3, 3] for m, p in poses.items()}
@@ -418,7 +415,8 @@ def reproduces(sub: Configuration, design: Configuration, embedding: Embedding, 
     states = np.vstack([np.zeros(sub.joint_count), rng.uniform(limits[:, 0], limits[:, 1], (trials, sub.joint_count))])
     tree = _sub_tree(sub)
     sub_edges = [(e.start, e.end, (_sub_step(e.connection, e.start),)) for e in tree]
-    ours = module_positions(sub, states, sub_edges, sub.root)
+    sub_links = LinkPoses(sub, states)
+    ours = module_positions(sub, states, sub_edges, sub.root, sub_links)
     routes = {r.connection: r for r in embedding.routes}
     if set(routes) != set(sub.connections):
         return False
@@ -429,7 +427,8 @@ def reproduces(sub: Configuration, design: Configuration, embedding: Embedding, 
             route = _reversed(route)
         design_edges.append((embedding.modules[e.start], embedding.modules[e.end], route.steps))
     design_states = embedding.design_state(sub, design, states)
-    theirs = module_positions(design, design_states, design_edges, embedding.modules[sub.root])
+    design_links = LinkPoses(design, design_states)
+    theirs = module_positions(design, design_states, design_edges, embedding.modules[sub.root], design_links)
     a = np.stack([ours[m] for m in sub.modules], axis=1)
     b = np.stack([theirs[embedding.modules[m]] for m in sub.modules], axis=1)
     if not all(_rigidly_equal(x, y) for x, y in zip(a, b)):
@@ -438,7 +437,7 @@ def reproduces(sub: Configuration, design: Configuration, embedding: Embedding, 
     # sub modules, orientation included (so a reversed joint must be reversed, not just in place), and so
     # the sub's loops close the same way (the walk above used a tree).
     return all(
-        _relates(sub, design, embedding, routes[c], c, states, design_states)
+        _relates(sub, design, embedding, routes[c], c, sub_links, design_links)
         for c in sub.connections
         if len(routes[c].steps) == 1
     )
@@ -477,15 +476,15 @@ def _relates(
     embedding: Embedding,
     route: Route,
     c: Connection,
-    states: Array,
-    design_states: Array,
+    sub_links: LinkPoses,
+    design_links: LinkPoses,
 ) -> bool:
     """``design pose = turn_a⁻¹ · sub pose · turn_b`` for connection ``c`` and the route carrying it."""
     a, b = naming.owner(c.face_a), naming.owner(c.face_b)
     if route.start != a:
         route = _reversed(route)
-    ours = walk(sub, [(c.face_a, c.face_b, c.offset_deg)], LinkPoses(sub, states))
-    theirs = walk(design, route.steps, LinkPoses(design, design_states))
+    ours = walk(sub, [(c.face_a, c.face_b, c.offset_deg)], sub_links)
+    theirs = walk(design, route.steps, design_links)
     expected = rigid_inverse(embedding.turns[a]) @ ours @ embedding.turns[b]
     return bool(np.allclose(theirs, expected, atol=POSITION_TOLERANCE))
 

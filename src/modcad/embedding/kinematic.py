@@ -45,6 +45,7 @@ from modcad.embedding.embedding import (
     walk,
     wrapped_angle,
 )
+from modcad.embedding.symmetry import type_key
 from modcad.modules.kinematics import link_poses
 from modcad.modules.module_type import ModuleType
 from modcad.transforms import joining_transform, rigid_inverse
@@ -242,10 +243,6 @@ def _paths(design_graph: nx.DiGraph) -> dict[tuple[str, str], list[tuple[str, ..
     return out
 
 
-def _kind(module_type: ModuleType) -> tuple[str, int]:
-    return (module_type.name, hash(module_type.spec))
-
-
 # --- one map: the turns, the paths and their held angles -------------------------------------------------
 
 
@@ -301,7 +298,7 @@ class _PathSolver:
         target = self.targets[target_key]
         key = (
             tuple((naming.leaf(left), naming.leaf(entered), round(offset, 6)) for left, entered, offset in steps),
-            tuple(_kind(design.module_type_of(m)) for m in modules),
+            tuple(type_key(design.module_type_of(m)) for m in modules),
             np.round(target, 9).tobytes(),
         )
         if key not in self.memo:

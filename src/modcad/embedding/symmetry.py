@@ -82,10 +82,14 @@ class Symmetry:
         return out
 
 
+def type_key(module_type: ModuleType) -> tuple[str, int]:
+    """One key a module type, however many times its file was loaded: its name and its content."""
+    return (module_type.name, hash(module_type.spec))
+
+
 def symmetries(module_type: ModuleType) -> tuple[Symmetry, ...]:
-    """Every symmetry of ``module_type``, the identity first (derived once per module type, however many
-    times its file was loaded)."""
-    key = (module_type.name, hash(module_type.spec))
+    """Every symmetry of ``module_type``, the identity first (derived once per module type)."""
+    key = type_key(module_type)
     if key not in _DERIVED:
         _DERIVED[key] = _derived(module_type)
     return _DERIVED[key]
@@ -109,12 +113,18 @@ def _derived(module_type: ModuleType) -> tuple[Symmetry, ...]:
 
 
 def face_orbits(module_type: ModuleType) -> dict[str, frozenset[str]]:
-    """Each face's orbit: the faces some symmetry takes it to (itself included)."""
-    orbit = {f: {f} for f in module_type.face_names}
-    for symmetry in symmetries(module_type):
-        for face, image in symmetry.faces.items():
-            orbit[face].add(image.face)
-    return {f: frozenset(faces) for f, faces in orbit.items()}
+    """Each face's orbit: the faces some symmetry takes it to (itself included), found once per type."""
+    key = type_key(module_type)
+    if key not in _ORBITS:
+        orbit = {f: {f} for f in module_type.face_names}
+        for symmetry in symmetries(module_type):
+            for face, image in symmetry.faces.items():
+                orbit[face].add(image.face)
+        _ORBITS[key] = {f: frozenset(faces) for f, faces in orbit.items()}
+    return _ORBITS[key]
+
+
+_ORBITS: dict[tuple[str, int], dict[str, frozenset[str]]] = {}
 
 
 def _candidate_turns(module_type: ModuleType) -> list[Array]:
