@@ -41,3 +41,11 @@ def ring(module: Configuration) -> Configuration:
         ],
         name="ring",
     )
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _own_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """The studio's thumbnails go to a folder of the test run's, not the user's cache."""
+    import os
+
+    os.environ["MODCAD_CACHE"] = str(tmp_path_factory.mktemp("cache"))

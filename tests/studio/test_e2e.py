@@ -240,13 +240,15 @@ def test_click_a_face_in_the_3d_view_to_attach_there(browser: object, studio: tu
     import numpy as np
     from scipy.spatial.transform import Rotation
 
+    from modcad.studio.scene import dots
+
     tab = Studio(browser, studio[0])
     time.sleep(1.0)
     session_tab = max(_server_tabs(studio[0]).values(), key=lambda t: t.client.client_id)  # the newest tab
     camera = session_tab.client.camera
     design = session_tab.session.design
     face = "f2.m3.front"  # a fingertip, clear of the rest in this view
-    point = design.kinematics.solve(np.atleast_2d(session_tab.session.pose)).face_poses[0, design.faces.index(face), :3, 3]
+    point = dots(design, design.kinematics.solve(np.atleast_2d(session_tab.session.pose)).face_poses[0], [face])[0]
     w, x, y, z = camera.wxyz
     local = Rotation.from_quat([x, y, z, w]).as_matrix().T @ (point - np.asarray(camera.position))  # the camera looks along +z
     focal = 0.5 * camera.image_height / math.tan(camera.fov / 2)

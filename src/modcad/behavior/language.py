@@ -129,6 +129,15 @@ def rename_part(text: str, old: str, new: str) -> str:
     return text
 
 
+def names_used(text: str) -> set[str]:
+    """Every name a behavior text uses: behaviors (``open``), paths into parts (``f1.m1.pan``, ``c1.drive``)."""
+    return {
+        ".".join(str(token) for token in tree.children if isinstance(token, Token))
+        for tree in parse(text).iter_subtrees()
+        if tree.data == "name"
+    }
+
+
 def _syntax_error(text: str, exc: UnexpectedInput) -> BehaviorError:
     line, column = max(exc.line, 1), max(exc.column, 1)
     if isinstance(exc, UnexpectedCharacters):

@@ -44,11 +44,13 @@ def render_design(
     state: NDArray[np.float64] | None = None,
     title: str | None = None,
     highlight: set[str] | None = None,
+    bare: bool = False,
 ) -> None:
-    """Draw ``config`` in ``state`` (default: its default state) to an image file."""
+    """Draw ``config`` in ``state`` (default: its default state) to an image file; ``bare``: the design
+    alone, filling the picture (no axes, title or legend), as for a thumbnail."""
     # mplot3d's projection overflows harmlessly on its own off-screen helper points.
     with np.errstate(over="ignore", invalid="ignore"):
-        _draw(config, path, state, title, highlight)
+        _draw(config, path, state, title, highlight, bare)
 
 
 def _draw(
@@ -57,6 +59,7 @@ def _draw(
     state: NDArray[np.float64] | None,
     title: str | None,
     highlight: set[str] | None,
+    bare: bool = False,
 ) -> None:
     solution = config.kinematics.solve(np.atleast_2d(config.default_state if state is None else state))
     names = list(config.part_names) or [config.name]
@@ -80,12 +83,12 @@ def _draw(
         polys += placed
         colours += _shade(placed, {"part": colour, "shade": _darker(colour), "rubber": "#444444"}[table.looks[s]])
         edges += [(0.0, 0.0, 0.0, 0.25 if KINDS[int(table.kind[s])].flat_shaded or len(face) > 4 else 0.0) for face in faces]
-    figure = plt.figure(figsize=(8, 6.5), dpi=110)
-    axes = figure.add_subplot(projection="3d")
+    figure = plt.figure(figsize=(4, 3.25) if bare else (8, 6.5), dpi=110)
+    axes = figure.add_axes((0.0, 0.0, 1.0, 1.0), projection="3d") if bare else figure.add_subplot(projection="3d")
     axes.computed_zorder = False
     everything = np.concatenate(polys)
     low, high = everything.min(axis=0), everything.max(axis=0)
-    span = max(float((high - low).max()), 0.3)
+    span = max(float((high - low).max()), 0.12 if bare else 0.3)
     middle = (low + high) / 2
     _ground(axes, middle, 0.75 * span)
     axes.add_collection3d(
@@ -103,6 +106,12 @@ def _draw(
     axes.set_zlim(0, span)
     axes.set_box_aspect((1, 1, 1))
     axes.view_init(elev=24, azim=-58)
+    if bare:
+        axes.set_axis_off()
+        axes.set_zlim(-0.02 * span, 0.9 * span)  # the design fills the picture (the view is from above)
+        figure.savefig(path)
+        plt.close(figure)
+        return
     axes.set_xlabel("x (m)")
     axes.set_ylabel("y (m)")
     axes.set_zlabel("z (m)")

@@ -10,6 +10,7 @@ preempted. Bottom: the joints' angles (degrees) over time.
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 
 import matplotlib
 
@@ -25,8 +26,23 @@ from modcad.render.palette import PALETTE  # noqa: E402
 _KIND_COLOUR = {"series": "#9ecae1", "parallel": "#fdae6b", "repeat": "#c7e9c0", "behavior": "#d9d9d9"}
 
 
-def plot_timeline(run: Run, path: str | os.PathLike[str], title: str | None = None) -> None:
-    """Draw ``run`` to an image file."""
+@dataclass(frozen=True)
+class TimeAxis:
+    """Where the time axis lies in the picture, as fractions of its width and height (from the top):
+    ``t`` seconds is at ``left + (right - left) * t / end`` across, and the plots span ``top`` to ``bottom``."""
+
+    left: float
+    right: float
+    top: float
+    bottom: float
+    end: float
+
+    def x(self, t: float) -> float:
+        return self.left + (self.right - self.left) * min(max(t, 0.0), self.end) / self.end
+
+
+def plot_timeline(run: Run, path: str | os.PathLike[str], title: str | None = None) -> TimeAxis:
+    """Draw ``run`` to an image file; where its time axis lies in the picture."""
     joints = list(run.config.joints)
     used = sorted({r.joint for r in run.records if r.joint is not None}, key=joints.index)
     depth = max((s.depth for s in run.spans), default=0) + 1
@@ -103,4 +119,6 @@ def plot_timeline(run: Run, path: str | os.PathLike[str], title: str | None = No
     figure.suptitle(title or f"{run.config.name}: {run.name} ({run.duration:.2f} s, {len(run.records)} actions)")
     figure.tight_layout()
     figure.savefig(path, dpi=110)
+    low, high = bottom.get_position(), top.get_position()
     plt.close(figure)
+    return TimeAxis(float(low.x0), float(low.x1), 1.0 - float(high.y1), 1.0 - float(low.y0), end)

@@ -19,9 +19,12 @@ from typing import Any
 import viser
 
 from modcad.errors import ModcadError
+from modcad.studio.handles import JointHandles
+from modcad.studio.keys import Keys, help_text
 from modcad.studio.panels.behaviors import BehaviorsPanel
 from modcad.studio.panels.build import BuildPanel
 from modcad.studio.panels.fix import FixPanel
+from modcad.studio.panels.gallery import GalleryPanel
 from modcad.studio.panels.pose import PosePanel
 from modcad.studio.panels.verdicts import Header, error_text
 from modcad.studio.scene import Scene
@@ -36,16 +39,34 @@ class Tab:
         self.lock = threading.RLock()  # one action at a time: widget events, playback and simulation threads
         self.chosen_face: str | None = None  # the face to attach at, clicked in the view or chosen in the list
         self.last_latency_ms = 0.0  # of the last verdicts shown after a change
-        self.scene = Scene(client, self.choose_face)
+        client.gui.configure_theme(control_width="large")  # room for the gallery and the timeline
+        self.scene = Scene(client, self.choose_face, self.select_module, self.choose_part_face)
+        self.handles = JointHandles(client, self.turn_joint, self.turned)
         self.header = Header(client.gui)
         self.fix = FixPanel(self)  # under the verdicts: Suggest a fix, when they fail
-        tabs = client.gui.add_tab_group()
-        with tabs.add_tab("Build"):
+        self.tabs = client.gui.add_tab_group()
+        with self.tabs.add_tab("Build"):
             self.build = BuildPanel(self, start)
-        with tabs.add_tab("Pose"):
+        with self.tabs.add_tab("Gallery"):
+            self.gallery = GalleryPanel(self)
+        with self.tabs.add_tab("Pose"):
             self.pose = PosePanel(self)
-        with tabs.add_tab("Behaviors"):
+        with self.tabs.add_tab("Behaviors"):
             self.behaviors = BehaviorsPanel(self)
+        client.gui.add_button("Keyboard shortcuts (H)").on_click(self.guarded(self.show_help))
+        self.keys = Keys(
+            self,
+            {
+                "Undo": self.build.undo,
+                "Redo": self.build.redo,
+                "Remove part": self.remove_selected,
+                "Cancel": self.cancel,
+                "Next offset": lambda: self.build.turn_offset(1),
+                "Previous offset": lambda: self.build.turn_offset(-1),
+                "Attach": self.build.attach,
+                "Keyboard shortcuts": self.show_help,
+            },
+        )
         self.build.describe_chosen()
         self.refresh()
 
@@ -71,9 +92,12 @@ class Tab:
     def refresh(self) -> None:
         """After a change of design: redraw, verdicts, refill the lists (after the verdicts, which come first,
         as finding the library designs a new structure contains takes up to seconds)."""
+        self.handles.clear()
+        self.build.picked = False
         self.scene.draw(self.session.design, self.session.free_faces(), self.session.pose)
         self.verify_now()
         self.refill()
+        self.build.show_part()
 
     def refill(self) -> None:
         """Every panel's lists, the library designs the design contains, and the title."""
@@ -101,6 +125,76 @@ class Tab:
         with self.lock:
             self.build.show_face(face)
             self.scene.mark_chosen(face)
+            self.build.show_part()
+
+    def choose_part_face(self, face: str) -> None:
+        """A face of the design to attach, clicked beside the design: chosen if it can join this face."""
+        with self.lock:
+            self.build.choose_other_face(face)
+
+    # --- joints in the 3D view ---------------------------------------------------------------
+    def select_module(self, module: str) -> None:
+        """A module clicked in the 3D view: its joints get handles, the Pose panel shows its first joint."""
+        with self.lock:
+            s = self.session
+            if module not in s.design.module_index:
+                return
+            self.scene.select(module)
+            self.handles.show(s.design, module, s.pose)
+            joints = [h.joint for h in self.handles.handles]
+            if joints:
+                self.pose.show_joint(joints[0])
+            part = s.part_of(module)
+            self.status(
+                f"selected {module} (part '{part}'): "
+                + ("drag a ring to turn its joint; " if joints else "it has no joints; ")
+                + "Delete removes the part, Escape drops the selection"
+            )
+
+    def turn_joint(self, joint: str, angle: float) -> float:
+        """A handle dragged: pose ``joint`` (radians, clipped at its limits) and show the verdicts; the angle taken."""
+        with self.lock:
+            s = self.session
+            j = s.design.joint_index[joint]
+            if abs(s.pose[j] - angle) > 1e-9:
+                s.set_joint(joint, angle)
+                self.verify_now()
+                self.scene.pose(s.pose)
+                self.pose.show_joint(joint)
+            return float(s.pose[j])
+
+    def turned(self) -> None:
+        """A drag ended: the rings are set again where the joints now are."""
+        with self.lock:
+            if self.handles.module is not None:
+                self.handles.show(self.session.design, self.handles.module, self.session.pose)
+
+    def remove_selected(self) -> None:
+        """Delete: remove the selected module's part with its connections."""
+        module = self.scene.selected
+        if module is None:
+            self.status("select a module first (click it in the 3D view); Delete removes its part")
+            return
+        part = self.session.part_of(module)
+        dropped = self.session.remove_part(part)
+        self.chosen_face = None
+        self.refresh()
+        self.status(f"removed part '{part}'" + (f" and the behaviors that used it: {', '.join(dropped)}" if dropped else ""))
+
+    def cancel(self) -> None:
+        """Escape: drop the selection, the chosen faces and the ghost."""
+        self.handles.clear()
+        self.scene.select(None)
+        self.chosen_face = None
+        self.scene.mark_chosen(None)
+        self.build.forget_faces()
+        self.status("cancelled")
+
+    def show_help(self) -> None:
+        """The keyboard shortcuts, in an overlay."""
+        with self.client.gui.add_modal("Keyboard shortcuts") as modal:
+            self.client.gui.add_markdown(help_text())
+            self.client.gui.add_button("Close").on_click(lambda _: modal.close())
 
     def close(self) -> None:
         self.behaviors.stop()

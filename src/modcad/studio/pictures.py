@@ -9,6 +9,7 @@ from __future__ import annotations
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -16,22 +17,38 @@ from numpy.typing import NDArray
 from modcad.behavior.schedule import Run
 from modcad.configuration.configuration import Configuration
 
+if TYPE_CHECKING:
+    from modcad.render.timeline import TimeAxis
+
 Picture = NDArray[np.uint8]  # (height, width, 3), RGB, read-only
 PREVIEW_SIZE = (320, 240)  # the largest preview, width and height in pixels
 
 
 def design_preview(config: Configuration, title: str) -> Picture:
     """A small picture of a design in its default state, under ``title``."""
+    return design_picture(config, title, PREVIEW_SIZE)
+
+
+def design_picture(config: Configuration, title: str, fit: tuple[int, int], bare: bool = False) -> Picture:
+    """A picture of a design in its default state, under ``title``, at most ``fit`` (width, height) pixels;
+    ``bare``: the design alone, filling the picture (a thumbnail)."""
     from modcad.render.design import render_design
 
-    return _drawn(lambda path: render_design(config, path, title=title), fit=PREVIEW_SIZE)
+    return _drawn(lambda path: render_design(config, path, title=title, bare=bare), fit=fit)
 
 
 def timeline_picture(run: Run, title: str) -> Picture:
     """A behavior's run as its Gantt timeline (structure, actions per joint, joint angles)."""
+    return timeline_with_axis(run, title)[0]
+
+
+def timeline_with_axis(run: Run, title: str) -> tuple[Picture, TimeAxis]:
+    """The timeline picture, and where its time axis lies in it (to draw a cursor and marks on it)."""
     from modcad.render.timeline import plot_timeline
 
-    return _drawn(lambda path: plot_timeline(run, path, title=title))
+    axis: list[TimeAxis] = []
+    picture = _drawn(lambda path: axis.append(plot_timeline(run, path, title=title)))
+    return picture, axis[0]
 
 
 def _drawn(draw: Callable[[Path], None], fit: tuple[int, int] | None = None) -> Picture:

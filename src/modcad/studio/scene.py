@@ -1,13 +1,16 @@
-"""The 3D view of one tab: the design, its free faces as dots, the support polygon and the centre of mass.
+"""The 3D view of one tab: the design, its free faces as dots, the support polygon and the centre of mass;
+beside it the design chosen to attach, with its faces, and a ghost of the result before *Attach*.
 
 One batched mesh per kind, size and look of shape and one for the free faces' markers keeps a pose change to a
 handful of messages however many modules there are. Colliding modules turn red; the support
-polygon and the centre of mass are green when the design stands, red when not.
+polygon and the centre of mass are green when the design stands, red when not. Clicking a module
+selects it (its joints get handles, :mod:`modcad.studio.handles`); clicking a face's dot chooses it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -27,19 +30,173 @@ RED = (220, 40, 40)
 GREEN = (30, 160, 60)
 FACE = (250, 200, 40)
 CHOSEN = (40, 200, 80)
+GREY = (150, 150, 150)  # a face that cannot be chosen
+SELECTED = (90, 170, 250)  # the module whose joints have handles
+GHOST = (40, 200, 80)
+GAP = 0.3  # metres between the design and the design chosen to attach, beside it
+MARKER_M = 0.012  # a face dot's radius
+LIFT_M = 0.016  # how far a face dot stands out of its face (outside the module, so a click reaches it first)
+
+
+def wxyz_of(rotations: Array) -> Array:
+    """Quaternions (w, x, y, z) of rotation matrices ``(..., 3, 3)``."""
+    x, y, z, w = Rotation.from_matrix(rotations.reshape(-1, 3, 3)).as_quat().T
+    return np.stack([w, x, y, z], axis=1)
+
+
+@dataclass
+class _Group:
+    """One batched mesh of a drawing: its shapes (rows of the shape table), their modules and colours."""
+
+    handle: Any
+    rows: NDArray[np.int64]
+    modules: list[str]
+    base: NDArray[np.uint8]
+    shown: NDArray[np.uint8]
+
+
+class Drawing:
+    """One design's shapes under a scene name: a batched mesh per kind, size and look of shape.
+    ``on_module_clicked`` (if given) hears the module whose shape was clicked, and the click's ray (origin, direction)."""
+
+    def __init__(
+        self,
+        client: viser.ClientHandle,
+        name: str,
+        design: Configuration,
+        *,
+        rows: NDArray[np.int64] | None = None,
+        colour: tuple[int, int, int] | None = None,
+        opacity: float | None = None,
+        on_module_clicked: Callable[[str, Array, Array], None] | None = None,
+    ) -> None:
+        self.design = design
+        table = design.kinematics.shapes
+        chosen = np.arange(table.count) if rows is None else rows
+        groups: dict[tuple[Any, ...], list[int]] = {}  # shapes of one kind, size and look share a mesh
+        for s in chosen:
+            groups.setdefault((int(table.kind[s]), *np.round(table.size[s], 6), table.looks[s]), []).append(int(s))
+        self.groups: list[_Group] = []
+        for g, (key, members) in enumerate(groups.items()):
+            kind = KINDS[key[0]]
+            vertices, faces = kind.mesh_of(table.size[members[0]], 24)
+            base = np.array([_instance(colour or LOOKS[key[-1]])] * len(members), dtype=np.uint8)
+            handle = client.scene.add_batched_meshes_simple(
+                f"{name}/g{g}",
+                vertices,
+                triangles(faces),
+                batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (len(members), 1)),
+                batched_positions=np.zeros((len(members), 3)),
+                batched_colors=base,
+                opacity=opacity,
+                flat_shading=kind.flat_shaded,
+                cast_shadow=False,
+                receive_shadow=False,
+            )
+            group = _Group(handle, np.array(members), [design.modules[table.module[r]] for r in members], base, base.copy())
+            if on_module_clicked is not None:
+                handle.on_click(_module_click(group.modules, on_module_clicked))
+            self.groups.append(group)
+
+    def pose(self, link_poses: Array) -> None:
+        """Move every shape to the world link poses ``(1, M, L, 4, 4)``."""
+        centres, rotations = self.design.kinematics.shapes.world_frames(link_poses)
+        wxyz = wxyz_of(rotations[0])
+        for group in self.groups:
+            group.handle.batched_positions = centres[0, group.rows]
+            group.handle.batched_wxyzs = wxyz[group.rows]
+
+    def paint(self, colours: dict[str, tuple[int, int, int]]) -> None:
+        """Modules named in ``colours`` in their colour, the rest their own (only groups that change are sent)."""
+        for group in self.groups:
+            shown = group.base.copy()
+            for i, module in enumerate(group.modules):
+                if module in colours:
+                    shown[i] = _instance(colours[module])
+            if not np.array_equal(shown, group.shown):
+                group.handle.batched_colors = shown
+                group.shown = shown
+
+    def remove(self) -> None:
+        for group in self.groups:
+            group.handle.remove()
+        self.groups = []
+
+
+class Markers:
+    """Dots on faces (one batched mesh); ``on_clicked`` hears the face whose dot was clicked."""
+
+    def __init__(self, client: viser.ClientHandle, name: str, faces: list[str], on_clicked: Callable[[str], None]) -> None:
+        self.faces = list(faces)
+        self.positions: Array = np.zeros((len(self.faces), 3))
+        vertices, triangles_ = Sphere.mesh_of(np.array([MARKER_M, 0.0, 0.0]), 12)
+        self.handle = client.scene.add_batched_meshes_simple(
+            name,
+            vertices,
+            triangles(triangles_),
+            batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (len(self.faces), 1)),
+            batched_positions=np.zeros((len(self.faces), 3)),
+            batched_colors=np.array([_instance(FACE)] * len(self.faces), dtype=np.uint8),
+            cast_shadow=False,
+            receive_shadow=False,
+        )
+
+        def clicked(event: Any) -> None:
+            if event.instance_index is not None:
+                on_clicked(self.faces[event.instance_index])
+
+        self.handle.on_click(clicked)
+
+    def place(self, positions: Array) -> None:
+        self.positions = positions
+        self.handle.batched_positions = positions.astype(np.float32)
+
+    def near(self, origin: Array, direction: Array, within: float) -> str | None:
+        """The face whose dot the ray passes closest to, if within ``within`` metres of it (a click that
+        the page gave to the module behind a dot is the dot's)."""
+        if not self.handle.visible or len(self.faces) == 0:
+            return None
+        along = np.clip((self.positions - origin) @ direction, 0.0, None)
+        gaps = np.linalg.norm(self.positions - (origin + along[:, None] * direction), axis=1)
+        best = int(np.argmin(gaps))
+        return self.faces[best] if gaps[best] <= within else None
+
+    def colour(self, colours: list[tuple[int, int, int]]) -> None:
+        self.handle.batched_colors = np.array([_instance(c) for c in colours], dtype=np.uint8)
+
+    def show(self, visible: bool) -> None:
+        self.handle.visible = visible
+
+    def remove(self) -> None:
+        self.handle.remove()
 
 
 class Scene:
-    """What one tab's 3D view shows; ``on_face_clicked`` hears the face whose dot was clicked."""
+    """What one tab's 3D view shows. ``on_face_clicked`` hears a free face of the design whose dot was
+    clicked, ``on_module_clicked`` a module of the design, ``on_part_face_clicked`` a face of the design
+    shown beside it to attach."""
 
-    def __init__(self, client: viser.ClientHandle, on_face_clicked: Callable[[str], None]) -> None:
+    def __init__(
+        self,
+        client: viser.ClientHandle,
+        on_face_clicked: Callable[[str], None],
+        on_module_clicked: Callable[[str], None] | None = None,
+        on_part_face_clicked: Callable[[str], None] | None = None,
+    ) -> None:
         self.client = client
         self.on_face_clicked = on_face_clicked
+        self.on_module_clicked = on_module_clicked
+        self.on_part_face_clicked = on_part_face_clicked
         self.design: Configuration | None = None  # the design drawn
-        self.shapes: list[Any] = []  # batched meshes, one per kind of shape
-        self.markers: Any = None  # the free faces' markers (one batched mesh), if any face is free
-        self.free: list[str] = []  # the free faces, in marker order
+        self.drawing: Drawing | None = None
+        self.markers: Markers | None = None  # the free faces' markers, if any face is free
         self.overlay: list[Any] = []  # the support polygon and the centre of mass
+        self.red: frozenset[str] | set[str] = frozenset()
+        self.selected: str | None = None  # the module whose joints have handles
+        self.part: tuple[Drawing, Markers | None, Array] | None = None  # the design to attach, its faces, its place
+        self.part_faces: dict[str, Array] = {}  # where the dots on its free faces are, in the world
+        self.ghost: Drawing | None = None
+        self.world: Array | None = None  # the design's link poses as drawn, (1, M, L, 4, 4)
         client.scene.add_grid("/ground", width=2.0, height=2.0, cell_size=0.1, section_size=0.5)
         # Plain lights, no shadows and no environment map: a frame of the centaur then takes a third of
         # the time in a browser drawing without a GPU, and a verdict waits less for the frame in flight.
@@ -49,80 +206,51 @@ class Scene:
         client.camera.position = (0.75, -0.85, 0.65)
         client.camera.look_at = (0.05, 0.0, 0.12)
 
+    @property
+    def free(self) -> list[str]:
+        return [] if self.markers is None else self.markers.faces
+
     def draw(self, design: Configuration, free_faces: list[str], state: Array) -> None:
         """Draw ``design`` posed at ``state``, with a marker on each of ``free_faces``."""
-        scene = self.client.scene
-        for group in self.shapes + ([self.markers] if self.markers is not None else []):
-            group.remove()
-        self.shapes, self.markers, self.design, self.free = [], None, design, list(free_faces)
-        table = design.kinematics.shapes
-        groups: dict[tuple[Any, ...], list[int]] = {}  # shapes of one kind, size and look share a mesh
-        for s in range(table.count):
-            groups.setdefault((int(table.kind[s]), *np.round(table.size[s], 6), table.looks[s]), []).append(s)
-        identity = np.tile([1.0, 0.0, 0.0, 0.0], (1, 1))
-        for g, (key, rows) in enumerate(groups.items()):
-            kind = KINDS[key[0]]
-            vertices, faces = kind.mesh_of(table.size[rows[0]], 24)
-            base = np.array([_instance(LOOKS[key[-1]])] * len(rows), dtype=np.uint8)
-            handle = scene.add_batched_meshes_simple(
-                f"/design/g{g}",
-                vertices,
-                triangles(faces),
-                batched_wxyzs=np.repeat(identity, len(rows), axis=0),
-                batched_positions=np.zeros((len(rows), 3)),
-                batched_colors=base,
-                flat_shading=kind.flat_shaded,
-                cast_shadow=False,
-                receive_shadow=False,
-            )
-            handle.rows = np.array(rows)  # type: ignore[attr-defined]
-            handle.modules = [design.modules[table.module[r]] for r in rows]  # type: ignore[attr-defined]
-            handle.base = base  # type: ignore[attr-defined]
-            handle.shown = base.copy()  # type: ignore[attr-defined]
-            self.shapes.append(handle)
-        if self.free:
-            vertices, faces = Sphere.mesh_of(np.array([0.012, 0.0, 0.0]), 12)
-            self.markers = scene.add_batched_meshes_simple(
-                "/faces",
-                vertices,
-                triangles(faces),
-                batched_wxyzs=np.repeat(identity, len(self.free), axis=0),
-                batched_positions=np.zeros((len(self.free), 3)),
-                batched_colors=np.array([_instance(FACE)] * len(self.free), dtype=np.uint8),
-                cast_shadow=False,
-                receive_shadow=False,
-            )
-
-            def clicked(event: Any) -> None:
-                if event.instance_index is not None:
-                    self.on_face_clicked(self.free[event.instance_index])
-
-            self.markers.on_click(clicked)
+        if self.drawing is not None:
+            self.drawing.remove()
+        if self.markers is not None:
+            self.markers.remove()
+        self.hide_ghost()
+        self.design, self.red, self.selected = design, frozenset(), None
+        self.drawing = Drawing(self.client, "/design", design, on_module_clicked=self._module_clicked)
+        self.markers = Markers(self.client, "/faces", free_faces, self.on_face_clicked) if free_faces else None
         self.pose(state)
+
+    def _module_clicked(self, module: str, origin: Array, direction: Array) -> None:
+        """A click on a module, or on a face dot just in front of it (the dot wins: it is what was aimed at)."""
+        for markers, chosen in (
+            (self.markers, self.on_face_clicked),
+            (self.part[1] if self.part else None, self.on_part_face_clicked),
+        ):
+            face = markers.near(origin, direction, 1.5 * MARKER_M) if markers is not None else None
+            if face is not None and chosen is not None:
+                chosen(face)
+                return
+        if self.on_module_clicked is not None:
+            self.on_module_clicked(module)
 
     def pose(self, state: Array, link_poses: Array | None = None) -> None:
         """Move every shape and face marker to ``state`` (or to given link poses, from physics)."""
         design = self.design
-        assert design is not None, "draw a design before posing it"
-        table = design.kinematics.shapes
+        assert design is not None and self.drawing is not None, "draw a design before posing it"
+        face_poses = None
         if link_poses is None:
             solution = design.kinematics.solve(np.atleast_2d(state))
             link_poses = solution.link_poses
             face_poses = solution.face_poses[0]
-        else:
-            face_poses = None
-        centres, rotations = table.world_frames(link_poses)
-        x, y, z, w = Rotation.from_matrix(rotations[0]).as_quat().T
-        wxyz = np.stack([w, x, y, z], axis=1)
+        self.world = link_poses
         with self.client.atomic():
-            for handle in self.shapes:
-                handle.batched_positions = centres[0, handle.rows]
-                handle.batched_wxyzs = wxyz[handle.rows]
+            self.drawing.pose(link_poses)
             if self.markers is not None:  # face markers follow the kinematic pose; a physics playback hides them
-                self.markers.visible = face_poses is not None
+                self.markers.show(face_poses is not None)
                 if face_poses is not None:
-                    index = {f: i for i, f in enumerate(design.faces)}
-                    self.markers.batched_positions = face_poses[[index[f] for f in self.free], :3, 3]
+                    self.markers.place(dots(design, face_poses, self.markers.faces))
 
     def show_verdict(self, verdict: Verdict) -> None:
         """Colliding modules red; the support polygon and the centre of mass on the ground."""
@@ -141,20 +269,94 @@ class Scene:
         self.overlay.append(self.client.scene.add_icosphere("/com", radius=0.012, color=colour, position=(com[0], com[1], 0.003)))
 
     def paint(self, red: frozenset[str] | set[str]) -> None:
-        """Modules in ``red`` red, the rest their own colours (only groups that change are sent)."""
-        for handle in self.shapes:
-            colours = np.where(
-                np.array([m in red for m in handle.modules])[:, None], np.array(_instance(RED), np.uint8), handle.base
-            )
-            if not np.array_equal(colours, handle.shown):
-                handle.batched_colors = colours
-                handle.shown = colours
+        """Modules in ``red`` red, the selected module light blue, the rest their own colours."""
+        self.red = red
+        if self.drawing is not None:
+            colours = {self.selected: SELECTED} if self.selected else {}
+            self.drawing.paint({**colours, **dict.fromkeys(red, RED)})
+
+    def select(self, module: str | None) -> None:
+        """Show ``module`` as the selected one (None: no module)."""
+        self.selected = module
+        self.paint(self.red)
 
     def mark_chosen(self, face: str | None) -> None:
         """The chosen face's marker green, the others yellow."""
         if self.markers is not None:
-            colours = [_instance(CHOSEN if f == face else FACE) for f in self.free]
-            self.markers.batched_colors = np.array(colours, dtype=np.uint8)
+            self.markers.colour([CHOSEN if f == face else FACE for f in self.markers.faces])
+
+    # --- the design to attach, beside this one -------------------------------------------------
+    def show_part(self, part: Configuration, faces: dict[str, str | None], chosen: str | None) -> None:
+        """Draw ``part`` beside the design, a dot on each of its free ``faces``: yellow where it can join the
+        chosen face of the design (None), grey with the reason where it cannot; ``chosen`` green."""
+        self.hide_part()
+        solution = part.kinematics.solve(np.atleast_2d(part.default_state))
+        link_poses: Array = np.array(solution.link_poses, dtype=np.float64)
+        ours = self.world[0, :, 0, :3, 3] if self.world is not None else np.zeros((1, 3))
+        theirs = link_poses[0, :, 0, :3, 3]
+        shift = np.array([ours[:, 0].max() + GAP - theirs[:, 0].min(), ours[:, 1].mean() - theirs[:, 1].mean(), 0.0])
+        link_poses[..., :3, 3] += shift
+        drawing = Drawing(self.client, "/part", part, colour=(120, 140, 170))
+        drawing.pose(link_poses)
+        markers = None
+        if faces:
+            callback = self.on_part_face_clicked or (lambda _face: None)
+            markers = Markers(self.client, "/part_faces", list(faces), callback)
+            positions = dots(part, solution.face_poses[0], list(faces)) + shift
+            markers.place(positions)
+            self.part_faces = dict(zip(faces, positions, strict=True))
+            markers.colour([CHOSEN if f == chosen else (FACE if why is None else GREY) for f, why in faces.items()])
+        self.part = (drawing, markers, shift)
+
+    def hide_part(self) -> None:
+        self.part_faces = {}
+        if self.part is not None:
+            drawing, markers, _ = self.part
+            drawing.remove()
+            if markers is not None:
+                markers.remove()
+            self.part = None
+
+    def show_ghost(self, result: Configuration, modules: list[str], state: Array, root: str) -> None:
+        """A see-through ghost of ``modules`` of ``result`` (the design with a part attached) posed at
+        ``state``, placed so that module ``root`` sits where the design has it now."""
+        self.hide_ghost()
+        design = self.design
+        if design is None or self.world is None:
+            return
+        solution = result.kinematics.solve(np.atleast_2d(state))
+        here = self.world[0, design.module_index[root], 0]
+        there = solution.link_poses[0, result.module_index[root], 0]
+        moved = (here @ np.linalg.inv(there)) @ solution.link_poses
+        wanted = {result.module_index[m] for m in modules}
+        table = result.kinematics.shapes
+        rows = np.array([s for s in range(table.count) if int(table.module[s]) in wanted], dtype=np.int64)
+        self.ghost = Drawing(self.client, "/ghost", result, rows=rows, colour=GHOST, opacity=0.45)
+        self.ghost.pose(moved)
+
+    def hide_ghost(self) -> None:
+        if self.ghost is not None:
+            self.ghost.remove()
+            self.ghost = None
+
+
+def dots(design: Configuration, face_poses: Array, faces: list[str]) -> Array:
+    """Where the dots of ``faces`` go: out of each face along its normal, from the face frames ``(F, 4, 4)``."""
+    index = {f: i for i, f in enumerate(design.faces)}
+    frames = face_poses[[index[f] for f in faces]]
+    out: Array = frames[:, :3, 3] + LIFT_M * frames[:, :3, 2]
+    return out
+
+
+def _module_click(modules: list[str], on_module_clicked: Callable[[str, Array, Array], None]) -> Callable[[Any], None]:
+    def clicked(event: Any) -> None:
+        if event.instance_index is not None:
+            direction = np.asarray(event.ray_direction, dtype=float)
+            on_module_clicked(
+                modules[event.instance_index], np.asarray(event.ray_origin, dtype=float), direction / np.linalg.norm(direction)
+            )
+
+    return clicked
 
 
 def _instance(colour: tuple[int, int, int]) -> tuple[int, int, int]:

@@ -19,6 +19,7 @@ import math
 import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,13 +36,16 @@ from modcad.library import LIBRARY_DIR, library_names, library_path
 from modcad.loading import is_path_like, load, save
 from modcad.modules import Connector
 from modcad.studio.catalog import is_module_type, module_type_file, module_type_label, module_type_text, module_types
-from modcad.studio.pictures import Picture, design_preview, timeline_picture
+from modcad.studio.pictures import Picture, design_preview, timeline_picture, timeline_with_axis
 from modcad.studio.playback import Simulated, simulate_for_playback
 from modcad.studio.suggestion import FixSearch, Suggestion
 from modcad.verify import verify
 from modcad.verify.report import Report
 from modcad.verify.rest import Resting, come_to_rest
 from modcad.verify.stability import Support
+
+if TYPE_CHECKING:
+    from modcad.render.timeline import TimeAxis
 
 Array = NDArray[np.float64]
 NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -306,6 +310,17 @@ class Session:
     def attach(self, face: str, other: str, other_face: str, offset: float) -> str:
         """Join a design from the library or workspace (or a module of a module type) at ``other_face`` to
         ``face``, at an offset their connectors allow; the new part's name."""
+        draft, instance = self._attached_draft(face, other, other_face, offset)
+        self._change(draft, self._pose_by_name())
+        return instance
+
+    def attached(self, face: str, other: str, other_face: str, offset: float) -> tuple[Configuration, str]:
+        """What :meth:`attach` would make, changing nothing: the design with the part, and the part's name
+        (a ghost of it is shown before *Attach*)."""
+        draft, instance = self._attached_draft(face, other, other_face, offset)
+        return draft.build(), instance
+
+    def _attached_draft(self, face: str, other: str, other_face: str, offset: float) -> tuple[Draft, str]:
         instance, part, new_face, allowed = self._attachment(face, other, other_face)
         if offset not in allowed:
             raise OffsetError(
@@ -319,8 +334,77 @@ class Session:
             rest=None if face == self.draft.rest else self.draft.rest,  # built onto: it no longer lies on that face
             lone_module=False,
         )
-        self._change(draft, self._pose_by_name())
-        return instance
+        return draft, instance
+
+    def part_face_reasons(self, face: str | None, other: str) -> dict[str, str | None]:
+        """Every free face of design ``other``, with None where it can join ``face`` of the current design
+        (every one when ``face`` is None) or why it cannot."""
+        free = self.free_faces(other)
+        if face is None:
+            return dict.fromkeys(free)
+        part = self.load_design(other)
+        mine = self._face_connector(face)
+        out: dict[str, str | None] = {}
+        for f in free:
+            theirs = part.connector_of(f)
+            if not mine.joins(theirs):
+                out[f] = (
+                    f"{f} has a {theirs.name} connector, which does not join {face}'s {mine.name} "
+                    f"({mine.name} joins {', '.join(mine.mates) or 'nothing'})"
+                )
+            elif not mine.offsets_with(theirs):
+                out[f] = f"{f} and {face} share no offset at which they join"
+            else:
+                out[f] = None
+        return out
+
+    def part_of(self, module: str) -> str:
+        """The part (of the design being built) that module ``module`` belongs to."""
+        if self.draft.lone_module:
+            return "m1"
+        return naming.top(module)
+
+    def remove_part(self, name: str) -> list[str]:
+        """Remove part ``name`` with its connections, and with the behaviors, state, offsets and rejoins
+        that name it (a behavior that uses a removed behavior goes too); the behaviors removed. Refused
+        when it is the only part, or when the parts left would not hold together."""
+        names = [n for n, _ in self.draft.parts]
+        if name not in names:
+            raise ModcadError(f"no part '{name}'; parts are {', '.join(names)}")
+        if len(names) == 1:
+            raise ModcadError(f"'{name}' is the design's only part; open another design instead of removing it")
+
+        def inside(path: str) -> bool:
+            return naming.is_within(path, name)
+
+        removed: set[str] = set()
+        while True:  # a behavior that uses the part, or a behavior removed, goes
+            more = {
+                b
+                for b, text in self.draft.behaviors
+                if b not in removed and any(inside(n) or n in removed for n in language.names_used(text))
+            }
+            if not more:
+                break
+            removed |= more
+        connections = tuple(c for c in self.draft.connections if not (inside(c[0]) or inside(c[1])))
+        draft = replace(
+            self.draft,
+            parts=tuple((n, c) for n, c in self.draft.parts if n != name),
+            connections=connections,
+            state=tuple((j, v) for j, v in self.draft.state if not inside(j)),
+            behaviors=tuple((b, t) for b, t in self.draft.behaviors if b not in removed),
+            root=None if self.draft.root and inside(self.draft.root) else self.draft.root,
+            rest=None if self.draft.rest and inside(self.draft.rest) else self.draft.rest,
+            offsets=tuple((f, o) for f, o in self.draft.offsets if not inside(f)),
+            rejoins=tuple((a, b) for a, b in self.draft.rejoins if not inside(a)),
+        )
+        pose = {j: v for j, v in self._pose_by_name().items() if not inside(j)}
+        try:
+            self._change(draft, pose)
+        except ModcadError as error:
+            raise ModcadError(f"removing part '{name}' leaves a design that cannot be built: {error}") from None
+        return sorted(removed)
 
     def rename_part(self, old: str, new: str) -> None:
         names = [name for name, _ in self.draft.parts]
@@ -551,6 +635,10 @@ class Session:
     def timeline_image(self, behavior: str) -> Picture:
         """The Gantt timeline of a behavior run from the pose."""
         return timeline_picture(self.run(behavior), title=f"{self.design.name} · {behavior}")
+
+    def timeline(self, behavior: str) -> tuple[Picture, TimeAxis]:
+        """The Gantt timeline of a behavior run from the pose, and where its time axis lies in the picture."""
+        return timeline_with_axis(self.run(behavior), title=f"{self.design.name} · {behavior}")
 
     def simulate(self, behavior: str) -> Simulated:
         """Run a behavior in MuJoCo from the design's default state (seconds of work: a tab runs it in a thread).

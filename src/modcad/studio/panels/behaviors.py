@@ -22,6 +22,7 @@ from modcad.studio.playback import Simulated
 from modcad.verify.report import Finding
 
 if TYPE_CHECKING:
+    from modcad.render.timeline import TimeAxis
     from modcad.studio.app import Tab
 
 PLAY_FPS = 20  # time-slider steps a second while playing
@@ -58,6 +59,11 @@ class BehaviorsPanel:
         simulate_button = gui.add_button("Simulate")
         self.events = gui.add_markdown("")
         self.timeline = gui.add_image(np.full((10, 10, 3), 255, dtype=np.uint8), label="Timeline")
+        gui.add_markdown("Drag *Time* to scrub: the red line on the timeline follows; a verdict jumps there")
+        self.marked = gui.add_button_group("Verdicts on the timeline", ["(check the behavior)"])
+        self.acting = gui.add_button_group("Actions now (select the joint)", [NONE])
+        self.picture: np.ndarray | None = None  # the timeline as drawn, without cursor or marks
+        self.axis: TimeAxis | None = None
 
         series_button.on_click(tab.guarded(lambda: self.compose("series")))
         parallel_button.on_click(tab.guarded(lambda: self.compose("parallel")))
@@ -70,6 +76,8 @@ class BehaviorsPanel:
         check_button.on_click(tab.guarded(self.check))
         jump_button.on_click(tab.guarded(self.go_to_verdict))
         simulate_button.on_click(tab.guarded(self.simulate))
+        self.marked.on_click(tab.guarded(self.marked_clicked))
+        self.acting.on_click(tab.guarded(self.acting_clicked))
 
     def refill(self) -> None:
         names = self.tab.session.behaviors() or [NONE]
@@ -108,7 +116,10 @@ class BehaviorsPanel:
         self.run, self.simulated = s.run(name), None
         self.time.max = max(round(self.run.settled, 2), 0.01)
         self.time.value = 0.0
-        self.timeline.image = s.timeline_image(name)
+        self.findings = []
+        self.marked.options = ("(check the behavior)",)
+        self.picture, self.axis = s.timeline(name)
+        self.draw_timeline(0.0)
 
     def show_time(self) -> None:
         """The design at the time slider's moment: the simulation's frame, or the run's pose and its verdicts."""
@@ -117,6 +128,43 @@ class BehaviorsPanel:
             self.tab.scene.pose(self.tab.session.pose, self.simulated.frame_at(t)[None])
         elif self.run is not None:
             self.show_moment(self.run, t)
+        self.draw_timeline(t)
+
+    # --- the timeline as a scrubber -----------------------------------------------------------
+    def draw_timeline(self, t: float) -> None:
+        """The timeline with a red cursor at ``t`` and a mark under each verdict's time span; the actions
+        running at ``t`` as buttons."""
+        if self.picture is None or self.axis is None:
+            return
+        picture, axis = self.picture.copy(), self.axis
+        height, width = picture.shape[:2]
+        top, bottom = int(axis.top * height), int(axis.bottom * height)
+        for finding in self.findings:
+            first = int(axis.x(finding.t_start) * width)
+            last = max(int(axis.x(finding.t_end if finding.t_end is not None else finding.t_start) * width), first + 3)
+            picture[bottom - 6 : bottom, first:last] = (214, 39, 40) if finding.severity == "error" else (255, 160, 0)
+        x = int(axis.x(t) * width)
+        picture[top:bottom, max(x - 1, 0) : x + 2] = (214, 39, 40)
+        self.timeline.image = picture
+        if self.run is not None and self.simulated is None:
+            now = sorted({r.joint for r in self.run.records if r.joint is not None and r.start <= t < r.end})
+            options = tuple(now[:8]) or (NONE,)
+            if tuple(self.acting.options) != options:
+                self.acting.options = options
+
+    def marked_clicked(self) -> None:
+        """A verdict's button: its moment, its culprits red."""
+        label = self.marked.value
+        if label and label[0].isdigit():
+            self.verdicts.value = next(v for v in self.verdicts.options if v.split(".")[0] == label.split(":")[0])
+            self.go_to_verdict()
+
+    def acting_clicked(self) -> None:
+        """An action's button: its joint's module selected in the 3D view, with handles."""
+        joint = self.acting.value
+        if joint in self.tab.session.design.joint_index:
+            self.tab.select_module(joint.rpartition(".")[0])
+            self.tab.pose.show_joint(joint)
 
     def show_moment(self, run: Run, t: float) -> None:
         """The design posed as ``run`` has it at ``t`` seconds, with that pose's verdicts."""
@@ -158,6 +206,10 @@ class BehaviorsPanel:
         self.verdicts.options = [
             f"{i + 1}. {f.t_start:.2f} s {f.check}: {f.message[:70]}" for i, f in enumerate(self.findings)
         ] or ["no findings: valid"]
+        self.marked.options = tuple(f"{i + 1}: {f.t_start:.2f} s {f.check}" for i, f in enumerate(self.findings[:8])) or (
+            "no findings: valid",
+        )
+        self.draw_timeline(float(self.time.value))
         self.tab.status(f"{name}: {'valid' if report.valid else 'not valid'}, {len(self.findings)} findings")
 
     def go_to_verdict(self) -> None:
@@ -173,6 +225,7 @@ class BehaviorsPanel:
         self.time.value = round(finding.t_start, 2)
         self.show_moment(self.run, finding.t_start)
         self.tab.scene.paint(set(finding.modules))
+        self.draw_timeline(finding.t_start)
 
     def simulate(self) -> None:
         """MuJoCo in a background thread; the page stays live, and shows the events when it is done."""

@@ -8,7 +8,7 @@ allow); undo and redo, rename a part, save to the workspace."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -57,7 +57,9 @@ class BuildPanel:
         open_button.on_click(tab.guarded(self.open))
         attach_button.on_click(tab.guarded(self.attach))
         self.face.on_update(lambda _: tab.choose_face(self.face.value))
-        self.other_face.on_update(lambda _: self.offer_offsets())
+        self.picked = False  # a face of the design to attach chosen by the person (then its ghost is shown)
+        self.other_face.on_update(self._other_face_chosen)
+        self.offset.on_update(lambda _: self.show_ghost())
         undo_button.on_click(tab.guarded(self.undo))
         redo_button.on_click(tab.guarded(self.redo))
         rename_button.on_click(tab.guarded(self.rename))
@@ -106,6 +108,7 @@ class BuildPanel:
             except ModcadError:
                 return  # no pair chosen, or one that cannot join: Attach says why
             self.offset.options = [f"{o}°" for o in offsets]
+            self.show_ghost()
 
     def show_contents(self) -> None:
         """The library designs the current design contains, and the behaviors it can adopt from them."""
@@ -125,8 +128,84 @@ class BuildPanel:
         self.design_info.content = s.describe(name)
         self.offer_faces()
         self.preview.image = s.preview_image(name)
+        self.show_part()
+
+    # --- attaching by clicking: the chosen design beside this one, a ghost of the result -------------
+    def show_part(self) -> None:
+        """Draw the chosen design beside this one, with its free faces: yellow where they can join the chosen
+        face, grey where not (clicking one says why)."""
+        s = self.tab.session
+        face = self.face.value if self.face.value in s.free_faces() else None
+        try:
+            part = s.load_design(self.chosen)
+            reasons = s.part_face_reasons(face, self.chosen)
+        except ModcadError:
+            self.tab.scene.hide_part()
+            return  # a design that does not load: choosing it said why
+        self.reasons = reasons
+        chosen = self.other_face.value if self.other_face.value in reasons else None
+        self.tab.scene.show_part(part, reasons, chosen)
+
+    def _other_face_chosen(self, event: Any) -> None:
+        if event.client is not None:  # chosen on the page, not set by the studio
+            self.picked = True
+        self.offer_offsets()
+
+    def choose_other_face(self, face: str) -> None:
+        """A face of the chosen design, clicked beside this one."""
+        why = getattr(self, "reasons", {}).get(face)
+        if why is not None:
+            self.tab.status(f"**cannot join here:** {why}")
+            return
+        if face not in self.other_face.options:
+            self.tab.status(f"choose a face of this design first (a yellow dot on it), then {face}")
+            return
+        self.picked = True
+        self.other_face.value = face
+        self.offer_offsets()
+        self.show_part()
+        self.tab.status(f"{self.face.value} ← {face}: ← → turn it, Attach (Shift+A) joins it")
+
+    def turn_offset(self, step: int) -> None:
+        """The next (or previous) offset the chosen faces allow."""
+        options = list(self.offset.options)
+        if len(options) > 1 and self.offset.value in options:
+            self.offset.value = options[(options.index(self.offset.value) + step) % len(options)]
+            self.show_ghost()
+
+    def show_ghost(self) -> None:
+        """A see-through ghost of the chosen design attached at the chosen faces and offset (none while the
+        choice is not complete or cannot join)."""
+        s, scene = self.tab.session, self.tab.scene
+        if not self.picked:
+            scene.hide_ghost()
+            return
+        try:
+            offset = float(self.offset.value.rstrip("°"))
+            result, instance = s.attached(self.face.value, self.chosen, self.other_face.value, offset)
+        except (ModcadError, ValueError):
+            scene.hide_ghost()
+            return
+        pose = dict(zip(s.design.joints, map(float, s.pose), strict=True))
+        state = np.array(result.default_state, dtype=float)
+        for joint, angle in pose.items():
+            if joint in result.joint_index:
+                state[result.joint_index[joint]] = angle
+        root = next((m for m in s.design.modules if m in result.module_index), None)
+        if root is None:
+            scene.hide_ghost()
+            return
+        new = [m for m in result.modules if m.startswith(instance + ".") or m == instance]
+        scene.show_ghost(result, new, state, root)
+
+    def forget_faces(self) -> None:
+        """Escape: no face chosen on either side, no ghost."""
+        self.picked = False
+        self.tab.scene.hide_ghost()
+        self.show_part()
 
     def open(self) -> None:
+        self.picked = False
         self.tab.session.open(self.chosen)
         self.tab.chosen_face = None
         self.tab.refresh()
@@ -137,7 +216,7 @@ class BuildPanel:
             other_face = s.free_faces(name)[0]
         offset = float(self.offset.value.rstrip("°"))
         part = s.attach(self.face.value, name, other_face, offset)
-        self.tab.chosen_face = None
+        self.tab.chosen_face, self.picked = None, False
         self.tab.refresh()
         self.tab.status(f"attached {name} as part '{part}'")
 

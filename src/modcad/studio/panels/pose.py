@@ -30,11 +30,24 @@ class PosePanel:
         """The slider shows the chosen joint's angle."""
         s = self.tab.session
         if self.joint.value in s.design.joint_index:
-            self.angle.value = round(math.degrees(s.pose[s.design.joint_index[self.joint.value]]))
+            self.angle.value = self._shown(self.joint.value)
+
+    def show_joint(self, joint: str) -> None:
+        """Show ``joint`` and its angle (a handle was dragged, or its module selected), posing nothing."""
+        if self.joint.value != joint:
+            self.joint.value = joint
+        self.angle.value = self._shown(joint)
+
+    def _shown(self, joint: str) -> int:
+        s = self.tab.session
+        return round(math.degrees(s.pose[s.design.joint_index[joint]]))
 
     def angle_changed(self) -> None:
+        """Pose the joint at the slider's angle. Changes that queued while one was checked are taken
+        together: the slider holds the newest, and a value the pose already shows is no change (so the
+        verdicts never fall behind a fast hand, and showing a joint poses nothing)."""
         s = self.tab.session
-        if self.joint.value not in s.design.joint_index:
+        if self.joint.value not in s.design.joint_index or self.angle.value == self._shown(self.joint.value):
             return
         s.set_joint(self.joint.value, math.radians(self.angle.value))
         self.tab.verify_now()  # the verdicts first: the page shows them before it redraws the scene
