@@ -37,7 +37,7 @@ def studio(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, Path
     workspace = tmp_path_factory.mktemp("workspace")
     (workspace / "broken.yaml").write_text("modcad: 1\nname: broken\nparts: [oops\n")
     (workspace / "away.yaml").write_text("modcad: 1\nname: away\nparts:\n  a: module\n  b: ../elsewhere/x.yaml\n")
-    for name in ("walkbot_flipped_legs.yaml", "flipped_grasper.yaml"):
+    for name in ("walkbot_flipped_legs.yaml", "flipped_grasper.yaml", "walkbot_colliding_gait.yaml"):
         shutil.copy(ROOT / "examples" / name, workspace / name)
     port = _free_port()
     server = serve(workspace, "grasper", port=port)
@@ -310,13 +310,257 @@ def test_suggest_a_fix_for_the_flipped_walkbot_apply_it_and_undo_it(browser: obj
     body = tab.wait_for("suggested fix", timeout=180)
     assert "b.f2.m1.back: joined to b.palm.m3.right → b.palm.m3.left" in body and "stability margin 55.4 mm" in body
     tab.shot("10-suggested-fix")
-    tab.page.screenshot(path="/tmp/studio_fix.png")
     tab.click("Apply")
     body = tab.wait_for("applied: b.f2.m1.back")
     body = tab.wait_for("stable: margin 55.4 mm")
     assert "UNSTABLE" not in body and "Suggest a fix" not in body and "suggested fix" not in body
     tab.shot("11-fix-applied")
-    tab.page.screenshot(path="/tmp/studio_fix_applied.png")
     tab.click("Undo")
     tab.wait_for("UNSTABLE: the centre of mass is 10.0 mm outside the support")
     tab.wait_for("Suggest a fix")
+
+
+# --- the studio as a CAD tool: handles, gallery, attaching by clicking, the scrubber, the keyboard ---------
+def _newest_tab(url: str) -> Any:
+    return max(_server_tabs(url).values(), key=lambda t: t.client.client_id)
+
+
+def _on_screen(tab: Studio, session_tab: Any, point: Any) -> tuple[float, float]:
+    """Where a point of the world is on the page, through the tab's camera."""
+    import numpy as np
+    from scipy.spatial.transform import Rotation
+
+    camera = session_tab.client.camera
+    w, x, y, z = camera.wxyz
+    local = Rotation.from_quat([x, y, z, w]).as_matrix().T @ (np.asarray(point) - np.asarray(camera.position))
+    focal = 0.5 * camera.image_height / math.tan(camera.fov / 2)
+    size = tab.page.viewport_size
+    u = (camera.image_width / 2 + focal * local[0] / local[2]) * size["width"] / camera.image_width
+    v = (camera.image_height / 2 + focal * local[1] / local[2]) * size["height"] / camera.image_height
+    return float(u), float(v)
+
+
+def _click_until(tab: Studio, u: float, v: float, done: Any, tries: int = 3) -> None:
+    """Click a point of the 3D view until ``done()`` (the page picks in a copy of the scene that software
+    WebGL fills a frame at a time)."""
+    for _ in range(tries):
+        tab.page.mouse.click(u, v)
+        deadline = time.monotonic() + 5
+        while not done() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        if done():
+            return
+    raise AssertionError("the click changed nothing")
+
+
+def _select_module(tab: Studio, session_tab: Any, module: str) -> None:
+    import numpy as np
+
+    design = session_tab.session.design
+    centre = design.kinematics.solve(np.atleast_2d(session_tab.session.pose)).module_poses[0, design.module_index[module], :3, 3]
+    _click_until(tab, *_on_screen(tab, session_tab, centre), lambda: session_tab.handles.module == module)
+
+
+def _ring_on_screen(tab: Studio, session_tab: Any, joint: str) -> tuple[float, float]:
+    """The pixel of ``joint``'s ring nearest the middle of its arc: the ring's colour (viser's x axis,
+    pink-red) in a screenshot, near where the arc's middle projects."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    u, v = _on_screen(tab, session_tab, session_tab.handles.grip_point(joint))
+    shot = np.asarray(Image.open(io.BytesIO(tab.page.screenshot())).convert("RGB")).astype(int)
+    red, green, blue = shot[..., 0], shot[..., 1], shot[..., 2]
+    ys, xs = np.nonzero((red > 180) & (green < 110) & (blue > 50) & (blue < 170))
+    assert len(xs), "no ring on the page"
+    best = int(np.argmin(np.hypot(xs - u, ys - v)))
+    assert math.hypot(xs[best] - u, ys[best] - v) < 12, "the ring is not where its joint is"
+    return float(xs[best]), float(ys[best])
+
+
+def test_drag_a_joint_handle_and_the_verdict_follows(browser: object, studio: tuple[str, Path]) -> None:
+    """Click a finger's middle module, drag its tilt ring: the finger straightens, the palm's pans overload."""
+    tab = Studio(browser, studio[0])
+    time.sleep(1.0)
+    session_tab = _newest_tab(studio[0])
+    assert "stable: margin 91.8 mm" in tab.text() and "must hold" not in tab.text()
+    _select_module(tab, session_tab, "f1.m2")
+    assert [h.joint for h in session_tab.handles.handles] == ["f1.m2.left", "f1.m2.right", "f1.m2.pan", "f1.m2.tilt"]
+    tab.wait_for("selected f1.m2 \\(part 'f1'\\): drag a ring")
+    joint = session_tab.session.design.joint_index["f1.m2.tilt"]
+    assert session_tab.session.pose[joint] == pytest.approx(math.pi / 2)
+    u, v = _ring_on_screen(tab, session_tab, "f1.m2.tilt")
+    tab.page.mouse.move(u, v)
+    time.sleep(0.3)
+    tab.page.mouse.down()
+    for k in range(1, 13):  # along the ring, away from the tilt's +90° limit
+        tab.page.mouse.move(u - 5 * k, v + 5 * k)
+        time.sleep(0.15)
+    tab.shot("12-dragging-a-joint-handle")
+    tab.page.mouse.up()
+    body = tab.wait_for("joint palm.m1.pan must hold")  # the straightened finger overloads the palm
+    angle = math.degrees(session_tab.session.pose[joint])
+    assert -90.0 <= angle < 60.0  # turned from +90°, and never past the joint's limits
+    label = session_tab.handles.angles()["f1.m2.tilt"]
+    assert label == f"tilt {round(angle) + 0}°"
+    assert "margin 91.8 mm" not in body
+    tab.tab("Pose")
+    assert tab.page.get_by_label("Joint", exact=True).input_value() == "f1.m2.tilt"
+    tab.shot("13-joint-dragged-verdict-follows")
+
+
+def test_choose_a_design_by_its_thumbnail(browser: object, studio: tuple[str, Path]) -> None:
+    tab = Studio(browser, studio[0])
+    session_tab = _newest_tab(studio[0])
+    tab.tab("Gallery")
+    card = tab.wait_for("walkbot_flipped_legs.yaml")
+    assert "18 modules, order 3, smores" in tab.wait_for("18 modules, order 3, smores")
+    assert "29 modules" in card or "29 modules" in tab.wait_for("29 modules")  # the centaur's card
+    # every library card gets its picture (drawn, or read from the cache)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and any(
+        c[0].image.shape[0] <= 30 and "does not load" not in c[1].content for c in session_tab.gallery.cards.values()
+    ):
+        time.sleep(0.5)
+    assert all(c[0].image.shape[0] > 30 for c in session_tab.gallery.cards.values() if "does not load" not in c[1].content)
+    assert "does not load" in session_tab.gallery.cards["broken.yaml"][1].content
+    button = tab.page.get_by_role("button", name="Choose walkbot", exact=True)
+    button.scroll_into_view_if_needed()
+    button.hover()
+    tab.wait_for("Two graspers make a four-legged walker")  # its description, on hover
+    tab.shot("14-gallery")
+    button.click()
+    tab.wait_for("chose walkbot")
+    tab.tab("Build")
+    assert tab.page.get_by_label("Design", exact=True).input_value() == "walkbot"
+    assert "a.palm.m2.right" in session_tab.scene.part_faces  # drawn beside the design, with its free faces
+
+
+def test_attach_by_two_clicks_with_a_ghost_and_an_offset_from_the_keyboard(browser: object, studio: tuple[str, Path]) -> None:
+    from modcad.studio.scene import dots
+
+    tab = Studio(browser, studio[0])
+    time.sleep(1.0)
+    session_tab = _newest_tab(studio[0])
+    session = session_tab.session
+    tab.tab("Gallery")
+    tab.page.get_by_role("button", name="Choose module", exact=True).click()
+    tab.wait_for("chose module")
+    import numpy as np
+
+    face = "f2.m3.front"  # a fingertip, clear of the rest in this view
+    point = dots(session.design, session.design.kinematics.solve(np.atleast_2d(session.pose)).face_poses[0], [face])[0]
+    _click_until(tab, *_on_screen(tab, session_tab, point), lambda: session_tab.chosen_face == face)
+    deadline = time.monotonic() + 10
+    while "module.back" not in session_tab.scene.part_faces and time.monotonic() < deadline:
+        time.sleep(0.1)
+    _click_until(
+        tab, *_on_screen(tab, session_tab, session_tab.scene.part_faces["module.back"]), lambda: session_tab.build.picked
+    )
+    tab.wait_for("f2.m3.front ← module.back")
+    assert session_tab.scene.ghost is not None and session.design.module_count == 9  # a ghost, nothing attached yet
+    tab.page.mouse.move(5, 450)  # off the panel, so the keys go to the page
+    tab.page.keyboard.press("ArrowRight")
+    deadline = time.monotonic() + 10
+    while session_tab.build.offset.value != "90°" and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert session_tab.build.offset.value == "90°"
+    tab.shot("15-ghost-before-attach")
+    tab.tab("Build")
+    tab.click("Attach")
+    tab.wait_for("· 10 modules")
+    assert (face, "module1.back", 90.0) in session.draft.connections
+    assert session_tab.scene.ghost is None
+    # A face that cannot join: the ckbot's plates do not take a SMORES face; clicking one says why.
+    tab.tab("Gallery")
+    tab.page.get_by_role("button", name="Choose ckbot", exact=True).click()
+    tab.wait_for("chose ckbot")
+    _click_until(tab, *_on_screen(tab, session_tab, point), lambda: session_tab.chosen_face is not None)
+    deadline = time.monotonic() + 10
+    while "ckbot.front" not in session_tab.scene.part_faces and time.monotonic() < deadline:
+        time.sleep(0.1)
+    tab.page.mouse.click(*_on_screen(tab, session_tab, session_tab.scene.part_faces["ckbot.front"]))
+    tab.wait_for("cannot join here: ckbot.front has a ckbot_plate connector")
+    tab.shot("16-a-face-that-cannot-join")
+
+
+def test_scrub_the_timeline_to_a_verdict(browser: object, studio: tuple[str, Path]) -> None:
+    tab = Studio(browser, studio[0])
+    session_tab = _newest_tab(studio[0])
+    tab.choose("Design", "walkbot_colliding_gait.yaml")
+    tab.click("Open")
+    tab.wait_for("walkbot_colliding_gait · 18 modules")
+    tab.tab("Behaviors")
+    tab.choose("Behavior", "bad_walk")
+    tab.click("Check behavior")
+    tab.wait_for("bad_walk: not valid")
+    panel = session_tab.behaviors
+    labels = list(panel.marked.options)
+    collision = next(label for label in labels if "collision" in label)
+    assert collision.endswith("s collision")
+    before = panel.timeline.image.copy()
+    tab.page.get_by_role("button", name=collision, exact=True).click()
+    deadline = time.monotonic() + 15
+    while not session_tab.scene.red and time.monotonic() < deadline:
+        time.sleep(0.1)
+    finding = next(f for f in panel.findings if f.check == "collision")
+    assert len(finding.modules) == 2 and set(finding.modules) <= set(session_tab.scene.red)  # the culprits in red
+    assert float(panel.time.value) == pytest.approx(finding.t_start, abs=0.01)
+    after = panel.timeline.image
+    assert not (after == before).all()  # the cursor moved on the timeline
+    axis = panel.axis
+    column = round(axis.x(finding.t_start) * after.shape[1])
+    middle = (int(axis.top * after.shape[0]) + int(axis.bottom * after.shape[0])) // 2
+    assert tuple(after[middle, column]) == (214, 39, 40)  # the red cursor, at the verdict's time
+    tab.page.get_by_text("Actions now").scroll_into_view_if_needed()
+    tab.shot("17-scrubbed-to-a-verdict")
+    # Drag the time slider (its keys step it): the cursor and the actions running follow.
+    slider = tab.page.get_by_role("slider").first
+    slider.focus()
+    for _ in range(5):
+        slider.press("ArrowLeft")
+    deadline = time.monotonic() + 10
+    while float(panel.time.value) == pytest.approx(finding.t_start, abs=0.005) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert float(panel.time.value) < finding.t_start
+    running = [o for o in panel.acting.options if o != "(none)"]
+    assert running, "some action runs at this moment"
+    tab.page.get_by_role("button", name=running[0], exact=True).click()
+    deadline = time.monotonic() + 10
+    while session_tab.handles.module is None and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert session_tab.handles.module == running[0].rpartition(".")[0]  # its joint's module, with handles
+
+
+def test_undo_redo_delete_escape_and_help_from_the_keyboard(browser: object, studio: tuple[str, Path]) -> None:
+    tab = Studio(browser, studio[0])
+    session_tab = _newest_tab(studio[0])
+    session = session_tab.session
+    tab.choose("This face", "palm.m2.left")
+    tab.choose("Design", "module")
+    tab.choose("Its face", "module.back")
+    tab.click("Attach")
+    tab.wait_for("· 10 modules")
+    tab.page.mouse.move(5, 450)
+    tab.page.mouse.click(5, 450)  # the page (not a field) has the keys
+    tab.page.keyboard.press("Control+z")
+    tab.wait_for("· 9 modules")
+    tab.page.keyboard.press("Control+Shift+z")
+    tab.wait_for("· 10 modules")
+    _select_module(tab, session_tab, "f1.m2")
+    tab.page.keyboard.press("Delete")
+    tab.wait_for("removed part 'f1' and the behaviors that used it: close, grasp, open, release")
+    tab.wait_for("· 7 modules")
+    assert [n for n, _ in session.draft.parts] == ["palm", "f2", "module1"]
+    tab.page.keyboard.press("Control+z")
+    tab.wait_for("· 10 modules")
+    _select_module(tab, session_tab, "f1.m2")
+    tab.page.keyboard.press("Escape")
+    tab.wait_for("cancelled")
+    assert session_tab.handles.module is None and not session_tab.handles.handles
+    tab.page.keyboard.press("h")
+    tab.wait_for("Ctrl\\+Shift\\+Z")
+    assert "remove the selected module's part" in tab.text()
+    tab.shot("18-keyboard-shortcuts")
+    tab.click("Close")

@@ -84,7 +84,9 @@ def _draw(
         colours += _shade(placed, {"part": colour, "shade": _darker(colour), "rubber": "#444444"}[table.looks[s]])
         edges += [(0.0, 0.0, 0.0, 0.25 if KINDS[int(table.kind[s])].flat_shaded or len(face) > 4 else 0.0) for face in faces]
     figure = plt.figure(figsize=(4, 3.25) if bare else (8, 6.5), dpi=110)
-    axes = figure.add_axes((0.0, 0.0, 1.0, 1.0), projection="3d") if bare else figure.add_subplot(projection="3d")
+    axes: Axes3D = (  # type: ignore[assignment]
+        figure.add_axes((0.0, 0.0, 1.0, 1.0), projection="3d") if bare else figure.add_subplot(projection="3d")
+    )
     axes.computed_zorder = False
     everything = np.concatenate(polys)
     low, high = everything.min(axis=0), everything.max(axis=0)
@@ -108,7 +110,7 @@ def _draw(
     axes.view_init(elev=24, azim=-58)
     if bare:
         axes.set_axis_off()
-        axes.set_zlim(-0.02 * span, 0.9 * span)  # the design fills the picture (the view is from above)
+        axes.set_zlim(-0.02 * span, span)
         figure.savefig(path)
         plt.close(figure)
         return

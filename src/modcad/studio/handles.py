@@ -102,9 +102,7 @@ class JointHandles:
     def show(self, design: Configuration, module: str | None, state: Array) -> None:
         """Handles on the joints of ``module`` (None: none) of ``design`` posed at ``state``."""
         self.clear()
-        self.module = module
         if module is None or module not in design.module_index:
-            self.module = None
             return
         limits = design.tables.joint_limits
         for n, (joint, point, axis, sign) in enumerate(joint_frames(design, module, state)):
@@ -132,6 +130,7 @@ class JointHandles:
             handle = Handle(joint, j, start, sign, base, control, label)
             control.on_update(self._dragged(handle))
             self.handles.append(handle)
+        self.module = module  # last: the handles are all there
 
     @staticmethod
     def size(n: int) -> float:
@@ -178,4 +177,5 @@ class JointHandles:
 
 
 def _label(joint: str, angle: float) -> str:
-    return f"{joint.rpartition('.')[2]} {math.degrees(angle):.0f}°"
+    degrees = round(math.degrees(angle))
+    return f"{joint.rpartition('.')[2]} {degrees + 0}°"  # + 0: never "-0°"

@@ -45,7 +45,8 @@ class GalleryPanel:
             for name in fresh:
                 image = gui.add_image(BLANK, label=name)
                 line = gui.add_markdown("…")
-                button = gui.add_button(f"Choose {name}", hint="(reading the design)")
+                # a button group of one: viser shows a hint (on hover) for it, not for a plain button
+                button = gui.add_button_group("", (f"Choose {name}",), hint="(reading the design)")
                 button.on_click(self.tab.guarded(lambda name=name: self.choose(name)))
                 self.cards[name] = (image, line, button)
         threading.Thread(target=self._draw, args=(names,), daemon=True).start()
