@@ -247,3 +247,85 @@ def test_the_timeline_says_where_its_time_axis_lies(tmp_path: Path) -> None:
     for fraction in (axis.left, axis.right):
         column = round(fraction * width)
         assert (grey[rows, column - 1 : column + 2] < 100).mean() > 0.3
+
+
+# --- dragging a handle, without a browser --------------------------------------------------------------
+class _Node:
+    """What the handles need of a viser scene node: a pose, a text, callbacks, removal."""
+
+    def __init__(self, **props: object) -> None:
+        self.__dict__.update(props)
+        self.callbacks: list[object] = []
+        self.removed = False
+
+    def on_update(self, callback: object) -> None:
+        self.callbacks.append(callback)
+
+    def remove(self) -> None:
+        self.removed = True
+
+
+class _Scene:
+    def __init__(self) -> None:
+        self.controls: list[_Node] = []
+        self.labels: list[_Node] = []
+
+    def add_transform_controls(self, name: str, **props: object) -> _Node:
+        node = _Node(name=name, **props)
+        self.controls.append(node)
+        return node
+
+    def add_label(self, name: str, text: str, **props: object) -> _Node:
+        node = _Node(name=name, text=text, **props)
+        self.labels.append(node)
+        return node
+
+
+class _Client:
+    def __init__(self) -> None:
+        self.scene = _Scene()
+
+
+def _drag(control: _Node, base: np.ndarray, turn: float, phase: str) -> None:
+    from scipy.spatial.transform import Rotation
+
+    c, s = math.cos(turn), math.sin(turn)
+    x, y, z, w = Rotation.from_matrix(base @ np.array([[1, 0, 0], [0, c, -s], [0, s, c]])).as_quat()
+    control.wxyz = (w, x, y, z)
+    for callback in control.callbacks:
+        callback(type("Event", (), {"phase": phase})())  # type: ignore[operator]
+
+
+def test_dragging_a_ring_turns_its_joint_and_stops_at_its_limits() -> None:
+    from modcad.studio.handles import JointHandles
+
+    pair = _pair("m1")
+    state = np.array(pair.default_state, dtype=float)
+    lower, upper = pair.tables.joint_limits[pair.joint_index["m1.tilt"]]
+    turned: list[tuple[str, float]] = []
+    done: list[bool] = []
+
+    def on_turn(joint: str, angle: float) -> float:
+        clipped = float(np.clip(angle, lower, upper))  # as the session does
+        turned.append((joint, clipped))
+        return clipped
+
+    client = _Client()
+    handles = JointHandles(client, on_turn, lambda: done.append(True))  # type: ignore[arg-type]
+    handles.show(pair, "m1", state)
+    assert handles.module == "m1" and [h.joint for h in handles.handles] == ["m1.left", "m1.right", "m1.pan", "m1.tilt"]
+    tilt = next(h for h in handles.handles if h.joint == "m1.tilt")
+    control = tilt.control
+    # only the ring about the joint's axis: no arrows, no planes, the ring's own limits from the joint's
+    assert control.active_axes == (False, True, True) and control.disable_axes and control.disable_sliders
+    assert control.rotation_limits[0] == pytest.approx((lower - state[tilt.index], upper - state[tilt.index]))
+    _drag(control, tilt.base, math.radians(30), "update")
+    assert turned[-1] == ("m1.tilt", pytest.approx(math.radians(30)))
+    assert tilt.label.text == "tilt 30°"
+    _drag(control, tilt.base, math.radians(120), "update")  # past +90°: the joint stops there
+    assert turned[-1][1] == pytest.approx(upper) and tilt.label.text == "tilt 90°"
+    assert not done
+    _drag(control, tilt.base, math.radians(120), "end")
+    assert done == [True]
+    handles.clear()
+    assert control.removed and all(label.removed for label in client.scene.labels) and handles.module is None

@@ -93,7 +93,7 @@ class Tab:
         """After a change of design: redraw, verdicts, refill the lists (after the verdicts, which come first,
         as finding the library designs a new structure contains takes up to seconds)."""
         self.handles.clear()
-        self.build.picked = False
+        self.build.picked = self.build.offering = False
         self.scene.draw(self.session.design, self.session.free_faces(), self.session.pose)
         self.verify_now()
         self.refill()
@@ -125,6 +125,7 @@ class Tab:
         with self.lock:
             self.build.show_face(face)
             self.scene.mark_chosen(face)
+            self.build.offering = True  # a face to attach at: the chosen design beside, to click a face of
             self.build.show_part()
 
     def choose_part_face(self, face: str) -> None:

@@ -39,9 +39,9 @@ from modcad.studio.catalog import is_module_type, module_type_file, module_type_
 from modcad.studio.pictures import Picture, design_preview, timeline_picture, timeline_with_axis
 from modcad.studio.playback import Simulated, simulate_for_playback
 from modcad.studio.suggestion import FixSearch, Suggestion
-from modcad.verify import verify
+from modcad.verify import verify, verify_state
 from modcad.verify.report import Report
-from modcad.verify.rest import Resting, come_to_rest
+from modcad.verify.rest import Resting
 from modcad.verify.stability import Support
 
 if TYPE_CHECKING:
@@ -485,9 +485,7 @@ class Session:
     def verdict(self, state: Array | None = None) -> Verdict:
         """Stability, collisions, loads and limits of the design posed at ``state`` (default: the pose)."""
         state = self.pose if state is None else state
-        report = verify(self.design, state=state)
-        solution = self.design.kinematics.solve(np.atleast_2d(state))
-        resting = come_to_rest(self.design, solution)
+        report, resting = verify_state(self.design, np.asarray(state, dtype=float))
         colliding = frozenset(m for f in report.by_check("collision") for m in f.modules)
         return Verdict(report, resting.support, colliding, resting)
 

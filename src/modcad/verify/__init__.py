@@ -1,6 +1,6 @@
 """Verification: one file a check, one report type, and :func:`verify` that runs them all."""
 
 from modcad.verify.report import Finding, Report
-from modcad.verify.verify import verify
+from modcad.verify.verify import verify, verify_state
 
-__all__ = ["Finding", "Report", "verify"]
+__all__ = ["Finding", "Report", "verify", "verify_state"]

@@ -29,7 +29,7 @@ from modcad.verify import checks
 from modcad.verify.collision import CollisionModel, SweepResult, collision_findings_for_run, collision_findings_for_state
 from modcad.verify.force import LoadModel, Loads
 from modcad.verify.report import Finding, Report, Severity, Summary, WorstLoad
-from modcad.verify.rest import come_to_rest
+from modcad.verify.rest import Resting, come_to_rest
 from modcad.verify.stability import CONTACT_TOLERANCE, Contacts
 
 Array = NDArray[np.float64]
@@ -91,6 +91,12 @@ def default_min_duration(dt: float) -> float:
 
 
 def _verify_state(config: Configuration, state: Array) -> Report:
+    return verify_state(config, state)[0]
+
+
+def verify_state(config: Configuration, state: Array) -> tuple[Report, Resting]:
+    """The configuration check of ``config`` in ``state`` (as :func:`verify` with ``state``), and where the
+    design comes to rest in it (for a view that draws the support and the centre of mass)."""
     collision_model, load_model = _models(config)
     states = np.atleast_2d(state)
     findings: list[Finding] = []
@@ -113,7 +119,7 @@ def _verify_state(config: Configuration, state: Array) -> Report:
         worst_connector=worst["worst_connector"],
         worst_joint=worst["worst_joint"],
     )
-    return Report(config.name, config.module_count, config.order, None, tuple(findings), "", summary)
+    return Report(config.name, config.module_count, config.order, None, tuple(findings), "", summary), resting
 
 
 def _stability_state(margin: float, kind: str, rolled: float = 0.0, rolled_over: bool = False) -> list[Finding]:

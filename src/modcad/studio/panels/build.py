@@ -53,7 +53,8 @@ class BuildPanel:
 
         adopt_button.on_click(tab.guarded(self.adopt))
         adopt_all_button.on_click(tab.guarded(self.adopt_all))
-        self.designs.on_update(tab.guarded(self.describe_chosen))
+        self.offering = False  # the chosen design is drawn beside this one to attach (chosen, or a face clicked)
+        self.designs.on_update(self._design_chosen)
         open_button.on_click(tab.guarded(self.open))
         attach_button.on_click(tab.guarded(self.attach))
         self.face.on_update(lambda _: tab.choose_face(self.face.value))
@@ -122,6 +123,11 @@ class BuildPanel:
             self.face.value = face
         self.offer_faces()
 
+    def _design_chosen(self, event: Any) -> None:
+        if event.client is not None:  # chosen on the page: offer it to attach
+            self.offering = True
+        self.tab.guarded(self.describe_chosen)(event)
+
     def describe_chosen(self) -> None:
         """The chosen design's size, faces and picture."""
         s, name = self.tab.session, self.chosen
@@ -135,6 +141,9 @@ class BuildPanel:
         """Draw the chosen design beside this one, with its free faces: yellow where they can join the chosen
         face, grey where not (clicking one says why)."""
         s = self.tab.session
+        if not self.offering:
+            self.tab.scene.hide_part()
+            return
         face = self.face.value if self.face.value in s.free_faces() else None
         try:
             part = s.load_design(self.chosen)
@@ -199,8 +208,8 @@ class BuildPanel:
         scene.show_ghost(result, new, state, root)
 
     def forget_faces(self) -> None:
-        """Escape: no face chosen on either side, no ghost."""
-        self.picked = False
+        """Escape: no face chosen on either side, no ghost, nothing drawn beside the design."""
+        self.picked = self.offering = False
         self.tab.scene.hide_ghost()
         self.show_part()
 

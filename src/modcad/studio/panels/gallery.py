@@ -80,6 +80,7 @@ class GalleryPanel:
     def choose(self, name: str) -> None:
         """Take ``name`` as the Build tab's design (to open or attach), and show it beside this design."""
         build = self.tab.build
+        build.offering = True
         label = self.tab.session.label(name)
         build.designs.options = build._labels()
         if build.designs.value == label:
