@@ -679,8 +679,23 @@ def _read(file: IO[bytes]) -> str:
 
 
 def run_load(clients: int = 20, rate: float = 10.0, seconds: float = 60.0, design: str = DESIGN) -> dict[str, Any]:
-    """Run the load test; its figures and checks (``result["passed"]``, ``result["checks"]``, ``result["reasons"]``)."""
+    """Run the load test; its figures and checks (``result["passed"]``, ``result["checks"]``, ``result["reasons"]``).
+
+    The gallery's thumbnails are drawn first (into the cache the server reads), so that the load measured is
+    the pages' changes, not a first visit's pictures."""
+    _warm_thumbnails()
     return asyncio.run(_load(clients, rate, seconds, design))
+
+
+def _warm_thumbnails() -> None:
+    from modcad.errors import ModcadError
+    from modcad.studio.thumbnails import thumbnail
+
+    with tempfile.TemporaryDirectory() as workspace:
+        session = Session(Path(workspace), "module")
+        for name in session.designs():
+            with contextlib.suppress(ModcadError):  # a design that does not load has no picture
+                thumbnail(session.load_design(name), name)
 
 
 def main() -> None:

@@ -191,7 +191,7 @@ def test_a_thumbnail_is_drawn_once_then_read_from_the_cache(monkeypatch: pytest.
     assert (picture < 200).any() and (picture > 240).any()  # the design, dark, on a light ground
     files = list((tmp_path / "thumbnails").glob("*.png"))
     assert len(files) == 1
-    # Another process (a new studio) reads it back without drawing.
+    # With its memory gone (as in a new studio) it is read back from the file, not drawn.
     monkeypatch.setattr(thumbnails, "_MEMORY", {})
     monkeypatch.setattr(thumbnails, "design_picture", lambda *a, **k: pytest.fail("drawn again"))
     again = thumbnails.thumbnail(walkbot, "walkbot")
@@ -329,3 +329,31 @@ def test_dragging_a_ring_turns_its_joint_and_stops_at_its_limits() -> None:
     assert done == [True]
     handles.clear()
     assert control.removed and all(label.removed for label in client.scene.labels) and handles.module is None
+
+
+def test_a_ring_held_beyond_its_joint_turns_the_joint_the_other_way_from_where_it_was_set() -> None:
+    """Held by m2, m1's tilt turns m1's own body: sign −1. Set at 30°, a turn of the ring by +20° takes the
+    joint to 10°, and the ring's own stops lie at the joint's limits seen from 30° the other way round."""
+    from modcad.studio.handles import JointHandles
+
+    pair = _pair("m2")
+    state = np.array(pair.default_state, dtype=float)
+    j = pair.joint_index["m1.tilt"]
+    state[j] = math.radians(30)
+    lower, upper = pair.tables.joint_limits[j]
+    turned: list[float] = []
+    handles = JointHandles(_Client(), lambda _joint, angle: turned.append(angle) or angle, lambda: None)  # type: ignore[arg-type, func-returns-value]
+    handles.show(pair, "m1", state)
+    tilt = next(h for h in handles.handles if h.joint == "m1.tilt")
+    assert tilt.sign == -1.0 and tilt.start == pytest.approx(math.radians(30))
+    assert tilt.control.rotation_limits[0] == pytest.approx(sorted((-(lower - math.radians(30)), -(upper - math.radians(30)))))
+    _drag(tilt.control, tilt.base, math.radians(20), "update")
+    assert turned[-1] == pytest.approx(math.radians(10))
+    # set again (a drag ended, the pose changed): new rings under new names, from the joint's new angle
+    first = tilt.control.name
+    handles.show(pair, "m1", state)
+    assert next(h for h in handles.handles if h.joint == "m1.tilt").control.name != first
+    # a late event of a removed ring turns nothing
+    count = len(turned)
+    _drag(tilt.control, tilt.base, math.radians(5), "update")
+    assert len(turned) == count

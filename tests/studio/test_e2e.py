@@ -82,6 +82,8 @@ class Studio:
     """A studio tab, driven by the labels a person reads."""
 
     def __init__(self, browser: object, url: str) -> None:
+        self.url = url
+        self.before = set(_server_tabs(url)) if url in _SERVERS else set()  # the tabs open before this one
         self.page = browser.new_page(viewport={"width": 1400, "height": 900})  # type: ignore[attr-defined]
         _OPEN_PAGES.append(self.page)
         self.page.goto(url)
@@ -321,8 +323,15 @@ def test_suggest_a_fix_for_the_flipped_walkbot_apply_it_and_undo_it(browser: obj
 
 
 # --- the studio as a CAD tool: handles, gallery, attaching by clicking, the scrubber, the keyboard ---------
-def _newest_tab(url: str) -> Any:
-    return max(_server_tabs(url).values(), key=lambda t: t.client.client_id)
+def _server_tab(tab: Studio) -> Any:
+    """The server's side of ``tab`` (the page shows its verdicts a little before the server lists it)."""
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        new = [t for client_id, t in _server_tabs(tab.url).items() if client_id not in tab.before]
+        if new:
+            return max(new, key=lambda t: t.client.client_id)
+        time.sleep(0.1)
+    raise AssertionError("the server has no tab for this page")
 
 
 def _on_screen(tab: Studio, session_tab: Any, point: Any) -> tuple[float, float]:
@@ -383,7 +392,7 @@ def test_drag_a_joint_handle_and_the_verdict_follows(browser: object, studio: tu
     """Click a finger's middle module, drag its tilt ring: the finger straightens, the palm's pans overload."""
     tab = Studio(browser, studio[0])
     time.sleep(1.0)
-    session_tab = _newest_tab(studio[0])
+    session_tab = _server_tab(tab)
     assert "stable: margin 91.8 mm" in tab.text() and "must hold" not in tab.text()
     _select_module(tab, session_tab, "f1.m2")
     assert [h.joint for h in session_tab.handles.handles] == ["f1.m2.left", "f1.m2.right", "f1.m2.pan", "f1.m2.tilt"]
@@ -412,7 +421,7 @@ def test_drag_a_joint_handle_and_the_verdict_follows(browser: object, studio: tu
 
 def test_choose_a_design_by_its_thumbnail(browser: object, studio: tuple[str, Path]) -> None:
     tab = Studio(browser, studio[0])
-    session_tab = _newest_tab(studio[0])
+    session_tab = _server_tab(tab)
     tab.tab("Gallery")
     card = tab.wait_for("walkbot_flipped_legs.yaml")
     assert "18 modules, order 3, smores" in tab.wait_for("18 modules, order 3, smores")
@@ -442,7 +451,7 @@ def test_attach_by_two_clicks_with_a_ghost_and_an_offset_from_the_keyboard(brows
 
     tab = Studio(browser, studio[0])
     time.sleep(1.0)
-    session_tab = _newest_tab(studio[0])
+    session_tab = _server_tab(tab)
     session = session_tab.session
     tab.tab("Gallery")
     tab.page.get_by_role("button", name="Choose module", exact=True).click()
@@ -471,12 +480,15 @@ def test_attach_by_two_clicks_with_a_ghost_and_an_offset_from_the_keyboard(brows
     tab.click("Attach")
     tab.wait_for("· 10 modules")
     assert (face, "module1.back", 90.0) in session.draft.connections
-    assert session_tab.scene.ghost is None
+    assert session_tab.scene.ghost is None and session_tab.scene.part is None  # attached: nothing left beside
+    assert session_tab.chosen_face is None
+    tab.click("Undo")  # the fingertip is free again
+    tab.wait_for("· 9 modules")
     # A face that cannot join: the ckbot's plates do not take a SMORES face; clicking one says why.
     tab.tab("Gallery")
     tab.page.get_by_role("button", name="Choose ckbot", exact=True).click()
     tab.wait_for("chose ckbot")
-    _click_until(tab, *_on_screen(tab, session_tab, point), lambda: session_tab.chosen_face is not None)
+    _click_until(tab, *_on_screen(tab, session_tab, point), lambda: session_tab.chosen_face == face)
     deadline = time.monotonic() + 10
     while "ckbot.front" not in session_tab.scene.part_faces and time.monotonic() < deadline:
         time.sleep(0.1)
@@ -487,7 +499,7 @@ def test_attach_by_two_clicks_with_a_ghost_and_an_offset_from_the_keyboard(brows
 
 def test_scrub_the_timeline_to_a_verdict(browser: object, studio: tuple[str, Path]) -> None:
     tab = Studio(browser, studio[0])
-    session_tab = _newest_tab(studio[0])
+    session_tab = _server_tab(tab)
     tab.choose("Design", "walkbot_colliding_gait.yaml")
     tab.click("Open")
     tab.wait_for("walkbot_colliding_gait · 18 modules")
@@ -500,11 +512,13 @@ def test_scrub_the_timeline_to_a_verdict(browser: object, studio: tuple[str, Pat
     collision = next(label for label in labels if "collision" in label)
     assert collision.endswith("s collision")
     before = panel.timeline.image.copy()
+    finding = next(f for f in panel.findings if f.check == "collision")
     tab.page.get_by_role("button", name=collision, exact=True).click()
     deadline = time.monotonic() + 15
-    while not session_tab.scene.red and time.monotonic() < deadline:
+    while time.monotonic() < deadline and not (
+        set(finding.modules) <= set(session_tab.scene.red) and not (panel.timeline.image == before).all()
+    ):
         time.sleep(0.1)
-    finding = next(f for f in panel.findings if f.check == "collision")
     assert len(finding.modules) == 2 and set(finding.modules) <= set(session_tab.scene.red)  # the culprits in red
     assert float(panel.time.value) == pytest.approx(finding.t_start, abs=0.01)
     after = panel.timeline.image
@@ -535,7 +549,7 @@ def test_scrub_the_timeline_to_a_verdict(browser: object, studio: tuple[str, Pat
 
 def test_undo_redo_delete_escape_and_help_from_the_keyboard(browser: object, studio: tuple[str, Path]) -> None:
     tab = Studio(browser, studio[0])
-    session_tab = _newest_tab(studio[0])
+    session_tab = _server_tab(tab)
     session = session_tab.session
     tab.choose("This face", "palm.m2.left")
     tab.choose("Design", "module")

@@ -40,8 +40,13 @@ class Tab:
         self.chosen_face: str | None = None  # the face to attach at, clicked in the view or chosen in the list
         self.last_latency_ms = 0.0  # of the last verdicts shown after a change
         client.gui.configure_theme(control_width="large")  # room for the gallery and the timeline
-        self.scene = Scene(client, self.choose_face, self.select_module, self.choose_part_face)
-        self.handles = JointHandles(client, self.turn_joint, self.turned)
+        self.scene = Scene(
+            client,
+            lambda face: self.guarded(lambda: self.choose_face(face))(None),
+            lambda module: self.guarded(lambda: self.select_module(module))(None),
+            lambda face: self.guarded(lambda: self.choose_part_face(face))(None),
+        )
+        self.handles = JointHandles(client, self.turn_joint, self.turned, self.guarded)
         self.header = Header(client.gui)
         self.fix = FixPanel(self)  # under the verdicts: Suggest a fix, when they fail
         self.tabs = client.gui.add_tab_group()
@@ -121,8 +126,8 @@ class Tab:
         self.scene.show_verdict(verdict)
 
     def choose_face(self, face: str) -> None:
-        self.chosen_face = face
         with self.lock:
+            self.chosen_face = face
             self.build.show_face(face)
             self.scene.mark_chosen(face)
             self.build.offering = True  # a face to attach at: the chosen design beside, to click a face of
@@ -134,17 +139,19 @@ class Tab:
             self.build.choose_other_face(face)
 
     # --- joints in the 3D view ---------------------------------------------------------------
-    def select_module(self, module: str) -> None:
-        """A module clicked in the 3D view: its joints get handles, the Pose panel shows its first joint."""
+    def select_module(self, module: str, joint: str | None = None) -> None:
+        """A module clicked in the 3D view: its joints get handles, the Pose panel shows ``joint`` (default:
+        the module's first)."""
         with self.lock:
             s = self.session
             if module not in s.design.module_index:
                 return
+            self.scene.pose(s.pose)  # the design's pose (a behavior played may have shown another moment)
             self.scene.select(module)
             self.handles.show(s.design, module, s.pose)
             joints = [h.joint for h in self.handles.handles]
             if joints:
-                self.pose.show_joint(joints[0])
+                self.pose.show_joint(joint if joint in joints else joints[0])
             part = s.part_of(module)
             self.status(
                 f"selected {module} (part '{part}'): "
@@ -162,7 +169,15 @@ class Tab:
                 self.verify_now()
                 self.scene.pose(s.pose)
                 self.pose.show_joint(joint)
+                self.build.show_ghost()  # the ghost follows the pose
             return float(s.pose[j])
+
+    def posed(self) -> None:
+        """After the pose changed other than by a ring (the Pose slider): the rings and the ghost where the
+        joints now are."""
+        if self.handles.module is not None and self.handles.dragging is None:
+            self.handles.show(self.session.design, self.handles.module, self.session.pose)
+        self.build.show_ghost()
 
     def turned(self) -> None:
         """A drag ended: the rings are set again where the joints now are."""
@@ -198,6 +213,7 @@ class Tab:
             self.client.gui.add_button("Close").on_click(lambda _: modal.close())
 
     def close(self) -> None:
+        self.gallery.stop()
         self.behaviors.stop()
         self.fix.stop()
 

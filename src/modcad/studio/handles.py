@@ -31,7 +31,7 @@ RING_M = 0.16  # the size of the largest handle (its quarter ring has 0.65 of it
 ARC = 0.65  # the ring's radius as a fraction of the handle's size (viser's gizmo)
 
 
-@dataclass
+@dataclass(eq=False)  # one handle is itself only (``in`` compares identities)
 class Handle:
     joint: str
     index: int  # in the state vector
@@ -73,7 +73,8 @@ def joint_frames(design: Configuration, module: str, state: Array) -> list[tuple
 
 
 def _turn_about(before: Array, after: Array, axis: Array) -> float:
-    """The angle (signed about ``axis``) by which a frame turned from ``before`` to ``after``."""
+    """How a frame turned about ``axis`` from ``before`` to ``after``: the sine of the angle (its sign is the
+    sense of the turn; a small turn's angle itself)."""
     relative = after @ before.T
     vector = np.array([relative[2, 1] - relative[1, 2], relative[0, 2] - relative[2, 0], relative[1, 0] - relative[0, 1]])
     return float(vector @ axis) / 2.0
@@ -92,18 +93,29 @@ class JointHandles:
     """The handles of one tab's selected module. ``on_turn(joint, angle)`` poses a joint (radians) and
     returns the angle it took (clipped at its limits); ``on_done`` hears the end of a drag."""
 
-    def __init__(self, client: viser.ClientHandle, on_turn: Callable[[str, float], float], on_done: Callable[[], None]) -> None:
+    def __init__(
+        self,
+        client: viser.ClientHandle,
+        on_turn: Callable[[str, float], float],
+        on_done: Callable[[], None],
+        guard: Callable[[Callable[[], None]], Callable[[Any], None]] = lambda action: lambda _event: action(),
+    ) -> None:
+        """``guard(action)`` makes a callback that runs ``action`` as the tab runs its actions (under its
+        lock, its errors shown): a drag's events come from viser's worker threads."""
         self.client = client
-        self.on_turn, self.on_done = on_turn, on_done
+        self.on_turn, self.on_done, self.guard = on_turn, on_done, guard
         self.module: str | None = None
         self.handles: list[Handle] = []
-        self.dragging: str | None = None  # the joint being dragged
+        self.dragging: str | None = None  # the joint being dragged (its ring is not set again meanwhile)
+        self.shown = 0  # how many times handles were set: each time under new names, so the page makes new
+        # rings (a ring the page keeps counts its turns from where it was first set, its stops too)
 
     def show(self, design: Configuration, module: str | None, state: Array) -> None:
         """Handles on the joints of ``module`` (None: none) of ``design`` posed at ``state``."""
         self.clear()
         if module is None or module not in design.module_index:
             return
+        self.shown += 1
         limits = design.tables.joint_limits
         for n, (joint, point, axis, sign) in enumerate(joint_frames(design, module, state)):
             j = design.joint_index[joint]
@@ -112,7 +124,7 @@ class JointHandles:
             # The ring's own limits, as turns from where it is set (the client stops the drag there).
             low, high = sorted(((lower - start) * sign, (upper - start) * sign))
             base = _ring_rotation(axis)
-            name = f"/joints/{n}"
+            name = f"/joints/{self.shown}_{n}"
             control = self.client.scene.add_transform_controls(
                 name,
                 scale=self.size(n),  # rings on one axis nest instead of hiding each other
@@ -135,7 +147,7 @@ class JointHandles:
     @staticmethod
     def size(n: int) -> float:
         """The size of the ``n``-th handle of a module."""
-        return RING_M * (1.0 - 0.2 * n)
+        return RING_M * 0.82**n
 
     @staticmethod
     def grip(n: int) -> tuple[float, float, float]:
@@ -150,17 +162,20 @@ class JointHandles:
 
     def _dragged(self, handle: Handle) -> Callable[[Any], None]:
         def dragged(event: Any) -> None:
-            if event.phase == "start":
-                self.dragging = handle.joint
-            w, x, y, z = handle.control.wxyz
-            now = Rotation.from_quat([x, y, z, w]).as_matrix()
-            relative = handle.base.T @ now  # a turn about the ring's x axis
-            turn = math.atan2(relative[2, 1], relative[1, 1])
-            angle = self.on_turn(handle.joint, handle.start + handle.sign * turn)
-            handle.label.text = _label(handle.joint, angle)
-            if event.phase == "end":
-                self.dragging = None
-                self.on_done()
+            def turn_joint() -> None:
+                if handle not in self.handles:
+                    return  # a late event of a ring removed since (the design changed, Escape)
+                self.dragging = None if event.phase == "end" else handle.joint
+                w, x, y, z = handle.control.wxyz
+                now = Rotation.from_quat([x, y, z, w]).as_matrix()
+                relative = handle.base.T @ now  # a turn about the ring's x axis
+                turn = math.atan2(relative[2, 1], relative[1, 1])
+                angle = self.on_turn(handle.joint, handle.start + handle.sign * turn)
+                handle.label.text = _label(handle.joint, angle)
+                if event.phase == "end":
+                    self.on_done()
+
+            self.guard(turn_joint)(event)
 
         return dragged
 
@@ -177,5 +192,4 @@ class JointHandles:
 
 
 def _label(joint: str, angle: float) -> str:
-    degrees = round(math.degrees(angle))
-    return f"{joint.rpartition('.')[2]} {degrees + 0}°"  # + 0: never "-0°"
+    return f"{joint.rpartition('.')[2]} {round(math.degrees(angle))}°"  # an int: never "-0°"

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from modcad.studio.app import Tab
@@ -51,13 +51,6 @@ class Keys:
 
     def __init__(self, tab: Tab, actions: dict[str, Callable[[], None]]) -> None:
         gui = tab.client.gui
-        self.commands: dict[str, Any] = {}
         for key in KEYS:
             command = gui.add_command(key.label, description=f"{key.shown}: {key.what}", hotkey=key.key, modifier=key.modifier)  # type: ignore[arg-type]
-            command.on_trigger(_runner(tab, actions[key.label]))
-            self.commands[key.label] = command
-
-
-def _runner(tab: Tab, action: Callable[[], None]) -> Callable[[Any], None]:
-    guarded = tab.guarded(action)
-    return lambda event: guarded(event)
+            command.on_trigger(tab.guarded(actions[key.label]))

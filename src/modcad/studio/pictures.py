@@ -7,6 +7,7 @@ the picture back, so nothing is left behind.
 from __future__ import annotations
 
 import tempfile
+import threading
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -51,12 +52,16 @@ def timeline_with_axis(run: Run, title: str) -> tuple[Picture, TimeAxis]:
     return picture, axis[0]
 
 
+_DRAWING = threading.Lock()  # matplotlib's pyplot is not thread-safe: tabs and the gallery draw one at a time
+
+
 def _drawn(draw: Callable[[Path], None], fit: tuple[int, int] | None = None) -> Picture:
     from PIL import Image
 
     with tempfile.TemporaryDirectory(prefix="modcad-studio-") as folder:
         path = Path(folder) / "picture.png"
-        draw(path)
+        with _DRAWING:
+            draw(path)
         with Image.open(path) as image:
             if fit is not None:
                 image.thumbnail(fit)

@@ -158,8 +158,10 @@ class Markers:
             return None
         along = np.clip((self.positions - origin) @ direction, 0.0, None)
         gaps = np.linalg.norm(self.positions - (origin + along[:, None] * direction), axis=1)
-        best = int(np.argmin(gaps))
-        return self.faces[best] if gaps[best] <= within else None
+        near = np.flatnonzero(gaps <= within)
+        if len(near) == 0:
+            return None
+        return self.faces[int(near[np.argmin(along[near])])]  # of the dots on the ray, the first it meets
 
     def colour(self, colours: list[tuple[int, int, int]]) -> None:
         self.handle.batched_colors = np.array([_instance(c) for c in colours], dtype=np.uint8)
@@ -224,10 +226,8 @@ class Scene:
 
     def _module_clicked(self, module: str, origin: Array, direction: Array) -> None:
         """A click on a module, or on a face dot just in front of it (the dot wins: it is what was aimed at)."""
-        for markers, chosen in (
-            (self.markers, self.on_face_clicked),
-            (self.part[1] if self.part else None, self.on_part_face_clicked),
-        ):
+        part = self.part
+        for markers, chosen in ((self.markers, self.on_face_clicked), (part[1] if part else None, self.on_part_face_clicked)):
             face = markers.near(origin, direction, 1.5 * MARKER_M) if markers is not None else None
             if face is not None and chosen is not None:
                 chosen(face)

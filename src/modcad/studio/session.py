@@ -272,12 +272,7 @@ class Session:
     def joinable_faces(self, face: str | None, other: str) -> list[str]:
         """The free faces of design ``other`` whose connectors join ``face`` of the current design at some
         offset (every free face when ``face`` is None)."""
-        part = self.load_design(other)
-        free = self.free_faces(other)
-        if face is None:
-            return free
-        mine = self._face_connector(face)
-        return [f for f in free if mine.joins(theirs := part.connector_of(f)) and mine.offsets_with(theirs)]
+        return [f for f, why in self.part_face_reasons(face, other).items() if why is None]
 
     def join_offsets(self, face: str, other: str, other_face: str) -> tuple[int, ...]:
         """The offsets (degrees) at which ``other_face`` of design ``other`` can join ``face``; a
@@ -357,6 +352,15 @@ class Session:
             else:
                 out[f] = None
         return out
+
+    def state_for(self, design: Configuration) -> Array:
+        """A state of ``design`` (another design with this one's joints, e.g. this one with a part attached):
+        its default state, with this pose at every joint the two share."""
+        state = np.array(design.default_state, dtype=float)
+        for joint, angle in self._pose_by_name().items():
+            if joint in design.joint_index:
+                state[design.joint_index[joint]] = angle
+        return state
 
     def part_of(self, module: str) -> str:
         """The part (of the design being built) that module ``module`` belongs to."""

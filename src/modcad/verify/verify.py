@@ -72,7 +72,7 @@ def verify(
     if not (t_max >= 0 and math.isfinite(t_max)):
         raise ModcadError(f"t_max must be a number of seconds ≥ 0, got {t_max}")
     if behavior is None:
-        return _verify_state(config, config.default_state if state is None else np.asarray(state, dtype=float))
+        return verify_state(config, config.default_state if state is None else np.asarray(state, dtype=float))[0]
     node = config.behavior(behavior) if isinstance(behavior, str) else behavior
     name = behavior if isinstance(behavior, str) else (node.name if isinstance(node, Named) else "behavior")
     run = execute(config, node, state, name=name)
@@ -88,10 +88,6 @@ def verify(
 def default_min_duration(dt: float) -> float:
     """The shortest collision the check promises to find: ``dt / 10``, but at least 1 ms and at most ``dt``."""
     return min(dt, max(dt / 10, 0.001))
-
-
-def _verify_state(config: Configuration, state: Array) -> Report:
-    return verify_state(config, state)[0]
 
 
 def verify_state(config: Configuration, state: Array) -> tuple[Report, Resting]:

@@ -163,8 +163,7 @@ class BehaviorsPanel:
         """An action's button: its joint's module selected in the 3D view, with handles."""
         joint = self.acting.value
         if joint in self.tab.session.design.joint_index:
-            self.tab.select_module(joint.rpartition(".")[0])
-            self.tab.pose.show_joint(joint)
+            self.tab.select_module(joint.rpartition(".")[0], joint)
 
     def show_moment(self, run: Run, t: float) -> None:
         """The design posed as ``run`` has it at ``t`` seconds, with that pose's verdicts."""

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from modcad import naming
 from modcad.errors import ModcadError
 from modcad.studio.panels import NONE
 
@@ -31,7 +32,7 @@ class BuildPanel:
         adopt_all_button = gui.add_button("Adopt all")
         gui.add_markdown("**Library, module types and workspace**")
         self.named: dict[str, str] = {}  # the list's labels -> design names
-        self.designs = gui.add_dropdown("Design", self._labels(), initial_value=s.label(start) if start in s.designs() else None)
+        self.designs = gui.add_dropdown("Design", self.labels(), initial_value=s.label(start) if start in s.designs() else None)
         self.design_info = gui.add_markdown("")
         self.preview = gui.add_image(np.full((10, 10, 3), 255, dtype=np.uint8), label="Preview")
         open_button = gui.add_button("Open")
@@ -57,10 +58,12 @@ class BuildPanel:
         self.designs.on_update(self._design_chosen)
         open_button.on_click(tab.guarded(self.open))
         attach_button.on_click(tab.guarded(self.attach))
-        self.face.on_update(lambda _: tab.choose_face(self.face.value))
+        # a face chosen in the list on the page (the studio setting the list, e.g. refilling it, is no choice)
+        self.face.on_update(lambda event: tab.choose_face(self.face.value) if event.client is not None else None)
         self.picked = False  # a face of the design to attach chosen by the person (then its ghost is shown)
         self.other_face.on_update(self._other_face_chosen)
-        self.offset.on_update(lambda _: self.show_ghost())
+        self.offset.on_update(tab.guarded(self.show_ghost))
+        self.reasons: dict[str, str | None] = {}  # the faces of the design to attach: why each cannot join
         undo_button.on_click(tab.guarded(self.undo))
         redo_button.on_click(tab.guarded(self.redo))
         rename_button.on_click(tab.guarded(self.rename))
@@ -74,10 +77,10 @@ class BuildPanel:
         if self.tab.chosen_face in faces:
             self.face.value = self.tab.chosen_face
         self.part.options = [name for name, _ in s.draft.parts]
-        self.designs.options = self._labels()
+        self.designs.options = self.labels()
         self.offer_faces()
 
-    def _labels(self) -> list[str]:
+    def labels(self) -> list[str]:
         """The library list: library designs and workspace files by name, module types labelled as such."""
         s = self.tab.session
         self.named = {s.label(name): name for name in s.designs()}
@@ -144,7 +147,7 @@ class BuildPanel:
         if not self.offering:
             self.tab.scene.hide_part()
             return
-        face = self.face.value if self.face.value in s.free_faces() else None
+        face = self.tab.chosen_face if self.tab.chosen_face in s.free_faces() else None
         try:
             part = s.load_design(self.chosen)
             reasons = s.part_face_reasons(face, self.chosen)
@@ -152,7 +155,7 @@ class BuildPanel:
             self.tab.scene.hide_part()
             return  # a design that does not load: choosing it said why
         self.reasons = reasons
-        chosen = self.other_face.value if self.other_face.value in reasons else None
+        chosen = self.other_face.value if self.picked and self.other_face.value in reasons else None
         self.tab.scene.show_part(part, reasons, chosen)
 
     def _other_face_chosen(self, event: Any) -> None:
@@ -162,7 +165,10 @@ class BuildPanel:
 
     def choose_other_face(self, face: str) -> None:
         """A face of the chosen design, clicked beside this one."""
-        why = getattr(self, "reasons", {}).get(face)
+        if self.tab.chosen_face is None:
+            self.tab.status(f"click a yellow dot on this design first (the face to attach at), then {face}")
+            return
+        why = self.reasons.get(face)
         if why is not None:
             self.tab.status(f"**cannot join here:** {why}")
             return
@@ -195,16 +201,12 @@ class BuildPanel:
         except (ModcadError, ValueError):
             scene.hide_ghost()
             return
-        pose = dict(zip(s.design.joints, map(float, s.pose), strict=True))
-        state = np.array(result.default_state, dtype=float)
-        for joint, angle in pose.items():
-            if joint in result.joint_index:
-                state[result.joint_index[joint]] = angle
+        state = s.state_for(result)
         root = next((m for m in s.design.modules if m in result.module_index), None)
         if root is None:
             scene.hide_ghost()
             return
-        new = [m for m in result.modules if m.startswith(instance + ".") or m == instance]
+        new = [m for m in result.modules if naming.is_within(m, instance)]
         scene.show_ghost(result, new, state, root)
 
     def forget_faces(self) -> None:
@@ -255,4 +257,5 @@ class BuildPanel:
     def save(self) -> None:
         path = self.tab.session.save(self.file.value.strip(), overwrite=self.overwrite.value)
         self.tab.refill()
+        self.tab.gallery.fill()  # a card for the new file
         self.tab.status(f"saved {path.name} in the workspace")

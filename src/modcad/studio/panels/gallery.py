@@ -29,6 +29,7 @@ class GalleryPanel:
     def __init__(self, tab: Tab) -> None:
         self.tab = tab
         self.cards: dict[str, tuple[Any, Any, Any]] = {}  # name -> image, line, button
+        self.closed = False
         self.folder = tab.client.gui.add_folder("Designs", expand_by_default=True)
         self.fill()
 
@@ -51,38 +52,47 @@ class GalleryPanel:
                 self.cards[name] = (image, line, button)
         threading.Thread(target=self._draw, args=(names,), daemon=True).start()
 
+    def stop(self) -> None:
+        """The tab closed: the pictures still to come are not drawn."""
+        self.closed = True
+
     def _draw(self, names: list[str]) -> None:
         """Each card's line, hint and picture (a thumbnail is drawn, or read from the cache)."""
-        s = self.tab.session
         for name in names:
+            if self.closed:
+                return
             card = self.cards.get(name)
-            if card is None:
-                continue
-            image, line, button = card
-            try:
-                config = s.load_design(name)
-            except ModcadError as error:
-                line.content = f"**does not load:** {str(error)[:160]}"
-                button.hint = str(error)
-                continue
-            types = ", ".join(sorted({t.name for t in config.module_types}))
-            behaviors = ", ".join(config.behaviors) or "no behaviors"
-            order = 0 if config.is_module else config.order
-            line.content = (
-                f"{config.module_count} module{'s' if config.module_count != 1 else ''}, order {order}, {types}; {behaviors}"
-            )
-            button.hint = config.description or name
-            try:
-                image.image = thumbnail(config, name)
-            except Exception as error:  # a picture that cannot be drawn: the card says so, the page goes on
-                line.content += f" (no picture: {type(error).__name__})"
+            if card is not None:
+                try:
+                    self._draw_card(name, *card)
+                except Exception as error:  # a card that cannot be filled says so; the others go on
+                    card[1].content = f"**cannot be shown:** {type(error).__name__}: {error}"
+
+    def _draw_card(self, name: str, image: Any, line: Any, button: Any) -> None:
+        try:
+            config = self.tab.session.load_design(name)
+        except ModcadError as error:
+            line.content = f"**does not load:** {str(error)[:160]}"
+            button.hint = str(error)
+            return
+        types = ", ".join(sorted({t.name for t in config.module_types}))
+        behaviors = ", ".join(config.behaviors) or "no behaviors"
+        order = 0 if config.is_module else config.order
+        plural = "s" if config.module_count != 1 else ""
+        line.content = f"{config.module_count} module{plural}, order {order}, {types}; {behaviors}"
+        button.hint = config.description or name
+        try:
+            image.image = thumbnail(config, name)
+        except Exception as error:  # a picture that cannot be drawn: the card says so, the page goes on
+            line.content += f" (no picture: {type(error).__name__})"
 
     def choose(self, name: str) -> None:
         """Take ``name`` as the Build tab's design (to open or attach), and show it beside this design."""
         build = self.tab.build
+        self.tab.session.load_design(name)  # one that does not load is refused here, with why
         build.offering = True
         label = self.tab.session.label(name)
-        build.designs.options = build._labels()
+        build.designs.options = build.labels()
         if build.designs.value == label:
             build.describe_chosen()
         else:

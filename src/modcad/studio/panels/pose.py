@@ -52,3 +52,4 @@ class PosePanel:
         s.set_joint(self.joint.value, math.radians(self.angle.value))
         self.tab.verify_now()  # the verdicts first: the page shows them before it redraws the scene
         self.tab.scene.pose(s.pose)
+        self.tab.posed()
