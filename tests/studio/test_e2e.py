@@ -400,11 +400,15 @@ def test_drag_a_joint_handle_and_the_verdict_follows(browser: object, studio: tu
     joint = session_tab.session.design.joint_index["f1.m2.tilt"]
     assert session_tab.session.pose[joint] == pytest.approx(math.pi / 2)
     u, v = _ring_on_screen(tab, session_tab, "f1.m2.tilt")
+    grip, tangent = session_tab.handles.grip_point("f1.m2.tilt"), session_tab.handles.grip_tangent("f1.m2.tilt")
+    (a, b), (c, d) = _on_screen(tab, session_tab, grip), _on_screen(tab, session_tab, grip - 0.03 * tangent)
+    step = (c - a, d - b)
+    size = math.hypot(*step)
     tab.page.mouse.move(u, v)
     time.sleep(0.3)
     tab.page.mouse.down()
-    for k in range(1, 13):  # along the ring, away from the tilt's +90° limit
-        tab.page.mouse.move(u - 5 * k, v + 5 * k)
+    for k in range(1, 13):  # along the ring, away from the tilt's +90° limit, 6 px a step
+        tab.page.mouse.move(u + 6 * k * step[0] / size, v + 6 * k * step[1] / size)
         time.sleep(0.15)
     tab.shot("12-dragging-a-joint-handle")
     tab.page.mouse.up()

@@ -29,6 +29,7 @@ from modcad.studio.scene import wxyz_of
 Array = NDArray[np.float64]
 RING_M = 0.16  # the size of the largest handle (its quarter ring has 0.65 of it as radius)
 ARC = 0.65  # the ring's radius as a fraction of the handle's size (viser's gizmo)
+FAN_DEG = 40.0  # how far apart about their axis the arcs of one module's rings lie
 
 
 @dataclass(eq=False)  # one handle is itself only (``in`` compares identities)
@@ -80,12 +81,25 @@ def _turn_about(before: Array, after: Array, axis: Array) -> float:
     return float(vector @ axis) / 2.0
 
 
-def _ring_rotation(axis: Array) -> Array:
-    """A rotation whose x axis is ``axis``."""
+def _turned(vector: Array, axis: Array, angle: float) -> Array:
+    """``vector`` turned by ``angle`` about the unit ``axis`` (Rodrigues)."""
+    k = axis / np.linalg.norm(axis)
+    out: Array = vector * math.cos(angle) + np.cross(k, vector) * math.sin(angle) + k * (k @ vector) * (1 - math.cos(angle))
+    return out
+
+
+def _ring_rotation(axis: Array, towards: Array | None = None) -> Array:
+    """A rotation whose x axis is ``axis``, turned about it so that the middle of the ring's quarter arc
+    (between its y and z axes) points ``towards`` (a direction; the arc then lies on the side one looks
+    from, in front of the module rather than behind it)."""
     x = axis / np.linalg.norm(axis)
     helper = np.array([0.0, 0.0, 1.0]) if abs(x[2]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    y = np.cross(helper, x)
-    y /= np.linalg.norm(y)
+    u = towards - (towards @ x) * x if towards is not None else np.cross(helper, x)
+    if np.linalg.norm(u) < 1e-9:  # looking along the axis: any side will do
+        u = np.cross(helper, x)
+    u = u / np.linalg.norm(u)
+    w = np.cross(x, u)
+    y = (u - w) / math.sqrt(2.0)  # then z = x × y = (u + w) / √2, and (y + z) / √2 = u
     return np.stack([x, y, np.cross(x, y)], axis=1)
 
 
@@ -111,19 +125,29 @@ class JointHandles:
         # rings (a ring the page keeps counts its turns from where it was first set, its stops too)
 
     def show(self, design: Configuration, module: str | None, state: Array) -> None:
-        """Handles on the joints of ``module`` (None: none) of ``design`` posed at ``state``."""
+        """Handles on the joints of ``module`` (None: none) of ``design`` posed at ``state``, their rings on
+        the side the camera looks from."""
         self.clear()
         if module is None or module not in design.module_index:
             return
         self.shown += 1
         limits = design.tables.joint_limits
-        for n, (joint, point, axis, sign) in enumerate(joint_frames(design, module, state)):
+        frames = joint_frames(design, module, state)
+        count = len(frames)
+        for n, (joint, point, axis, sign) in enumerate(frames):
             j = design.joint_index[joint]
             start = float(state[j])
             lower, upper = (float(v) for v in limits[j])
             # The ring's own limits, as turns from where it is set (the client stops the drag there).
             low, high = sorted(((lower - start) * sign, (upper - start) * sign))
-            base = _ring_rotation(axis)
+            camera = getattr(getattr(self.client, "camera", None), "position", None)
+            towards = None
+            if camera is not None:
+                # Rings about one axis (a SMORES module's wheels and tilt) fan out on the side one looks
+                # from, so that each arc can be grabbed where no other lies.
+                fan = math.radians(FAN_DEG) * (n - (count - 1) / 2)
+                towards = _turned(np.asarray(camera, dtype=float) - point, axis, fan)
+            base = _ring_rotation(axis, towards)
             name = f"/joints/{self.shown}_{n}"
             control = self.client.scene.add_transform_controls(
                 name,
@@ -137,7 +161,11 @@ class JointHandles:
                 position=point,
             )
             label = self.client.scene.add_label(
-                f"{name}/label", _label(joint, start), position=self.grip(n), font_screen_scale=0.8, anchor="bottom-left"
+                f"{name}/label",
+                _label(joint, start),
+                position=1.3 * np.array(self.grip(n)),  # outside the ring: never over where it is grabbed
+                font_screen_scale=0.8,
+                anchor="bottom-left",
             )
             handle = Handle(joint, j, start, sign, base, control, label)
             control.on_update(self._dragged(handle))
@@ -159,6 +187,14 @@ class JointHandles:
         """Where to grab ``joint``'s ring, in the world."""
         n, handle = next((n, h) for n, h in enumerate(self.handles) if h.joint == joint)
         return np.asarray(handle.control.position) + handle.base @ np.array(self.grip(n))
+
+    def grip_tangent(self, joint: str) -> Array:
+        """The direction (a unit vector, in the world) in which the grip point moves when the ring turns
+        ``joint``'s angle up: along the ring, with the sign of the handle."""
+        handle = next(h for h in self.handles if h.joint == joint)
+        radial = self.grip_point(joint) - np.asarray(handle.control.position)
+        tangent = np.cross(handle.base[:, 0], radial) * handle.sign
+        return tangent / np.linalg.norm(tangent)
 
     def _dragged(self, handle: Handle) -> Callable[[Any], None]:
         def dragged(event: Any) -> None:
