@@ -311,7 +311,7 @@ def test_dragging_a_ring_turns_its_joint_and_stops_at_its_limits() -> None:
         return clipped
 
     client = _Client()
-    handles = JointHandles(client, on_turn, lambda: done.append(True))  # type: ignore[arg-type]
+    handles = JointHandles(client, on_turn, lambda joint: done.append(joint == "m1.tilt"))  # type: ignore[arg-type]
     handles.show(pair, "m1", state)
     assert handles.module == "m1" and [h.joint for h in handles.handles] == ["m1.left", "m1.right", "m1.pan", "m1.tilt"]
     tilt = next(h for h in handles.handles if h.joint == "m1.tilt")
@@ -342,17 +342,22 @@ def test_a_ring_held_beyond_its_joint_turns_the_joint_the_other_way_from_where_i
     state[j] = math.radians(30)
     lower, upper = pair.tables.joint_limits[j]
     turned: list[float] = []
-    handles = JointHandles(_Client(), lambda _joint, angle: turned.append(angle) or angle, lambda: None)  # type: ignore[arg-type, func-returns-value]
+    handles = JointHandles(_Client(), lambda _joint, angle: turned.append(angle) or angle, lambda _joint: None)  # type: ignore[arg-type, func-returns-value]
     handles.show(pair, "m1", state)
     tilt = next(h for h in handles.handles if h.joint == "m1.tilt")
     assert tilt.sign == -1.0 and tilt.start == pytest.approx(math.radians(30))
     assert tilt.control.rotation_limits[0] == pytest.approx(sorted((-(lower - math.radians(30)), -(upper - math.radians(30)))))
     _drag(tilt.control, tilt.base, math.radians(20), "update")
     assert turned[-1] == pytest.approx(math.radians(10))
-    # set again (a drag ended, the pose changed): new rings under new names, from the joint's new angle
-    first = tilt.control.name
+    # after its drag the ring stays (it goes on counting from where it was set), the others are set again
+    first = {h.joint: h.control.name for h in handles.handles}
+    handles.show(pair, "m1", state, keep="m1.tilt")
+    again = {h.joint: h.control.name for h in handles.handles}
+    assert again["m1.tilt"] == first["m1.tilt"] and all(again[j] != first[j] for j in again if j != "m1.tilt")
+    assert next(h for h in handles.handles if h.joint == "m1.tilt") is tilt and not tilt.control.removed
+    # set again (the pose changed otherwise): new rings under new names, from the joint's new angle
     handles.show(pair, "m1", state)
-    assert next(h for h in handles.handles if h.joint == "m1.tilt").control.name != first
+    assert next(h for h in handles.handles if h.joint == "m1.tilt").control.name != first["m1.tilt"] and tilt.control.removed
     # a late event of a removed ring turns nothing
     count = len(turned)
     _drag(tilt.control, tilt.base, math.radians(5), "update")

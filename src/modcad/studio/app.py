@@ -156,7 +156,7 @@ class Tab:
             self.status(
                 f"selected {module} (part '{part}'): "
                 + ("drag a ring to turn its joint; " if joints else "it has no joints; ")
-                + "Delete removes the part, Escape drops the selection"
+                + "Delete removes the part; Escape drops the selection (then click another module)"
             )
 
     def turn_joint(self, joint: str, angle: float) -> float:
@@ -179,11 +179,11 @@ class Tab:
             self.handles.show(self.session.design, self.handles.module, self.session.pose)
         self.build.show_ghost()
 
-    def turned(self) -> None:
-        """A drag ended: the rings are set again where the joints now are."""
+    def turned(self, joint: str) -> None:
+        """A drag of ``joint``'s ring ended: the module's other rings are set again where their joints now are."""
         with self.lock:
             if self.handles.module is not None:
-                self.handles.show(self.session.design, self.handles.module, self.session.pose)
+                self.handles.show(self.session.design, self.handles.module, self.session.pose, keep=joint)
 
     def remove_selected(self) -> None:
         """Delete: remove the selected module's part with its connections."""

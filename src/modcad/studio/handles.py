@@ -41,6 +41,7 @@ class Handle:
     base: Array  # the ring's rotation (3, 3) when set: its x axis along the joint's axis
     control: Any
     label: Any
+    n: int = 0  # its place among the module's joints (its size)
 
 
 def joint_frames(design: Configuration, module: str, state: Array) -> list[tuple[str, Array, Array, float]]:
@@ -105,13 +106,13 @@ def _ring_rotation(axis: Array, towards: Array | None = None) -> Array:
 
 class JointHandles:
     """The handles of one tab's selected module. ``on_turn(joint, angle)`` poses a joint (radians) and
-    returns the angle it took (clipped at its limits); ``on_done`` hears the end of a drag."""
+    returns the angle it took (clipped at its limits); ``on_done(joint)`` hears the end of a drag."""
 
     def __init__(
         self,
         client: viser.ClientHandle,
         on_turn: Callable[[str, float], float],
-        on_done: Callable[[], None],
+        on_done: Callable[[str], None],
         guard: Callable[[Callable[[], None]], Callable[[Any], None]] = lambda action: lambda _event: action(),
     ) -> None:
         """``guard(action)`` makes a callback that runs ``action`` as the tab runs its actions (under its
@@ -124,53 +125,62 @@ class JointHandles:
         self.shown = 0  # how many times handles were set: each time under new names, so the page makes new
         # rings (a ring the page keeps counts its turns from where it was first set, its stops too)
 
-    def show(self, design: Configuration, module: str | None, state: Array) -> None:
+    def show(self, design: Configuration, module: str | None, state: Array, keep: str | None = None) -> None:
         """Handles on the joints of ``module`` (None: none) of ``design`` posed at ``state``, their rings on
-        the side the camera looks from."""
-        self.clear()
+        the side the camera looks from. ``keep``: a joint whose ring stays as it is (the one just dragged:
+        turning a joint never moves its own axis, and its ring counts the turns of every drag from where it
+        was set; the others are set again, as turning it may have moved their axes)."""
+        kept = {h.joint: h for h in self.handles if h.joint == keep and self.module == module}
+        self.clear(keep=set(kept))
         if module is None or module not in design.module_index:
             return
         self.shown += 1
-        limits = design.tables.joint_limits
         frames = joint_frames(design, module, state)
-        count = len(frames)
         for n, (joint, point, axis, sign) in enumerate(frames):
-            j = design.joint_index[joint]
-            start = float(state[j])
-            lower, upper = (float(v) for v in limits[j])
-            # The ring's own limits, as turns from where it is set (the client stops the drag there).
-            low, high = sorted(((lower - start) * sign, (upper - start) * sign))
-            camera = getattr(getattr(self.client, "camera", None), "position", None)
-            towards = None
-            if camera is not None:
-                # Rings about one axis (a SMORES module's wheels and tilt) fan out on the side one looks
-                # from, so that each arc can be grabbed where no other lies.
-                fan = math.radians(FAN_DEG) * (n - (count - 1) / 2)
-                towards = _turned(np.asarray(camera, dtype=float) - point, axis, fan)
-            base = _ring_rotation(axis, towards)
-            name = f"/joints/{self.shown}_{n}"
-            control = self.client.scene.add_transform_controls(
-                name,
-                scale=self.size(n),  # rings on one axis nest instead of hiding each other
-                active_axes=(False, True, True),  # only the ring about x (the y–z plane's ring)
-                disable_axes=True,
-                disable_sliders=True,
-                rotation_limits=((max(low, -1000.0), min(high, 1000.0)), (0.0, 0.0), (0.0, 0.0)),
-                depth_test=False,
-                wxyz=wxyz_of(base)[0],
-                position=point,
-            )
-            label = self.client.scene.add_label(
-                f"{name}/label",
-                _label(joint, start),
-                position=1.3 * np.array(self.grip(n)),  # outside the ring: never over where it is grabbed
-                font_screen_scale=0.8,
-                anchor="bottom-left",
-            )
-            handle = Handle(joint, j, start, sign, base, control, label)
-            control.on_update(self._dragged(handle))
-            self.handles.append(handle)
+            if joint in kept:
+                self.handles.append(kept[joint])
+            else:
+                self.handles.append(self._make(design, n, len(frames), joint, point, axis, sign, state))
         self.module = module  # last: the handles are all there
+
+    def _make(
+        self, design: Configuration, n: int, count: int, joint: str, point: Array, axis: Array, sign: float, state: Array
+    ) -> Handle:
+        j = design.joint_index[joint]
+        start = float(state[j])
+        lower, upper = (float(v) for v in design.tables.joint_limits[j])
+        # The ring's own limits, as turns from where it is set (the client stops the drag there).
+        low, high = sorted(((lower - start) * sign, (upper - start) * sign))
+        camera = getattr(getattr(self.client, "camera", None), "position", None)
+        towards = None
+        if camera is not None:
+            # Rings about one axis (a SMORES module's wheels and tilt) fan out on the side one looks from,
+            # so that each arc can be grabbed where no other lies.
+            fan = math.radians(FAN_DEG) * (n - (count - 1) / 2)
+            towards = _turned(np.asarray(camera, dtype=float) - point, axis, fan)
+        base = _ring_rotation(axis, towards)
+        name = f"/joints/{self.shown}_{n}"
+        control = self.client.scene.add_transform_controls(
+            name,
+            scale=self.size(n),  # rings on one axis nest instead of hiding each other
+            active_axes=(False, True, True),  # only the ring about x (the y–z plane's ring)
+            disable_axes=True,
+            disable_sliders=True,
+            rotation_limits=((max(low, -1000.0), min(high, 1000.0)), (0.0, 0.0), (0.0, 0.0)),
+            depth_test=False,
+            wxyz=wxyz_of(base)[0],
+            position=point,
+        )
+        label = self.client.scene.add_label(
+            f"{name}/label",
+            _label(joint, start),
+            position=1.3 * np.array(self.grip(n)),  # outside the ring: never over where it is grabbed
+            font_screen_scale=0.8,
+            anchor="bottom-left",
+        )
+        handle = Handle(joint, j, start, sign, base, control, label, n)
+        control.on_update(self._dragged(handle))
+        return handle
 
     @staticmethod
     def size(n: int) -> float:
@@ -185,8 +195,10 @@ class JointHandles:
 
     def grip_point(self, joint: str) -> Array:
         """Where to grab ``joint``'s ring, in the world."""
-        n, handle = next((n, h) for n, h in enumerate(self.handles) if h.joint == joint)
-        return np.asarray(handle.control.position) + handle.base @ np.array(self.grip(n))
+        handle = next(h for h in self.handles if h.joint == joint)
+        w, x, y, z = handle.control.wxyz  # the ring as it is now (turned by the drags since it was set)
+        now = Rotation.from_quat([x, y, z, w]).as_matrix()
+        return np.asarray(handle.control.position) + now @ np.array(self.grip(handle.n))
 
     def grip_tangent(self, joint: str) -> Array:
         """The direction (a unit vector, in the world) in which the grip point moves when the ring turns
@@ -209,16 +221,18 @@ class JointHandles:
                 angle = self.on_turn(handle.joint, handle.start + handle.sign * turn)
                 handle.label.text = _label(handle.joint, angle)
                 if event.phase == "end":
-                    self.on_done()
+                    self.on_done(handle.joint)
 
             self.guard(turn_joint)(event)
 
         return dragged
 
-    def clear(self) -> None:
+    def clear(self, keep: set[str] | None = None) -> None:
+        """Remove the handles (but those of the joints in ``keep``, which the caller takes back)."""
         for handle in self.handles:
-            handle.label.remove()
-            handle.control.remove()
+            if keep is None or handle.joint not in keep:
+                handle.label.remove()
+                handle.control.remove()
         self.handles = []
         self.module = None
 

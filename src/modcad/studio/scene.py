@@ -71,6 +71,8 @@ class Drawing:
         on_module_clicked: Callable[[str, Array, Array], None] | None = None,
     ) -> None:
         self.design = design
+        self.on_module_clicked = on_module_clicked
+        self.clicks = on_module_clicked is not None
         table = design.kinematics.shapes
         chosen = np.arange(table.count) if rows is None else rows
         groups: dict[tuple[Any, ...], list[int]] = {}  # shapes of one kind, size and look share a mesh
@@ -116,6 +118,19 @@ class Drawing:
             if not np.array_equal(shown, group.shown):
                 group.handle.batched_colors = shown
                 group.shown = shown
+
+    def clickable(self, on: bool) -> None:
+        """Whether clicks on the shapes reach ``on_module_clicked``. Off while a module's rings are shown: the
+        page gives a press to the nearest thing that takes clicks, and a module in front of a ring would
+        take the press meant for the ring."""
+        if self.on_module_clicked is None or on == self.clicks:
+            return
+        self.clicks = on
+        for group in self.groups:
+            if on:
+                group.handle.on_click(_module_click(group.modules, self.on_module_clicked))
+            else:
+                group.handle.remove_click_callback("all")
 
     def remove(self) -> None:
         for group in self.groups:
@@ -276,9 +291,12 @@ class Scene:
             self.drawing.paint({**colours, **dict.fromkeys(red, RED)})
 
     def select(self, module: str | None) -> None:
-        """Show ``module`` as the selected one (None: no module)."""
+        """Show ``module`` as the selected one (None: no module); while one is, clicks on modules are off (its
+        rings take them; Escape, or choosing a joint in the Pose tab, selects anew)."""
         self.selected = module
         self.paint(self.red)
+        if self.drawing is not None:
+            self.drawing.clickable(module is None)
 
     def mark_chosen(self, face: str | None) -> None:
         """The chosen face's marker green, the others yellow."""

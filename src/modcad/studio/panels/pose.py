@@ -20,11 +20,18 @@ class PosePanel:
         gui, s = tab.client.gui, tab.session
         self.joint = gui.add_dropdown("Joint", list(s.design.joints) or [NONE])
         self.angle = gui.add_slider("Angle (deg)", min=-180, max=180, step=1, initial_value=0)
-        self.joint.on_update(tab.guarded(self.joint_chosen))
+        self.joint.on_update(self._joint_event)
         self.angle.on_update(tab.guarded(self.angle_changed))
 
     def refill(self) -> None:
         self.joint.options = list(self.tab.session.design.joints) or [NONE]
+
+    def _joint_event(self, event: object) -> None:
+        chosen_here = getattr(event, "client", None) is not None  # on the page, not set by the studio
+        self.tab.guarded(self.joint_chosen)(event)
+        joint = self.joint.value
+        if chosen_here and joint in self.tab.session.design.joint_index:  # its module's rings in the 3D view
+            self.tab.guarded(lambda: self.tab.select_module(joint.rpartition(".")[0], joint))(event)
 
     def joint_chosen(self) -> None:
         """The slider shows the chosen joint's angle."""
