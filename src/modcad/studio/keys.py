@@ -40,7 +40,8 @@ def help_text() -> str:
         "| key | what it does |\n|---|---|\n"
         f"{rows}\n\n"
         "In the 3D view: click a module to select it, then drag a ring to turn that joint (the angle is shown "
-        "beside the ring, and the ring stops at the joint's limits). Click a yellow dot to choose a free face; "
+        "beside the ring, and the ring stops at the joint's limits); Escape, then click another module (or choose "
+        "a joint in the Pose tab) to select anew. Click a yellow dot to choose a free face; "
         "choose a design (Gallery or Build), click a dot on it beside the design, pick the offset with ← →, "
         "and press Attach. Grey dots cannot join the chosen face: clicking one says why."
     )
