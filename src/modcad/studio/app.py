@@ -72,6 +72,10 @@ class Tab:
                 "Keyboard shortcuts": self.show_help,
             },
         )
+
+    def start(self) -> None:
+        """Show the design and its verdicts (after the server has listed the tab: a page that shows verdicts
+        has its tab on the server)."""
         self.build.describe_chosen()
         self.refresh()
 
@@ -228,7 +232,9 @@ def serve(workspace: Path, start: str = "module", host: str = "127.0.0.1", port:
 
     @server.on_client_connect
     def _(client: viser.ClientHandle) -> None:
-        tabs[client.client_id] = Tab(client, Session(workspace, start), start)
+        tab = Tab(client, Session(workspace, start), start)
+        tabs[client.client_id] = tab
+        tab.start()
 
     @server.on_client_disconnect
     def _(client: viser.ClientHandle) -> None:
