@@ -482,7 +482,7 @@ def test_attach_by_two_clicks_with_a_ghost_and_an_offset_from_the_keyboard(brows
     tab.shot("15-ghost-before-attach")
     tab.tab("Build")
     tab.click("Attach")
-    tab.wait_for("· 10 modules")
+    tab.wait_for("attached module as part 'module1'")  # said when the page is all redrawn
     assert (face, "module1.back", 90.0) in session.draft.connections
     assert session_tab.scene.ghost is None and session_tab.scene.part is None  # attached: nothing left beside
     assert session_tab.chosen_face is None

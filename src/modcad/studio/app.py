@@ -78,6 +78,7 @@ class Tab:
         has its tab on the server)."""
         self.build.describe_chosen()
         self.refresh()
+        self.scene.frame()
 
     def guarded(self, action: Callable[[], None]) -> Callable[[Any], None]:
         """Run a UI action; a bad input or a crash is shown in the status line, never a dead page."""

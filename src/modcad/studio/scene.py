@@ -223,6 +223,21 @@ class Scene:
         client.camera.position = (0.75, -0.85, 0.65)
         client.camera.look_at = (0.05, 0.0, 0.12)
 
+    def frame(self) -> None:
+        """Point the camera at the design drawn, from the usual side, near enough that it fills the view
+        (when a design is opened; building on it keeps the view where the person put it)."""
+        if self.world is None:
+            return
+        centres = self.world[0, :, 0, :3, 3]
+        low, high = centres.min(axis=0) - 0.05, centres.max(axis=0) + 0.05
+        middle = (low + high) / 2
+        radius = float(np.linalg.norm(high - low)) / 2
+        direction = np.array([0.75, -0.85, 0.65]) / np.linalg.norm([0.75, -0.85, 0.65])
+        distance = max(0.8, 3.6 * radius)  # room around it, and beside it for a design to attach (+x)
+        target = middle + np.array([0.15, 0.0, 0.0])
+        self.client.camera.look_at = tuple(target)
+        self.client.camera.position = tuple(target + distance * direction)
+
     @property
     def free(self) -> list[str]:
         return [] if self.markers is None else self.markers.faces

@@ -220,6 +220,7 @@ class BuildPanel:
         self.tab.session.open(self.chosen)
         self.tab.chosen_face = None
         self.tab.refresh()
+        self.tab.scene.frame()
 
     def attach(self) -> None:
         s, name, other_face = self.tab.session, self.chosen, self.other_face.value
