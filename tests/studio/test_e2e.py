@@ -239,24 +239,11 @@ def test_two_tabs_are_two_sessions(browser: object, studio: tuple[str, Path]) ->
 
 def test_click_a_face_in_the_3d_view_to_attach_there(browser: object, studio: tuple[str, Path]) -> None:
     """Project a face's marker through the tab's camera to the page, click it, and attach there."""
-    import numpy as np
-    from scipy.spatial.transform import Rotation
-
-    from modcad.studio.scene import dots
-
     tab = Studio(browser, studio[0])
-    time.sleep(1.0)
-    session_tab = max(_server_tabs(studio[0]).values(), key=lambda t: t.client.client_id)  # the newest tab
-    camera = session_tab.client.camera
-    design = session_tab.session.design
-    face = "f2.m3.front"  # a fingertip, clear of the rest in this view
-    point = dots(design, design.kinematics.solve(np.atleast_2d(session_tab.session.pose)).face_poses[0], [face])[0]
-    w, x, y, z = camera.wxyz
-    local = Rotation.from_quat([x, y, z, w]).as_matrix().T @ (point - np.asarray(camera.position))  # the camera looks along +z
-    focal = 0.5 * camera.image_height / math.tan(camera.fov / 2)
-    size = tab.page.viewport_size
-    u = (camera.image_width / 2 + focal * local[0] / local[2]) * size["width"] / camera.image_width
-    v = (camera.image_height / 2 + focal * local[1] / local[2]) * size["height"] / camera.image_height
+    session_tab = _server_tab(tab)
+    ours = _design_dots(session_tab)
+    face = _facing_dot(session_tab, ours)  # a free face in front of the rest in this view
+    u, v = _on_screen(tab, session_tab, ours[face])
     # The page picks in its own copy of the scene, which software WebGL fills a frame at a time on a
     # busy machine: click again while the face is not chosen yet (at most three times).
     for _ in range(3):
@@ -340,8 +327,21 @@ def _on_screen(tab: Studio, session_tab: Any, point: Any) -> tuple[float, float]
     from scipy.spatial.transform import Rotation
 
     camera = session_tab.client.camera
-    w, x, y, z = camera.wxyz
-    local = Rotation.from_quat([x, y, z, w]).as_matrix().T @ (np.asarray(point) - np.asarray(camera.position))
+    # The server moves the camera (a design opened is framed) and the page reports its camera back: wait
+    # until the camera the server knows looks at its target (its rotation is the page's, after the move).
+    framed = session_tab.scene.framed
+    deadline = time.monotonic() + 15
+    while True:
+        w, x, y, z = camera.wxyz
+        rotation = Rotation.from_quat([x, y, z, w]).as_matrix()
+        towards = np.asarray(camera.look_at) - np.asarray(camera.position)
+        looks = rotation[:, 2] @ towards / np.linalg.norm(towards) > math.cos(math.radians(1.0))
+        there = framed is None or np.linalg.norm(np.asarray(camera.position) - framed[1]) < 1e-3
+        if (looks and there) or time.monotonic() > deadline:
+            break
+        time.sleep(0.1)
+    time.sleep(0.3)  # and the page has drawn a frame from there
+    local = rotation.T @ (np.asarray(point) - np.asarray(camera.position))  # the camera looks along +z
     focal = 0.5 * camera.image_height / math.tan(camera.fov / 2)
     size = tab.page.viewport_size
     u = (camera.image_width / 2 + focal * local[0] / local[2]) * size["width"] / camera.image_width
@@ -360,6 +360,25 @@ def _click_until(tab: Studio, u: float, v: float, done: Any, tries: int = 3) -> 
         if done():
             return
     raise AssertionError("the click changed nothing")
+
+
+def _facing_dot(session_tab: Any, dots: dict[str, Any]) -> str:
+    """Of some face dots (face -> world position), the one nearest the camera: in front of the rest."""
+    import numpy as np
+
+    camera = np.asarray(session_tab.client.camera.position)
+    return min(dots, key=lambda f: float(np.linalg.norm(np.asarray(dots[f]) - camera)))
+
+
+def _design_dots(session_tab: Any) -> dict[str, Any]:
+    """The design's free-face dots, where they are drawn."""
+    import numpy as np
+
+    from modcad.studio.scene import dots
+
+    s = session_tab.session
+    free = s.free_faces()
+    return dict(zip(free, dots(s.design, s.design.kinematics.solve(np.atleast_2d(s.pose)).face_poses[0], free), strict=True))
 
 
 def _select_module(tab: Studio, session_tab: Any, module: str) -> None:
@@ -451,27 +470,22 @@ def test_choose_a_design_by_its_thumbnail(browser: object, studio: tuple[str, Pa
 
 
 def test_attach_by_two_clicks_with_a_ghost_and_an_offset_from_the_keyboard(browser: object, studio: tuple[str, Path]) -> None:
-    from modcad.studio.scene import dots
-
     tab = Studio(browser, studio[0])
-    time.sleep(1.0)
     session_tab = _server_tab(tab)
     session = session_tab.session
     tab.tab("Gallery")
     tab.page.get_by_role("button", name="Choose module", exact=True).click()
     tab.wait_for("chose module")
-    import numpy as np
-
-    face = "f2.m3.front"  # a fingertip, clear of the rest in this view
-    point = dots(session.design, session.design.kinematics.solve(np.atleast_2d(session.pose)).face_poses[0], [face])[0]
-    _click_until(tab, *_on_screen(tab, session_tab, point), lambda: session_tab.chosen_face == face)
+    ours = _design_dots(session_tab)
+    face = _facing_dot(session_tab, ours)  # a free face in front, as a person would click
+    _click_until(tab, *_on_screen(tab, session_tab, ours[face]), lambda: session_tab.chosen_face == face)
     deadline = time.monotonic() + 10
-    while "module.back" not in session_tab.scene.part_faces and time.monotonic() < deadline:
+    while not session_tab.scene.part_faces and time.monotonic() < deadline:
         time.sleep(0.1)
-    _click_until(
-        tab, *_on_screen(tab, session_tab, session_tab.scene.part_faces["module.back"]), lambda: session_tab.build.picked
-    )
-    tab.wait_for("f2.m3.front ← module.back")
+    theirs = dict(session_tab.scene.part_faces)
+    other = _facing_dot(session_tab, theirs)  # the module's faces all join a SMORES face
+    _click_until(tab, *_on_screen(tab, session_tab, theirs[other]), lambda: session_tab.build.picked)
+    tab.wait_for(f"{face} ← {other}")
     assert session_tab.scene.ghost is not None and session.design.module_count == 9  # a ghost, nothing attached yet
     tab.page.mouse.move(5, 450)  # off the panel, so the keys go to the page
     tab.page.keyboard.press("ArrowRight")
@@ -483,21 +497,23 @@ def test_attach_by_two_clicks_with_a_ghost_and_an_offset_from_the_keyboard(brows
     tab.tab("Build")
     tab.click("Attach")
     tab.wait_for("attached module as part 'module1'")  # said when the page is all redrawn
-    assert (face, "module1.back", 90.0) in session.draft.connections
+    assert (face, f"module1.{other.rpartition('.')[2]}", 90.0) in session.draft.connections
     assert session_tab.scene.ghost is None and session_tab.scene.part is None  # attached: nothing left beside
     assert session_tab.chosen_face is None
-    tab.click("Undo")  # the fingertip is free again
+    tab.click("Undo")  # the face is free again
     tab.wait_for("· 9 modules")
     # A face that cannot join: the ckbot's plates do not take a SMORES face; clicking one says why.
     tab.tab("Gallery")
     tab.page.get_by_role("button", name="Choose ckbot", exact=True).click()
     tab.wait_for("chose ckbot")
-    _click_until(tab, *_on_screen(tab, session_tab, point), lambda: session_tab.chosen_face == face)
+    _click_until(tab, *_on_screen(tab, session_tab, ours[face]), lambda: session_tab.chosen_face == face)
     deadline = time.monotonic() + 10
-    while "ckbot.front" not in session_tab.scene.part_faces and time.monotonic() < deadline:
+    while not any(f.startswith("ckbot.") for f in session_tab.scene.part_faces) and time.monotonic() < deadline:
         time.sleep(0.1)
-    tab.page.mouse.click(*_on_screen(tab, session_tab, session_tab.scene.part_faces["ckbot.front"]))
-    tab.wait_for("cannot join here: ckbot.front has a ckbot_plate connector")
+    theirs = dict(session_tab.scene.part_faces)
+    plate = _facing_dot(session_tab, theirs)
+    tab.page.mouse.click(*_on_screen(tab, session_tab, theirs[plate]))
+    tab.wait_for(f"cannot join here: {plate} has a ckbot_plate connector")
     tab.shot("16-a-face-that-cannot-join")
 
 

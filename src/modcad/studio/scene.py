@@ -1,5 +1,6 @@
 """The 3D view of one tab: the design, its free faces as dots, the support polygon and the centre of mass;
-beside it the design chosen to attach, with its faces, and a ghost of the result before *Attach*.
+beside it (to its left as the camera looks) the design chosen to attach, with its faces, and a ghost of the
+result before *Attach*.
 
 One batched mesh per kind, size and look of shape and one for the free faces' markers keeps a pose change to a
 handful of messages however many modules there are. Colliding modules turn red; the support
@@ -33,7 +34,7 @@ CHOSEN = (40, 200, 80)
 GREY = (150, 150, 150)  # a face that cannot be chosen
 SELECTED = (90, 170, 250)  # the module whose joints have handles
 GHOST = (40, 200, 80)
-GAP = 0.3  # metres between the design and the design chosen to attach, beside it
+GAP = 0.3  # metres between the design and the design chosen to attach, beside it (to its −x)
 MARKER_M = 0.012  # a face dot's radius
 LIFT_M = 0.016  # how far a face dot stands out of its face (outside the module, so a click reaches it first)
 
@@ -214,6 +215,7 @@ class Scene:
         self.part_faces: dict[str, Array] = {}  # where the dots on its free faces are, in the world
         self.ghost: Drawing | None = None
         self.world: Array | None = None  # the design's link poses as drawn, (1, M, L, 4, 4)
+        self.framed: tuple[Array, Array] | None = None
         client.scene.add_grid("/ground", width=2.0, height=2.0, cell_size=0.1, section_size=0.5)
         # Plain lights, no shadows and no environment map: a frame of the centaur then takes a third of
         # the time in a browser drawing without a GPU, and a verdict waits less for the frame in flight.
@@ -233,10 +235,12 @@ class Scene:
         middle = (low + high) / 2
         radius = float(np.linalg.norm(high - low)) / 2
         direction = np.array([0.75, -0.85, 0.65]) / np.linalg.norm([0.75, -0.85, 0.65])
-        distance = max(0.8, 3.6 * radius)  # room around it, and beside it for a design to attach (+x)
-        target = middle + np.array([0.15, 0.0, 0.0])
-        self.client.camera.look_at = tuple(target)
-        self.client.camera.position = tuple(target + distance * direction)
+        distance = max(0.9, 3.6 * radius)  # room around it, and beside it for a design to attach (−x)
+        target = middle + np.array([-0.15, 0.0, 0.0])
+        self.framed = (target, target + distance * direction)  # where the camera was sent: look-at, position
+        with self.client.atomic():  # the position, then the point looked at (the other way round, the page
+            self.client.camera.position = tuple(self.framed[1])  # keeps its look direction and misses it)
+            self.client.camera.look_at = tuple(target)
 
     @property
     def free(self) -> list[str]:
@@ -327,7 +331,8 @@ class Scene:
         link_poses: Array = np.array(solution.link_poses, dtype=np.float64)
         ours = self.world[0, :, 0, :3, 3] if self.world is not None else np.zeros((1, 3))
         theirs = link_poses[0, :, 0, :3, 3]
-        shift = np.array([ours[:, 0].max() + GAP - theirs[:, 0].min(), ours[:, 1].mean() - theirs[:, 1].mean(), 0.0])
+        # to the design's −x: the left of the view as the camera looks (the panel covers the right)
+        shift = np.array([ours[:, 0].min() - GAP - theirs[:, 0].max(), ours[:, 1].mean() - theirs[:, 1].mean(), 0.0])
         link_poses[..., :3, 3] += shift
         drawing = Drawing(self.client, "/part", part, colour=(120, 140, 170))
         drawing.pose(link_poses)
