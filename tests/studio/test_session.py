@@ -249,11 +249,11 @@ def test_preview_and_timeline_pictures(session: Session, tmp_path: Path, monkeyp
     assert preview.shape[:2] <= (240, 320) and (preview.shape[0] == 240 or preview.shape[1] == 320)  # fitted in 320 × 240
     assert session.preview_image("module") is preview  # drawn once while the file is unchanged
     assert not preview.flags.writeable
-    timeline = session.timeline_image("open")
+    timeline = session.timeline("open")[0]
     assert timeline.dtype == np.uint8 and timeline.shape[2] == 3 and timeline.shape[1] > timeline.shape[0]
     assert (timeline < 128).any() and (timeline == 255).any()  # drawn on white
     with pytest.raises(BehaviorError, match="'grasper' has no behavior 'nope'"):
-        session.timeline_image("nope")
+        session.timeline("nope")
     assert tempfile.gettempdir() == str(scratch)
     assert not list(scratch.glob("modcad-studio-*"))  # nothing left behind
 

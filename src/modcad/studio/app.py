@@ -164,25 +164,28 @@ class Tab:
                 + "Delete removes the part; Escape drops the selection (then click another module)"
             )
 
+    def pose_joint(self, joint: str, angle: float) -> None:
+        """Pose ``joint`` (radians, clipped at its limits): the verdicts first (the page shows them before it
+        redraws the scene), then the design and the ghost where the pose puts them."""
+        self.session.set_joint(joint, angle)
+        self.verify_now()
+        self.scene.pose(self.session.pose)
+        self.build.show_ghost()
+
     def turn_joint(self, joint: str, angle: float) -> float:
-        """A handle dragged: pose ``joint`` (radians, clipped at its limits) and show the verdicts; the angle taken."""
+        """A handle dragged: pose ``joint`` and show the verdicts; the angle taken."""
         with self.lock:
             s = self.session
             j = s.design.joint_index[joint]
             if abs(s.pose[j] - angle) > 1e-9:
-                s.set_joint(joint, angle)
-                self.verify_now()
-                self.scene.pose(s.pose)
+                self.pose_joint(joint, angle)
                 self.pose.show_joint(joint)
-                self.build.show_ghost()  # the ghost follows the pose
             return float(s.pose[j])
 
     def posed(self) -> None:
-        """After the pose changed other than by a ring (the Pose slider): the rings and the ghost where the
-        joints now are."""
+        """After the pose changed other than by a ring (the Pose slider): the rings where the joints now are."""
         if self.handles.module is not None and self.handles.dragging is None:
             self.handles.show(self.session.design, self.handles.module, self.session.pose)
-        self.build.show_ghost()
 
     def turned(self, joint: str) -> None:
         """A drag of ``joint``'s ring ended: the module's other rings are set again where their joints now are."""

@@ -38,13 +38,9 @@ def design_picture(config: Configuration, title: str, fit: tuple[int, int], bare
     return _drawn(lambda path: render_design(config, path, title=title, bare=bare), fit=fit)
 
 
-def timeline_picture(run: Run, title: str) -> Picture:
-    """A behavior's run as its Gantt timeline (structure, actions per joint, joint angles)."""
-    return timeline_with_axis(run, title)[0]
-
-
 def timeline_with_axis(run: Run, title: str) -> tuple[Picture, TimeAxis]:
-    """The timeline picture, and where its time axis lies in it (to draw a cursor and marks on it)."""
+    """A behavior's run as its Gantt timeline (structure, actions per joint, joint angles), and where its
+    time axis lies in the picture (to draw a cursor and marks on it)."""
     from modcad.render.timeline import plot_timeline
 
     axis: list[TimeAxis] = []

@@ -214,6 +214,7 @@ class Scene:
         self.part: tuple[Drawing, Markers | None, Array] | None = None  # the design to attach, its faces, its place
         self.part_faces: dict[str, Array] = {}  # where the dots on its free faces are, in the world
         self.ghost: Drawing | None = None
+        self.ghost_modules: list[str] = []  # the ghost's modules (of the design it shows)
         self.world: Array | None = None  # the design's link poses as drawn, (1, M, L, 4, 4)
         self.framed: tuple[Array, Array] | None = None
         client.scene.add_grid("/ground", width=2.0, height=2.0, cell_size=0.1, section_size=0.5)
@@ -241,10 +242,6 @@ class Scene:
         with self.client.atomic():  # the position, then the point looked at (the other way round, the page
             self.client.camera.position = tuple(self.framed[1])  # keeps its look direction and misses it)
             self.client.camera.look_at = tuple(target)
-
-    @property
-    def free(self) -> list[str]:
-        return [] if self.markers is None else self.markers.faces
 
     def draw(self, design: Configuration, free_faces: list[str], state: Array) -> None:
         """Draw ``design`` posed at ``state``, with a marker on each of ``free_faces``."""
@@ -357,19 +354,23 @@ class Scene:
 
     def show_ghost(self, result: Configuration, modules: list[str], state: Array, root: str) -> None:
         """A see-through ghost of ``modules`` of ``result`` (the design with a part attached) posed at
-        ``state``, placed so that module ``root`` sits where the design has it now."""
-        self.hide_ghost()
+        ``state``, placed so that module ``root`` sits where the design has it now (the same ghost is moved,
+        not drawn again)."""
         design = self.design
         if design is None or self.world is None:
+            self.hide_ghost()
             return
         solution = result.kinematics.solve(np.atleast_2d(state))
         here = self.world[0, design.module_index[root], 0]
         there = solution.link_poses[0, result.module_index[root], 0]
         moved = (here @ np.linalg.inv(there)) @ solution.link_poses
-        wanted = {result.module_index[m] for m in modules}
-        table = result.kinematics.shapes
-        rows = np.array([s for s in range(table.count) if int(table.module[s]) in wanted], dtype=np.int64)
-        self.ghost = Drawing(self.client, "/ghost", result, rows=rows, colour=GHOST, opacity=0.45)
+        if self.ghost is None or self.ghost.design is not result or self.ghost_modules != modules:
+            self.hide_ghost()
+            wanted = {result.module_index[m] for m in modules}
+            table = result.kinematics.shapes
+            rows = np.array([s for s in range(table.count) if int(table.module[s]) in wanted], dtype=np.int64)
+            self.ghost = Drawing(self.client, "/ghost", result, rows=rows, colour=GHOST, opacity=0.45)
+            self.ghost_modules = list(modules)
         self.ghost.pose(moved)
 
     def hide_ghost(self) -> None:

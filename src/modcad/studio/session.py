@@ -36,7 +36,7 @@ from modcad.library import LIBRARY_DIR, library_names, library_path
 from modcad.loading import is_path_like, load, save
 from modcad.modules import Connector
 from modcad.studio.catalog import is_module_type, module_type_file, module_type_label, module_type_text, module_types
-from modcad.studio.pictures import Picture, design_preview, timeline_picture, timeline_with_axis
+from modcad.studio.pictures import Picture, design_preview, timeline_with_axis
 from modcad.studio.playback import Simulated, simulate_for_playback
 from modcad.studio.suggestion import FixSearch, Suggestion
 from modcad.verify import verify, verify_state
@@ -633,10 +633,6 @@ class Session:
 
     def behavior_report(self, behavior: str) -> Report:
         return verify(self.design, behavior)
-
-    def timeline_image(self, behavior: str) -> Picture:
-        """The Gantt timeline of a behavior run from the pose."""
-        return timeline_picture(self.run(behavior), title=f"{self.design.name} · {behavior}")
 
     def timeline(self, behavior: str) -> tuple[Picture, TimeAxis]:
         """The Gantt timeline of a behavior run from the pose, and where its time axis lies in the picture."""

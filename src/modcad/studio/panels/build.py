@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from modcad import naming
+from modcad.configuration.configuration import Configuration
 from modcad.errors import ModcadError
 from modcad.studio.panels import NONE
 
@@ -64,6 +65,8 @@ class BuildPanel:
         self.other_face.on_update(self._other_face_chosen)
         self.offset.on_update(tab.guarded(self.show_ghost))
         self.reasons: dict[str, str | None] = {}  # the faces of the design to attach: why each cannot join
+        # the ghost's design, for the draft (by identity) and the choice it was composed for
+        self._attached: tuple[object, tuple[object, ...], tuple[Configuration, str]] | None = None
         undo_button.on_click(tab.guarded(self.undo))
         redo_button.on_click(tab.guarded(self.redo))
         rename_button.on_click(tab.guarded(self.rename))
@@ -197,7 +200,11 @@ class BuildPanel:
             return
         try:
             offset = float(self.offset.value.rstrip("°"))
-            result, instance = s.attached(self.face.value, self.chosen, self.other_face.value, offset)
+            # composed once per choice (and design): a ghost follows every pose change, a drag's included
+            key = (self.face.value, self.chosen, self.other_face.value, offset)
+            if self._attached is None or self._attached[0] is not s.draft or self._attached[1] != key:
+                self._attached = (s.draft, key, s.attached(*key))
+            result, instance = self._attached[2]
         except (ModcadError, ValueError):
             scene.hide_ghost()
             return

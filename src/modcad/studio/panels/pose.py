@@ -56,7 +56,5 @@ class PosePanel:
         s = self.tab.session
         if self.joint.value not in s.design.joint_index or self.angle.value == self._shown(self.joint.value):
             return
-        s.set_joint(self.joint.value, math.radians(self.angle.value))
-        self.tab.verify_now()  # the verdicts first: the page shows them before it redraws the scene
-        self.tab.scene.pose(s.pose)
+        self.tab.pose_joint(self.joint.value, math.radians(self.angle.value))
         self.tab.posed()
