@@ -79,6 +79,35 @@ class Background(Generic[T]):
         self._work = _gone  # type: ignore[assignment]
 
 
+class Shares:
+    """Items ``0 .. count - 1`` shared out between a caller and its :class:`Background` child as they go:
+    one takes them from the front, the other from the back, until they meet, so neither waits for the
+    other while work is left. Made before the child is forked (the counters are shared memory)."""
+
+    def __init__(self, count: int) -> None:
+        context = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else multiprocessing
+        self._ends = context.RawArray("q", [0, count - 1])  # the next item from the front, from the back
+        self._lock = context.Lock()
+
+    def front(self) -> int | None:
+        """The next item from the front, or None when none is left."""
+        with self._lock:
+            item = int(self._ends[0])
+            if item > self._ends[1]:
+                return None
+            self._ends[0] = item + 1
+            return item
+
+    def back(self) -> int | None:
+        """The next item from the back, or None when none is left."""
+        with self._lock:
+            item = int(self._ends[1])
+            if item < self._ends[0]:
+                return None
+            self._ends[1] = item - 1
+            return item
+
+
 def _gone() -> Any:
     raise RuntimeError("the background work was closed before its result was asked for")
 

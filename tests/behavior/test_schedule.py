@@ -167,3 +167,14 @@ def test_renaming_two_levels_up() -> None:
     assert final["column.m2.left"] == pytest.approx(-3 * 138 * DEG)  # the module's drive: -138°/s for 3 s
     assert final["column.m1.left"] == 0.0
     assert {rec.path for rec in r.records} == {"behavior/parallel[0]", "behavior/parallel[1]"}
+
+
+def test_travel_counts_every_turn_both_ways(module: Configuration) -> None:
+    """Out to 60° at 30°/s, a rest, and back: 30° turned after 1 s, 60° all through the rest, 120° at the end
+    (back where it started), and nothing for the joints that never move."""
+    r = run(module, "series(set(module.tilt, 60deg, speed=30deg/s), wait(1s), set(module.tilt, 0deg, speed=30deg/s))")
+    tilt = module.joint_index["module.tilt"]
+    travel = r.travel(np.array([0.0, 1.0, 2.1, 2.9, r.settled, r.settled + 5.0]))
+    np.testing.assert_allclose(travel[:, tilt], np.radians([0.0, 30.0, 60.0, 60.0, 120.0, 120.0]), atol=1e-9)
+    assert r.sample(r.settled)[tilt] == pytest.approx(0.0)
+    np.testing.assert_array_equal(np.delete(travel, tilt, axis=1), 0.0)

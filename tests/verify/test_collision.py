@@ -124,8 +124,9 @@ def test_evaluating_every_sample_or_only_where_the_motion_bound_cannot_clear_giv
 
 
 def test_a_bound_between_grid_samples_never_exceeds_the_exact_clearance() -> None:
-    """Where the sample pass certifies a candidate by the motion bound, the clearance it records is at most
-    the exact one (a lower bound, as the refinement between samples needs)."""
+    """Where the sample pass certifies a sample by the motion bound from the grid samples, the clearance it
+    records is at most the one evaluating the shapes there gives (a lower bound, as the refinement between
+    samples needs)."""
     config = loading.load("walkbot")
     model = CollisionModel(config)
     from modcad.behavior.schedule import execute
@@ -133,12 +134,36 @@ def test_a_bound_between_grid_samples_never_exceeds_the_exact_clearance() -> Non
     run = execute(config, config.behavior("a.grasp"))
     times = np.arange(0.0, run.settled, 0.002)
     states = run.sample(times)
-    solution = config.kinematics.solve(states, placement="root")
-    centres = solution.module_poses[:, :, :3, 3]
-    sample, i, j = model.candidates(centres)
-    _, bounded, _ = collision._evaluate_on_grid(model, states, times, centres, sample, i, j, run.max_speeds())
-    _, exact, _ = collision._evaluate_distinct(model, states, sample, i, j)
-    off_grid = sample % collision.GRID != 0
+    pairs = model.pairs
+    watched = collision._sample_pass(model, states, times, pairs, collision._Motion(model, pairs, run.travel), None)
+    sample = np.concatenate([samples for _, samples, *_ in watched.values()])
+    pair = np.concatenate([np.full(len(samples), p) for p, (_, samples, *_) in watched.items()])
+    bounded = np.concatenate([clear for _, _, _, clear, _, _ in watched.values()])
+    _, exact, _ = collision._evaluate_distinct(model, states, sample, pairs[pair, 0], pairs[pair, 1])
+    off_grid = (sample % collision.GRID != 0) & (sample != len(times) - 1)
     assert off_grid.any()
     assert np.all(bounded <= exact + 1e-12)
     assert (bounded[off_grid] < exact[off_grid]).any()  # some were certified by the bound, not evaluated
+
+
+def test_the_motion_bound_counts_how_far_the_joints_on_the_path_turn() -> None:
+    """A pair's motion bound grows by its lever times the angle its path's joints turn, both ways counted,
+    and not at all while they rest: the walker's fingers, closed and opened again by a.grasp."""
+    config = loading.load("walkbot")
+    model = CollisionModel(config)
+    from modcad.behavior.schedule import execute
+
+    run = execute(config, config.behavior("a.grasp"))
+    index = config.module_index
+    pair = np.array([sorted((index["a.f1.m2"], index["a.f2.m2"]))])
+    motion = collision._Motion(model, pair, run.travel)
+    joints, _ = model.path(int(pair[0, 0]), int(pair[0, 1]))
+    start, end = run.sample(0.0), run.final_state
+    # Each joint turns at least by the difference of its angles, and the bound is the lever times the sum.
+    turned = run.travel(np.array([run.settled]))[0, joints] - run.travel(np.array([0.0]))[0, joints]
+    assert np.all(turned >= np.abs(end[joints] - start[joints]) - 1e-12)
+    closer = motion.at(np.array([0.0, run.settled]))[:, 0]
+    assert closer[1] - closer[0] == pytest.approx(model.lever(int(pair[0, 0]), int(pair[0, 1])) * turned.sum())
+    # Before the first action starts and after the run settles, nothing on the path moves.
+    later = motion.at(np.array([run.settled, run.settled + 1.0]))[:, 0]
+    assert later[0] == later[1]

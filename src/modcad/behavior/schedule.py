@@ -186,6 +186,16 @@ class Run:
                     out[j] = np.max(np.abs(np.diff(jq)[moving] / dt[moving]))
         return out
 
+    def travel(self, times: NDArray[np.float64] | float) -> NDArray[np.float64]:
+        """How far (rad) each joint has turned since the start, counting both directions, at ``times``
+        (any shape ``S``): an array ``S + (joints,)``, exact (the trajectories are piecewise linear). Between
+        two times a joint turns by at most the difference, and by exactly that when it keeps one direction."""
+        t = np.clip(np.asarray(times, dtype=float), 0.0, self.settled)
+        out = np.empty(t.shape + (len(self.trajectories),))
+        for j, (jt, jq) in enumerate(self.trajectories):
+            out[..., j] = np.interp(t, jt, np.concatenate([[0.0], np.cumsum(np.abs(np.diff(jq)))]))
+        return out
+
     def to_json(self) -> dict[str, object]:
         joints = self.config.joints
         final = self.final_state

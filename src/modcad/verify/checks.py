@@ -208,16 +208,24 @@ def column_runs(mask: NDArray[np.bool_]) -> list[tuple[int, int, int]]:
 
 
 # --- ground --------------------------------------------------------------------
-def ground_findings(config: Configuration, lowest: Array, times: Array) -> list[Finding]:
-    """Parts that go below the ground while the design keeps the height its start state gave it."""
+def module_lowest(config: Configuration, lowest: Array) -> Array:
+    """Each module's lowest z (N, M), from each shape's (N, S)."""
     table = config.kinematics.shapes
+    out = np.full((lowest.shape[0], config.module_count), np.inf)
+    np.minimum.at(out.T, table.module, lowest.T)
+    return out
+
+
+def ground_findings(config: Configuration, lowest: Array, times: Array) -> list[Finding]:
+    """Parts that go below the ground while the design keeps the height its start state gave it.
+
+    ``lowest`` (N, M): each module's lowest z (:func:`module_lowest`) with the root held at its start height."""
     out = []
-    below = lowest < -GROUND_TOLERANCE  # (N, S)
-    for m, module in enumerate(config.modules):
-        rows = np.flatnonzero(table.module == m)
-        module_below = np.asarray(below[:, rows].any(axis=1), dtype=bool)
-        for start, end in _runs(module_below):
-            depth = float(-lowest[start : end + 1, rows].min())
+    below = lowest < -GROUND_TOLERANCE  # (N, M)
+    for m in np.flatnonzero(below.any(axis=0)).tolist():
+        module = config.modules[m]
+        for start, end in _runs(below[:, m]):
+            depth = float(-lowest[start : end + 1, m].min())
             severity: Severity = "error" if depth > GROUND_ERROR else "warning"
             effect = "it would lift the robot onto itself or hit the floor" if severity == "error" else "the robot rocks on it"
             out.append(

@@ -14,16 +14,20 @@ certified clearance lower bound, then Minkowski portal refinement
 Between samples: two modules whose path moves only joints turning about parallel axes move in
 parallel planes: their extents along that axis never change, so when those are apart the pair
 can never collide and needs no check (legs side by side, swinging in their own planes). For every
-other pair the distance between two shapes can shrink at most as fast
-as the joints on the kinematic path between them move them, so
-``clearance(t) ≥ clearance(t_k) − D · Σ_j |q̇_j| · (t − t_k)`` (``D`` bounds
-how far any point of the pair is from any joint axis on the path). An
-interval whose two ends have clearance enough for that is free of contact;
-every other interval is halved until it is shorter than the stated minimum
-duration, so no collision lasting at least that long can be missed.
+other pair the distance between two shapes can shrink at most as much as the joints on the
+kinematic path between them turn them:
+``clearance(t) ≥ clearance(t_k) − D · Σ_j |θ_j(t) − θ_j(t_k)|``, where ``θ_j`` is how far joint j
+has turned since the start, both ways counted (exact for the run's piecewise linear motion), and
+``D`` bounds how far any point of the pair is from any joint axis on the path. A joint at rest
+therefore moves nothing: while a walker's legs step, its arm's pairs are not looked at. An
+interval whose two ends have clearance enough for that is free of contact; every other interval
+is halved until it is shorter than the stated minimum duration, so no collision lasting at least
+that long can be missed.
 
 At the samples themselves the same bound saves work: every :data:`GRID`-th sample is evaluated,
-and a candidate pair between two of those only where the bound from them cannot clear it.
+and a pair only looked at between two of those where the bound from them cannot clear it (see
+:func:`_sample_pass`): the work grows with how long parts spend close while moving, not with the
+number of samples.
 """
 
 from __future__ import annotations
@@ -237,11 +241,16 @@ class CollisionModel:
         """How fast (m/s) the clearance between modules i and j can shrink when the joints move at most at
         ``joint_speeds`` (rad/s, state order): the speeds of the joints on their path times how far any
         point of the pair can be from those joints' axes (the module pitch per hop, plus a module's radius)."""
-        joints, hops = self.path(i, j)
-        if not joints:
-            return 0.0
+        joints, _ = self.path(i, j)
+        return float(joint_speeds[joints].sum()) * self.lever(i, j) if joints else 0.0
+
+    def lever(self, i: int, j: int) -> float:
+        """How far (m) any point of modules i and j can be from the axes of the joints on their path: the
+        module pitch per hop, plus a module's radius. A turn of those joints by a total angle θ (rad)
+        brings the two modules' shapes at most ``lever · θ`` closer."""
+        _, hops = self.path(i, j)
         pitch = max(t.pitch for t in self.config.module_types)
-        return float(joint_speeds[joints].sum()) * (pitch * (hops + 1) + float(self.module_radius[[i, j]].max()))
+        return pitch * (hops + 1) + float(self.module_radius[[i, j]].max())
 
     @cached_property
     def _joint_links(self) -> tuple[NDArray[np.int64], NDArray[np.int64], Array]:
@@ -390,71 +399,48 @@ def collision_findings_for_run(
     joint_speeds: Array,
     min_duration: float,
     module_centres: Array | None = None,
+    travel: Callable[[Array], Array] | None = None,
 ) -> SweepResult:
     """Self-collisions over a behavior: at ``times``, then between them as the motion bound requires.
 
-    ``module_centres`` (N, M, 3), the modules' body origins at ``times`` with the root at the origin,
-    may be passed when the caller has solved the kinematics already. The shapes' world frames are
-    only computed at the samples where some pair's bounding spheres meet.
+    ``joint_speeds``: each joint's largest speed in the run (rad/s). ``travel``, if given, is how far each
+    joint has turned since the start at given times ((K,) → (K, joints), both directions counted, as
+    :meth:`~modcad.behavior.schedule.Run.travel`); the motion bound then counts how far the joints on a
+    pair's path really turn between two times instead of their largest speed times the time (a joint
+    at rest moves nothing). ``module_centres`` (N, M, 3), the modules' body origins at ``times`` with the
+    root at the origin, may be passed when the caller has solved the kinematics already; otherwise the
+    kinematics are solved only at the samples the sample pass (:func:`_sample_pass`) needs.
 
     Refinement runs in rounds over all pairs at once: each round halves every interval that some
     pair cannot clear and solves the kinematics once for all the new times.
     """
     config = model.config
     states = sample_states(times)
-    if module_centres is None:
-        module_centres = np.concatenate(
-            [config.kinematics.solve(states[c], placement="root").module_poses[:, :, :3, 3] for c in chunks(len(states))]
-        )
-    sample, i, j = _candidates_chunked(model, module_centres)
     start = config.kinematics.solve(states[:1], placement="root")
     certified = model.apart_in_plane(start.link_poses[0], joint_speeds)
-    if certified:  # pairs that moving in parallel planes keeps apart need no check at all
-        count = config.module_count
-        codes = np.array(sorted(a * count + b for a, b in certified))
-        keep = ~np.isin(i.astype(np.int64) * count + j, codes)
-        sample, i, j = sample[keep], i[keep], j[keep]
-    hit, clearance, culprit = _evaluate_on_grid(model, states, times, module_centres, sample, i, j, joint_speeds)
-    timelines: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int]]]] = {}
+    # Every unjoined pair but those that moving in parallel planes keeps apart (they need no check at all).
+    pairs = np.array([p for p in model.pairs.tolist() if tuple(p) not in certified], dtype=np.int64).reshape(-1, 2)
+    motion = _Motion(model, pairs, travel or (lambda t: np.asarray(t)[..., None] * joint_speeds))
+    watched = _sample_pass(model, states, times, pairs, motion, module_centres)
+    timelines: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int], float]]] = {}
     pending: dict[tuple[int, int], list[tuple[float, float]]] = {}
-    rates: dict[tuple[int, int], float] = {}
-    pair_key = i.astype(np.int64) * config.module_count + j
-    order = np.argsort(pair_key, kind="stable")
-    groups = (
-        {int(pair_key[rows[0]]): rows for rows in np.split(order, np.flatnonzero(np.diff(pair_key[order])) + 1)}
-        if len(order)
-        else {}
-    )
-    # Every unjoined pair, not only those that were candidates at a sample: a pair whose bounding
-    # spheres are apart at both ends of an interval may still meet inside it.
-    no_rows = np.zeros(0, dtype=np.int64)
-    for a, b in model.pairs.tolist():
-        if (a, b) in certified:
-            continue
-        rows = groups.get(a * config.module_count + b, no_rows)
-        rate = model.closing_speed(a, b, joint_speeds)
-        # Where the pair was not a candidate, its bounding spheres were apart: that gap is a clearance.
-        gap = np.linalg.norm(module_centres[:, a] - module_centres[:, b], axis=1) - model.module_radius[[a, b]].sum()
-        pair_hit = np.zeros(len(times), dtype=bool)
-        pair_clear = np.maximum(gap, 0.0)
-        pair_culprit = np.full((len(times), 2), -1, dtype=np.int64)
-        if rows.size == 0 and not (pair_clear[:-1] + pair_clear[1:] - rate * np.diff(times) <= 0.0).any():
-            continue  # apart throughout, by the motion bound
-        pair_hit[sample[rows]] = hit[rows]
-        pair_clear[sample[rows]] = clearance[rows]
-        pair_culprit[sample[rows]] = culprit[rows]
-        # Intervals the motion bound cannot clear (or where a collision starts or ends) need refinement.
-        long_enough = np.diff(times) > min_duration * (1 + 1e-9)
-        unclear = (pair_clear[:-1] + pair_clear[1:] - rate * np.diff(times) <= 0.0) | (pair_hit[:-1] != pair_hit[1:])
-        todo = np.flatnonzero(long_enough & unclear & ~(pair_hit[:-1] & pair_hit[1:]))
+    column: dict[tuple[int, int], int] = {}
+    for p, (intervals, samples, hit, clear, culprits, closer) in watched.items():
+        pair = (int(pairs[p, 0]), int(pairs[p, 1]))
+        # Intervals between samples the motion bound cannot clear (or where a collision starts or ends) are
+        # refined, unless shorter than the minimum duration or inside a collision.
+        first, second = intervals[:, 2], intervals[:, 3]
+        begin, end = times[intervals[:, 0]], times[intervals[:, 1]]
+        unclear = (clear[first] + clear[second] - (closer[second] - closer[first]) <= 0.0) | (hit[first] != hit[second])
+        todo = np.flatnonzero((end - begin > min_duration * (1 + 1e-9)) & unclear & ~(hit[first] & hit[second]))
         if todo.size:
-            pending[(a, b)] = [(float(times[k]), float(times[k + 1])) for k in todo]
-        if todo.size or pair_hit.any():  # the pair's timeline is needed: to refine, or to report
-            timelines[(a, b)] = {
-                float(t): (bool(h), float(c), (int(x), int(y)))
-                for t, h, c, (x, y) in zip(times.tolist(), pair_hit, pair_clear, pair_culprit, strict=True)
+            pending[pair] = [(float(begin[k]), float(end[k])) for k in todo]
+        if todo.size or hit.any():  # the pair's timeline is needed: to refine, or to report
+            timelines[pair] = {
+                float(t): (bool(h), float(c), (int(x), int(y)), float(w))
+                for t, h, c, (x, y), w in zip(times[samples].tolist(), hit, clear, culprits, closer, strict=True)
             }
-        rates[(a, b)] = rate
+        column[pair] = p
     refined = 0
     while pending:
         mids = sorted({(t0 + t1) / 2 for intervals in pending.values() for t0, t1 in intervals})
@@ -467,94 +453,175 @@ def collision_findings_for_run(
         r_i = np.array([pair[0] for pair, _, _ in requests])
         r_j = np.array([pair[1] for pair, _, _ in requests])
         r_hit, r_clearance, r_culprit = model.evaluate(mid_centres, mid_rotations, r_sample, r_i, r_j)
+        r_closer = motion.rows(np.array(mids)[r_sample], np.array([column[pair] for pair, _, _ in requests]))
         next_round: dict[tuple[int, int], list[tuple[float, float]]] = {}
         for k, (pair, t0, t1) in enumerate(requests):
-            timeline, rate, t = timelines[pair], rates[pair], (t0 + t1) / 2
-            timeline[t] = (bool(r_hit[k]), float(r_clearance[k]), (int(r_culprit[k, 0]), int(r_culprit[k, 1])))
+            timeline, t = timelines[pair], (t0 + t1) / 2
+            culprit = (int(r_culprit[k, 0]), int(r_culprit[k, 1]))
+            timeline[t] = (bool(r_hit[k]), float(r_clearance[k]), culprit, float(r_closer[k]))
             for u0, u1 in ((t0, t), (t, t1)):
                 s0, s1 = timeline[u0], timeline[u1]
                 if u1 - u0 <= min_duration * (1 + 1e-9) or (s0[0] and s1[0]):
                     continue
-                if s0[0] or s1[0] or s0[1] + s1[1] - rate * (u1 - u0) <= 0.0:
+                if s0[0] or s1[0] or s0[1] + s1[1] - (s1[3] - s0[3]) <= 0.0:
                     next_round.setdefault(pair, []).append((u0, u1))
         pending = next_round
     return SweepResult(_collision_intervals(config, model, timelines), len(times), refined, min_duration)
 
 
-def _candidates_chunked(
-    model: CollisionModel, module_centres: Array
-) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
-    """:meth:`CollisionModel.candidates` a chunk of samples at a time (the same rows, in sample order)."""
-    samples, first, second = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]
-    for chunk in chunks(len(module_centres)):
-        sample, i, j = model.candidates(module_centres[chunk])
-        samples.append(sample + chunk.start)
-        first.append(i)
-        second.append(j)
-    return np.concatenate(samples), np.concatenate(first), np.concatenate(second)
+class _Motion:
+    """The motion bound of module pairs: ``closer(t)`` (m), nondecreasing, such that between two times the
+    clearance of a pair shrinks by at most the difference of its ``closer``: the lever of the pair
+    (:meth:`CollisionModel.lever`) times how far the joints on its path turn in between."""
+
+    def __init__(self, model: CollisionModel, pairs: NDArray[np.int64], travel: Callable[[Array], Array]) -> None:
+        self.weights = np.zeros((model.config.joint_count, len(pairs)))  # (joints, pairs): the lever on the path
+        for p, (a, b) in enumerate(pairs.tolist()):
+            joints, _ = model.path(a, b)
+            self.weights[joints, p] = model.lever(a, b)
+        self.travel = travel
+
+    def at(self, times: Array) -> Array:
+        """``closer`` of every pair at ``times``, (K, P)."""
+        return self.travel(times) @ self.weights
+
+    def rows(self, times: Array, pairs: NDArray[np.int64]) -> Array:
+        """``closer`` of pair ``pairs[k]`` at ``times[k]``, (K,)."""
+        out = np.empty(len(times))
+        for c in chunks(len(times), 8192):
+            out[c] = np.einsum("kj,jk->k", self.travel(times[c]), self.weights[:, pairs[c]])
+        return out
 
 
-GRID = 8  # the sample pass evaluates every GRID-th sample; those between only where the motion bound cannot clear them
+GRID = 32  # the sample pass evaluates every GRID-th sample; those between only where the motion bound cannot clear them
+
+# What the sample pass leaves for one pair: its intervals between consecutive samples that the motion
+# bound from the grid cannot clear, (K, 4) as (sample, next sample, and the positions of both in the
+# arrays that follow); the samples it looked at (sorted); at each, overlap, clearance (a certified lower
+# bound), an overlapping shape pair (-1 where none) and the pair's ``closer`` (:class:`_Motion`).
+Watched = tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.bool_], Array, NDArray[np.int64], Array]
 
 
-def _evaluate_on_grid(
+def _sample_pass(
     model: CollisionModel,
     states: Array,
     times: Array,
-    module_centres: Array,
-    sample: NDArray[np.int64],
-    i: NDArray[np.int64],
-    j: NDArray[np.int64],
-    joint_speeds: Array,
-) -> tuple[NDArray[np.bool_], Array, NDArray[np.int64]]:
-    """:func:`_evaluate_distinct` for the candidates (sample, i, j), but exactly only where needed.
+    pairs: NDArray[np.int64],
+    motion: _Motion,
+    module_centres: Array | None,
+) -> dict[int, Watched]:
+    """Overlap and clearance of the module ``pairs`` (P, 2) at the samples, looked at only where needed.
 
-    Candidates at every :data:`GRID`-th sample (and the last) are evaluated. A candidate between two
-    grid samples is certified apart when the clearance at either of them, less how far the motion
-    bound lets it shrink since or until then, stays positive (where the pair was not a candidate at a
-    grid sample, its bounding spheres' gap is that clearance); it gets that bound as its clearance and
-    no overlap. Only the others are evaluated. Every clearance stays a lower bound, so the refinement
-    between samples keeps its guarantee.
+    Every :data:`GRID`-th sample (and the last) is a grid sample: there, each pair's bounding spheres are
+    compared, and the pairs whose spheres meet are evaluated exactly. A stretch between two grid samples
+    is certified free for a pair when their clearances add up to more than the motion bound lets the
+    pair come closer in between: no sample inside it can overlap, and no interval inside it needs
+    refinement (the bound from its ends holds throughout). Inside the other stretches each sample
+    gets the better of the two ends' bounds; only where that is not positive are the sample's spheres
+    compared and, where they meet, its shapes evaluated exactly. So the work grows with how long pairs
+    spend near each other while moving, not with the number of samples; and every clearance is a lower
+    bound, so the refinement between samples keeps its guarantee.
+
+    Returns, for the pairs (by row of ``pairs``) with a stretch that was not certified, a :data:`Watched`.
     """
-    count = len(sample)
-    hit = np.zeros(count, dtype=bool)
-    clearance = np.zeros(count)
-    culprit = np.full((count, 2), -1, dtype=np.int64)
-    if count == 0:
-        return hit, clearance, culprit
-    last = len(times) - 1
-    grid = (sample % GRID == 0) | (sample == last)
-    rows = np.flatnonzero(grid)
-    hit[rows], clearance[rows], culprit[rows] = _evaluate_distinct(model, states, sample[rows], i[rows], j[rows])
-    between = np.flatnonzero(~grid)
-    if between.size:
-        modules = model.config.module_count
-        key = i.astype(np.int64) * modules + j
-        grid_code = key[rows] * (last + 1) + sample[rows]
-        sort = np.argsort(grid_code)
-        grid_code, grid_clear = grid_code[sort], clearance[rows][sort]
-        pairs, inverse = np.unique(key[between], return_inverse=True)
-        rates = np.array([model.closing_speed(int(p // modules), int(p % modules), joint_speeds) for p in pairs])[
-            inverse.reshape(-1)
-        ]
-        a, b, s = i[between], j[between], sample[between]
-        bound = np.full(between.size, -np.inf)
-        for side in (s // GRID * GRID, np.minimum(s // GRID * GRID + GRID, last)):
-            code = key[between] * (last + 1) + side
-            at = np.minimum(np.searchsorted(grid_code, code), len(grid_code) - 1)
-            found = grid_code[at] == code if len(grid_code) else np.zeros(between.size, dtype=bool)
-            # Not a candidate there: its bounding spheres were apart by this much.
-            gap = np.linalg.norm(module_centres[side, a] - module_centres[side, b], axis=1) - (
-                model.module_radius[a] + model.module_radius[b]
+    n = len(times)
+    if n == 0 or len(pairs) == 0:
+        return {}
+    grid = np.unique(np.append(np.arange(0, n, GRID), n - 1))
+    per_chunk = max(1, 400_000 // len(pairs))
+    gap = np.concatenate([_sphere_gaps(model, states, grid[c], pairs, module_centres) for c in chunks(len(grid), per_chunk)])
+    g_closer = motion.at(times[grid])  # (G, P)
+    g_hit = np.zeros(gap.shape, dtype=bool)
+    g_clear = np.maximum(gap, 0.0)
+    g_culprit = np.full(gap.shape + (2,), -1, dtype=np.int64)
+    gs, gp = np.nonzero(gap < 0.0)
+    if gs.size:
+        g_hit[gs, gp], g_clear[gs, gp], g_culprit[gs, gp] = _evaluate_distinct(
+            model, states, grid[gs], pairs[gp, 0], pairs[gp, 1]
+        )
+    need = g_hit[:-1] | g_hit[1:] | (g_clear[:-1] + g_clear[1:] - np.diff(g_closer, axis=0) <= 0.0)
+    stretch, p_of = np.nonzero(need)  # (grid interval, pair) rows, by interval then pair
+    if stretch.size == 0:
+        return {}
+    # Every sample inside those stretches, with the bound from the stretch's two ends.
+    low, high = grid[stretch], grid[stretch + 1]
+    inside = high - low - 1
+    owner = np.repeat(np.arange(stretch.size), inside)
+    sample = np.arange(int(inside.sum())) - np.repeat(np.cumsum(inside) - inside, inside) + low[owner] + 1
+    pair = p_of[owner]
+    closer = motion.rows(times[sample], pair)
+    bound = np.maximum(
+        g_clear[stretch, p_of][owner] - (closer - g_closer[stretch, p_of][owner]),
+        g_clear[stretch + 1, p_of][owner] - (g_closer[stretch + 1, p_of][owner] - closer),
+    )
+    hit = np.zeros(sample.size, dtype=bool)
+    clear = bound.copy()
+    culprit = np.full((sample.size, 2), -1, dtype=np.int64)
+    look = np.flatnonzero(bound <= 0.0)
+    if look.size:
+        sphere = _pair_gaps(model, states, sample[look], pairs[pair[look]], module_centres)
+        clear[look] = np.maximum(sphere, 0.0)
+        close = look[sphere < 0.0]
+        if close.size:
+            hit[close], clear[close], culprit[close] = _evaluate_distinct(
+                model, states, sample[close], pairs[pair[close], 0], pairs[pair[close], 1]
             )
-            there = np.where(found, grid_clear[at] if len(grid_code) else 0.0, np.maximum(gap, 0.0))
-            bound = np.maximum(bound, there - rates * np.abs(times[s] - times[side]))
-        clear = bound > 0.0
-        clearance[between[clear]] = bound[clear]
-        rest = between[~clear]
-        if rest.size:
-            hit[rest], clearance[rest], culprit[rest] = _evaluate_distinct(model, states, sample[rest], i[rest], j[rest])
-    return hit, clearance, culprit
+    # Per pair: the grid samples ending its stretches and the samples inside them, in sample order.
+    ends = np.concatenate([stretch, stretch + 1])
+    ends_pair = np.concatenate([p_of, p_of])
+    all_pair = np.concatenate([ends_pair, pair])
+    all_sample = np.concatenate([grid[ends], sample])
+    all_hit = np.concatenate([g_hit[ends, ends_pair], hit])
+    all_clear = np.concatenate([g_clear[ends, ends_pair], clear])
+    all_culprit = np.concatenate([g_culprit[ends, ends_pair], culprit])
+    all_closer = np.concatenate([g_closer[ends, ends_pair], closer])
+    order = np.lexsort((all_sample, all_pair))
+    key = all_pair[order] * n + all_sample[order]
+    order = order[np.r_[True, key[1:] != key[:-1]]]  # a grid sample shared by two stretches once
+    out: dict[int, Watched] = {}
+    for rows in np.split(order, np.flatnonzero(np.diff(all_pair[order])) + 1):
+        p = int(all_pair[rows[0]])
+        samples = all_sample[rows]
+        # The intervals between consecutive samples inside its stretches (a certified stretch between two
+        # watched ones is no interval to refine).
+        stretch_of = np.minimum(np.searchsorted(grid, samples[:-1], side="right") - 1, len(grid) - 2)
+        k = np.flatnonzero((samples[1:] == samples[:-1] + 1) & need[stretch_of, p])
+        intervals = np.stack([samples[k], samples[k + 1], k, k + 1], axis=1)
+        out[p] = (intervals, samples, all_hit[rows], all_clear[rows], all_culprit[rows], all_closer[rows])
+    return out
+
+
+def _module_centres(model: CollisionModel, states: Array, samples: NDArray[np.int64], given: Array | None) -> Array:
+    """The modules' body origins (root at the origin) at ``samples``, (K, M, 3): from ``given`` if passed,
+    else solved at the distinct samples."""
+    if given is not None:
+        return given[samples]
+    needed, at = np.unique(samples, return_inverse=True)
+    kinematics = model.config.kinematics
+    solved = np.concatenate(
+        [kinematics.solve(states[needed[c]], placement="root").module_poses[:, :, :3, 3] for c in chunks(len(needed))]
+    )
+    return solved[at.reshape(-1)]
+
+
+def _sphere_gaps(
+    model: CollisionModel, states: Array, samples: NDArray[np.int64], pairs: NDArray[np.int64], given: Array | None
+) -> Array:
+    """How far apart the bounding spheres of every pair are at each of ``samples``, (K, P); negative: they meet."""
+    centres = _module_centres(model, states, samples, given)
+    distance = np.linalg.norm(centres[:, pairs[:, 0]] - centres[:, pairs[:, 1]], axis=2)
+    return distance - (model.module_radius[pairs[:, 0]] + model.module_radius[pairs[:, 1]])[None, :]
+
+
+def _pair_gaps(
+    model: CollisionModel, states: Array, samples: NDArray[np.int64], pairs: NDArray[np.int64], given: Array | None
+) -> Array:
+    """:func:`_sphere_gaps` of one pair per sample: ``pairs[k]`` at ``samples[k]``, (K,)."""
+    needed, at = np.unique(samples, return_inverse=True)
+    at = at.reshape(-1)
+    centres = _module_centres(model, states, needed, given)
+    distance = np.linalg.norm(centres[at, pairs[:, 0]] - centres[at, pairs[:, 1]], axis=1)
+    return distance - (model.module_radius[pairs[:, 0]] + model.module_radius[pairs[:, 1]])
 
 
 def _evaluate_distinct(
@@ -603,7 +670,7 @@ def _evaluate_distinct(
 def _collision_intervals(
     config: Configuration,
     model: CollisionModel,
-    events: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int]]]],
+    events: dict[tuple[int, int], dict[float, tuple[bool, float, tuple[int, int], float]]],
 ) -> list[Finding]:
     labels = model.table.labels
     out = []

@@ -24,10 +24,10 @@ from modcad.behavior.schedule import Run, execute
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import LoopClosure
 from modcad.errors import ModcadError
-from modcad.parallel import Background, can_fork
+from modcad.parallel import Background, Shares, can_fork
 from modcad.verify import checks
 from modcad.verify.collision import CollisionModel, SweepResult, collision_findings_for_run, collision_findings_for_state
-from modcad.verify.force import LoadModel, Loads
+from modcad.verify.force import Cut, LoadModel, Loads
 from modcad.verify.report import Finding, Report, Severity, Summary, WorstLoad
 from modcad.verify.rest import Resting, come_to_rest
 from modcad.verify.stability import CONTACT_TOLERANCE, Contacts
@@ -36,7 +36,6 @@ Array = NDArray[np.float64]
 Progress = Callable[[str, float], None]
 STABILITY_WARNING = 0.005  # m: a margin under this is reported as a warning
 LOAD_WARNING = 0.8  # a load above this fraction of its limit is reported as a warning
-_CHILD_SHARE = 4  # the child takes the collision sweep and 1/4 of the statics chunks
 PARALLEL_SAMPLES = 4_000  # samples from which the sweep and a share of the statics run on a second core (a fork costs ~0.1 s)
 MAX_SAMPLES = 2_000_000  # samples of one behavior check: 5.5 hours of behavior at 10 ms, 33 minutes at 1 ms
 
@@ -220,15 +219,36 @@ def _load_findings(loads: Loads, times: Array) -> list[Finding]:
 
 def _worst_loads(loads: Loads) -> dict[str, WorstLoad | None]:
     """``worst_connector`` and ``worst_joint`` of :class:`Summary`."""
+    return _worst_of(loads.cuts, loads.fraction.max(axis=0), np.argmax(loads.fraction, axis=0))
+
+
+def _worst_of(cuts: tuple[Cut, ...], peak: Array, peak_at: NDArray[np.int64]) -> dict[str, WorstLoad | None]:
+    """:func:`_worst_loads` from each cut's largest fraction ``peak`` (cuts,) and the first sample where it is
+    reached: of a kind's cuts with the largest, the one that reaches it first (the first of those in order)."""
     out: dict[str, WorstLoad | None] = {"worst_connector": None, "worst_joint": None}
     for kind in ("connector", "joint"):
-        columns = [c for c, cut in enumerate(loads.cuts) if cut.kind == kind]
-        if not columns:
+        columns = np.array([c for c, cut in enumerate(cuts) if cut.kind == kind], dtype=np.int64)
+        if not columns.size:
             continue
-        values = loads.fraction[:, columns]
-        index = np.unravel_index(int(np.argmax(values)), values.shape)
-        out[f"worst_{kind}"] = WorstLoad(loads.cuts[columns[index[1]]].name, round(float(values[index]), 4))
+        top = columns[peak[columns] == peak[columns].max()]
+        best = int(top[np.lexsort((top, peak_at[top]))[0]])
+        out[f"worst_{kind}"] = WorstLoad(cuts[best].name, round(float(peak[best]), 4))
     return out
+
+
+def _near_limit(cuts: tuple[Cut, ...], parts: list[_Statics]) -> Loads:
+    """The loads of the cuts that come above :data:`LOAD_WARNING` in some chunk, over all samples (where
+    a chunk did not keep a cut, it stayed below the warning there: 0 stands in)."""
+    columns = np.unique(np.concatenate([part.load_columns for part in parts]))
+    fraction = np.zeros((sum(len(part.margin) for part in parts), columns.size))
+    detail = np.zeros(fraction.shape + (4,))
+    row = 0
+    for part in parts:
+        n = len(part.margin)
+        at = np.searchsorted(columns, part.load_columns)
+        fraction[row : row + n, at], detail[row : row + n, at] = part.load_fraction, part.load_detail
+        row += n
+    return Loads(tuple(cuts[c] for c in columns.tolist()), fraction, detail)
 
 
 def _verify_run(
@@ -245,18 +265,17 @@ def _verify_run(
     times = np.append(times, run.settled) if (len(times) == 0 or times[-1] < run.settled - 1e-12) else times
     payloads = run.payloads(times)
     chunks = checks.chunks(len(times))
-    # A long behavior's work is shared with a second core: its collision sweep and the last quarter of its
-    # statics run in a forked child while the rest of the statics run here.
-    background: Background[tuple[SweepResult, list[_Statics]]] | None = None
-    mine = chunks
+    # A long behavior's work is shared with a second core: a forked child runs the collision sweep, then
+    # takes chunks of the statics from the back while this process takes them from the front.
+    background: Background[tuple[SweepResult, dict[int, _Statics]]] | None = None
+    shares = None
     if len(times) >= PARALLEL_SAMPLES and can_fork():
-        split = len(chunks) - len(chunks) // _CHILD_SHARE
-        mine, theirs = chunks[:split], chunks[split:]
-        background = Background(functools.partial(_sweep_and_statics, config, run, times, payloads, theirs, min_duration))
+        shares = Shares(len(chunks))
+        background = Background(functools.partial(_sweep_and_statics, config, run, times, payloads, chunks, shares, min_duration))
         if not background.forked:
-            background, mine = None, chunks
+            background, shares = None, None
     try:
-        return _check_run(config, node, name, run, times, payloads, mine, dt, t_max, min_duration, progress, background)
+        return _check_run(config, node, name, run, times, payloads, chunks, dt, t_max, min_duration, progress, background, shares)
     finally:
         if background is not None:
             background.close()
@@ -264,20 +283,25 @@ def _verify_run(
 
 @dataclass(frozen=True)
 class _Statics:
-    """The statics of one chunk of samples."""
+    """The statics of one chunk of samples, kept as small as the findings allow (a child sends them)."""
 
     margin: Array
     kind: NDArray[np.str_]
     rolled: Array
     rolled_over: NDArray[np.bool_]
-    fraction: Array
-    detail: Array
-    lowest: Array  # (n, shapes) each shape's lowest z, the root at the origin
+    load_peak: Array  # (cuts,) the largest fraction of its limit each cut reaches in the chunk
+    load_peak_at: NDArray[np.int64]  # (cuts,) the first sample (of the whole run) where it does
+    load_columns: NDArray[np.int64]  # (k,) the cuts above LOAD_WARNING somewhere in the chunk
+    load_fraction: Array  # (n, k) theirs
+    load_detail: Array  # (n, k, 4)
+    lowest: Array  # (n, M) each module's lowest z, the root at the origin
     closures: tuple[LoopClosure, ...]
-    module_centres: Array  # (n, M, 3), the root at the origin: the collision sweep's broad phase needs them
+    module_centres: Array | None  # (n, M, 3), the root at the origin: the collision sweep's broad phase needs them
 
 
-def _statics(config: Configuration, run: Run, times: Array, payloads: Array | None, chunk: slice) -> _Statics:
+def _statics(
+    config: Configuration, run: Run, times: Array, payloads: Array | None, chunk: slice, *, centres: bool = True
+) -> _Statics:
     _, load_model = _models(config)
     rooted = config.kinematics.solve(run.sample(times[chunk]), placement="root")
     oriented = rooted.oriented()
@@ -286,26 +310,40 @@ def _statics(config: Configuration, run: Run, times: Array, payloads: Array | No
     payload = None if payloads is None else payloads[chunk]
     resting = come_to_rest(config, solution, payload, certify=True, lowest=lowest)  # where each state rests, rolled
     loads = load_model.loads(resting.solution, *link_contact(config, resting.contacts), payload=payload)
+    columns = np.flatnonzero((loads.fraction > LOAD_WARNING).any(axis=0))
     return _Statics(
         resting.support.margin,
         resting.support.kind,
         resting.rolled,
         resting.rolled_over,
-        loads.fraction,
-        loads.detail,
-        lowest,
+        loads.fraction.max(axis=0, initial=-np.inf),
+        chunk.start + np.argmax(loads.fraction, axis=0) if len(loads.fraction) else np.zeros(len(loads.cuts), dtype=np.int64),
+        columns,
+        loads.fraction[:, columns],
+        loads.detail[:, columns],
+        checks.module_lowest(config, lowest),
         rooted.loop_closures,
-        rooted.module_poses[:, :, :3, 3],
+        rooted.module_poses[:, :, :3, 3] if centres else None,
     )
 
 
 def _sweep_and_statics(
-    config: Configuration, run: Run, times: Array, payloads: Array | None, chunks: list[slice], min_duration: float
-) -> tuple[SweepResult, list[_Statics]]:
-    """The second core's share of a behavior check: the collision sweep, then the statics of ``chunks``."""
+    config: Configuration,
+    run: Run,
+    times: Array,
+    payloads: Array | None,
+    chunks: list[slice],
+    shares: Shares,
+    min_duration: float,
+) -> tuple[SweepResult, dict[int, _Statics]]:
+    """The second core's share of a behavior check: the collision sweep, then the statics of chunks taken
+    from the back of ``shares`` until none is left."""
     collision_model, _ = _models(config)
-    sweep = collision_findings_for_run(collision_model, run.sample, times, run.max_speeds(), min_duration)
-    return sweep, [_statics(config, run, times, payloads, chunk) for chunk in chunks]
+    sweep = collision_findings_for_run(collision_model, run.sample, times, run.max_speeds(), min_duration, travel=run.travel)
+    statics = {}
+    while (k := shares.back()) is not None:
+        statics[k] = _statics(config, run, times, payloads, chunks[k], centres=False)
+    return sweep, statics
 
 
 def _check_run(
@@ -320,10 +358,11 @@ def _check_run(
     t_max: float,
     min_duration: float,
     progress: Progress | None,
-    background: Background[tuple[SweepResult, list[_Statics]]] | None,
+    background: Background[tuple[SweepResult, dict[int, _Statics]]] | None,
+    shares: Shares | None,
 ) -> Report:
-    """The checks of a sampled run: here the statics of ``chunks``; the collision sweep and the other chunks'
-    statics from ``background`` if given, else here too."""
+    """The checks of a sampled run: the statics of ``chunks`` (here, or shared with ``background``, which
+    also runs the collision sweep, through ``shares``), then every finding."""
     collision_model, load_model = _models(config)
     report = progress or (lambda _stage, _fraction: None)
     findings: list[Finding] = []
@@ -331,31 +370,38 @@ def _check_run(
     findings += checks.dynamic_conflicts(run)
     findings += checks.state_limits(config, run.start_state)
     findings += checks.behavior_limits(config, run)
-    parts: list[_Statics] = []
-    for chunk in chunks:
-        parts.append(_statics(config, run, times, payloads, chunk))
-        report("statics", chunk.stop / len(times))
-    if background is not None:
+    done: dict[int, _Statics] = {}
+
+    def statics(k: int) -> None:
+        done[k] = _statics(config, run, times, payloads, chunks[k])
+        report("statics", len(done) / len(chunks))
+
+    if background is not None and shares is not None:
+        while (k := shares.front()) is not None:
+            statics(k)
         sweep, theirs = background.result()
-        parts += theirs
-    else:
+        done.update(theirs)
+    for k in range(len(chunks)):  # all of them when alone; any the child took but did not send
+        if k not in done:
+            statics(k)
+    parts = [done[k] for k in range(len(chunks))]
+    if background is None:
         report("collision", 0.0)
-        centres = np.concatenate([part.module_centres for part in parts])
-        sweep = collision_findings_for_run(collision_model, run.sample, times, run.max_speeds(), min_duration, centres)
+        centres = np.concatenate([part.module_centres for part in parts if part.module_centres is not None])
+        sweep = collision_findings_for_run(
+            collision_model, run.sample, times, run.max_speeds(), min_duration, centres, run.travel
+        )
     report("collision", 1.0)
     margins = np.concatenate([part.margin for part in parts])
     kinds = np.concatenate([part.kind for part in parts])
     rolled = np.concatenate([part.rolled for part in parts])
     rolled_over = np.concatenate([part.rolled_over for part in parts])
     start_offset = -float(parts[0].lowest[0].min())  # the height the start state puts the root at
-    lowest_parts = [part.lowest + start_offset for part in parts]
     closures = [part.closures for part in parts]
-    fractions = [part.fraction for part in parts]
-    details = [part.detail for part in parts]
     findings += _stability_run(margins, np.where(rolled_over, "rolled", kinds), times, t_max, run.duration)
-    all_loads = Loads(load_model.cuts, np.concatenate(fractions), np.concatenate(details))
-    findings += _load_findings(all_loads, times)
-    findings += checks.ground_findings(config, np.concatenate(lowest_parts), times)
+    near_limit = _near_limit(load_model.cuts, parts)
+    findings += _load_findings(near_limit, times)
+    findings += checks.ground_findings(config, np.concatenate([part.lowest for part in parts]) + start_offset, times)
     if closures and closures[0]:
         merged = tuple(
             LoopClosure(
@@ -371,7 +417,10 @@ def _check_run(
         f"checked every {dt * 1000:g} ms ({sweep.samples} samples, {sweep.refined_samples} more between them where "
         f"parts came close); self-collisions lasting ≥ {min_duration * 1000:g} ms cannot be missed"
     )
-    worst = _worst_loads(all_loads)
+    peaks = np.array([part.load_peak for part in parts])
+    first = np.argmax(peaks == peaks.max(axis=0), axis=0)  # the first chunk where each cut peaks
+    columns = np.arange(peaks.shape[1])
+    worst = _worst_of(load_model.cuts, peaks[first, columns], np.array([part.load_peak_at for part in parts])[first, columns])
     summary = Summary(
         duration_s=round(run.duration, 6),
         samples=sweep.samples,
