@@ -12,7 +12,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import modcad.loading as loading
 from modcad import Configuration, compose
+from modcad.configuration.kinematics import COMPILED_STATES
+from modcad.library import library_names
 from modcad.transforms import rot_x, rot_y, translation
 
 P = 0.1
@@ -119,3 +122,24 @@ def test_loop_that_disagrees_is_reported_as_data(ring: Configuration) -> None:
     np.testing.assert_allclose(closure.position_error, [0.0, 2 * 0.05 * np.sin(np.pi / 12)], atol=1e-12)
     np.testing.assert_allclose(closure.angle_error, [0.0, np.pi / 6], atol=1e-7)
     assert closure.agrees().tolist() == [True, False]
+
+
+@pytest.mark.parametrize("name", library_names())
+def test_the_compiled_kinematics_agree_with_the_numpy_statement(name: str) -> None:
+    """A behavior's many samples are solved by the compiled kernel, one state by NumPy: the same link and
+    module poses to rounding, for random angles over the whole circle (arm_car mixes three module types,
+    so some modules have fewer links than others)."""
+    config = loading.load(name)
+    kinematics = config.kinematics
+    states = np.random.default_rng(3).uniform(-np.pi, np.pi, (COMPILED_STATES + 5, config.joint_count))
+    compiled = kinematics.solve(states, placement="root")
+    one_by_one = [kinematics.solve(state, placement="root") for state in states[:10]]
+    np.testing.assert_allclose(compiled.local[:10], np.concatenate([s.local for s in one_by_one]), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        compiled.module_poses[:10], np.concatenate([s.module_poses for s in one_by_one]), rtol=0, atol=1e-12
+    )
+    # The placed solution too: the same lowest point on the ground, the same attitude.
+    placed = kinematics.solve(states)
+    np.testing.assert_allclose(
+        placed.module_poses[:10], np.concatenate([kinematics.solve(s).module_poses for s in states[:10]]), atol=1e-12
+    )

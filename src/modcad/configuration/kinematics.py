@@ -31,6 +31,10 @@ if TYPE_CHECKING:
     from modcad.configuration.configuration import Configuration
 
 Array = NDArray[np.float64]
+# From this many states at once (a behavior's samples), :meth:`Kinematics.solve` uses the compiled kernel
+# (modcad.configuration.kernels); below it (one state, as the studio and a configuration check ask), the
+# NumPy statement of the method, which needs no compilation.
+COMPILED_STATES = 64
 
 
 @dataclass(frozen=True)
@@ -188,9 +192,64 @@ class Kinematics:
         if placement not in ("ground", "root"):
             raise ValueError(f"placement must be 'ground' or 'root', not {placement!r}")
         states = np.atleast_2d(np.asarray(states, dtype=float))
-        local = self.local_link_poses(states)
-        rooted = Solution(self, states, local, self.rooted_module_poses(states, local))
+        if len(states) >= COMPILED_STATES:
+            rooted = self._solve_compiled(states)
+        else:
+            local = self.local_link_poses(states)
+            rooted = Solution(self, states, local, self.rooted_module_poses(states, local))
         return rooted.oriented().on_ground() if placement == "ground" else rooted
+
+    def _solve_compiled(self, states: Array) -> Solution:
+        """:meth:`solve` with the root at the origin, by :func:`~modcad.configuration.kernels.forward_kernel`:
+        the same arithmetic, state by state (local link poses come C-contiguous)."""
+        from modcad.configuration.kernels import forward_kernel
+
+        t = self._forward_tables
+        n, count = states.shape[0], self.config.module_count
+        local = np.empty((n, count, self.max_links, 4, 4))
+        poses = np.empty((n, count, 4, 4))
+        forward_kernel(
+            np.ascontiguousarray(states), t["parent"], t["joint"], t["axis"], t["principal"], t["origin"],
+            t["edge_parent"], t["edge_parent_link"], t["edge_child"], t["edge_child_link"],
+            t["edge_parent_face"], t["edge_child_face_inverse"], local, poses,
+        )  # fmt: skip
+        return Solution(self, states, local, poses)
+
+    @cached_property
+    def _forward_tables(self) -> dict[str, NDArray]:  # type: ignore[type-arg]
+        """The design's link trees and spanning tree as the compiled kernel takes them."""
+        count, links = self.config.module_count, self.max_links
+        parent = np.full((count, links), -2, dtype=np.int64)
+        joint = np.full((count, links), -1, dtype=np.int64)
+        axis = np.zeros((count, links, 3))
+        principal = np.full((count, links), -1, dtype=np.int64)
+        origin = np.zeros((count, links, 3))
+        for m, module_type in enumerate(self.config.module_types):
+            index = {name: i for i, name in enumerate(module_type.link_names)}
+            offset = self.config.joint_slices[m].start
+            for li, link in enumerate(module_type.spec.links):
+                parent[m, li] = -1 if li == 0 else index[link.parent or ""]
+                origin[m, li] = link.origin
+                if li > 0 and link.joint is not None and link.axis is not None:
+                    joint[m, li] = offset + module_type.joint_names.index(link.joint)
+                    axis[m, li] = link.axis
+                    along = np.flatnonzero(np.abs(axis[m, li]) == 1.0)
+                    principal[m, li] = int(along[0]) if along.size == 1 else -1
+        e = self._edge_arrays
+        edges = len(self.tree_edges)
+        return {
+            "parent": parent,
+            "joint": joint,
+            "axis": axis,
+            "principal": principal,
+            "origin": origin,
+            "edge_parent": e.parent.astype(np.int64).reshape(edges),
+            "edge_parent_link": e.parent_link.astype(np.int64).reshape(edges),
+            "edge_child": e.child.astype(np.int64).reshape(edges),
+            "edge_child_link": e.child_link.astype(np.int64).reshape(edges),
+            "edge_parent_face": np.ascontiguousarray(e.parent_face_joined, dtype=float).reshape(edges, 4, 4),
+            "edge_child_face_inverse": np.ascontiguousarray(e.child_face_inverse, dtype=float).reshape(edges, 4, 4),
+        }
 
     @cached_property
     def placement_rotation(self) -> Array:
