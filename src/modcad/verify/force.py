@@ -43,7 +43,6 @@ import scipy.sparse.csgraph
 import scipy.sparse.linalg
 from numpy.typing import NDArray
 
-from modcad import naming
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import Solution
 from modcad.transforms import rotate
@@ -136,150 +135,223 @@ class Loads:
     detail: Array
 
 
+def _list_ranks(successor: NDArray[np.int64]) -> NDArray[np.int64]:
+    """How many steps each element of linked lists (``successor``: the next element, −1 at an end) is from
+    its list's end, by pointer jumping: each round adds the rank of the element as far ahead as the
+    round's pointers reach and doubles that reach, so log₂ n NumPy steps instead of a walk of n."""
+    count = successor.size
+    ahead = np.append(np.where(successor >= 0, successor, count), count)  # the ends lead to a sentinel, itself
+    rank = np.append(successor >= 0, False).astype(np.int64)
+    for _ in range(max(count.bit_length(), 1)):
+        rank += rank[ahead]
+        ahead = ahead[ahead]
+    return rank[:-1]
+
+
+def _depth_first(
+    count: int, edges: NDArray[np.int64], root: int
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """The depth-first layout of a tree of ``count`` nodes from ``root``, as a walk with a stack lays it out
+    when each node pushes its unvisited neighbours in the order of the tree's ``edges`` (E, 2): each node's
+    parent and the edge to it (−1 for the root), and its entry and exit positions ``first``, ``last`` (its
+    subtree is ``[first, last)`` of the order).
+
+    The stack pops the neighbour pushed last first, so a node's children are visited in the reverse of
+    their edges' order. The walk is an Euler tour of the tree: the arc down to a node is followed by the
+    arc down to its first child (from a leaf, by the arc back up), the arc up from a node by the arc down
+    to its next sibling (from the last, by the arc up from their parent). Ranking that linked list of
+    arcs (:func:`_list_ranks`) places every arc, and with them the nodes, in log₂ of the size NumPy steps.
+    """
+    graph = scipy.sparse.coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(count, count))
+    _, predecessor = scipy.sparse.csgraph.breadth_first_order(graph, root, directed=False)
+    parent = np.where(predecessor >= 0, predecessor, -1).astype(np.int64)  # in a tree, those of any walk
+    child = np.where(parent[edges[:, 1]] == edges[:, 0], edges[:, 1], edges[:, 0])
+    edge = np.full(count, -1)
+    edge[child] = np.arange(len(edges))
+    below = np.flatnonzero(parent >= 0)  # every node but the root
+    siblings = below[np.lexsort((-edge[below], parent[below]))]  # each node's children, in visiting order
+    same = parent[siblings[1:]] == parent[siblings[:-1]]
+    next_sibling = np.full(count, -1)
+    next_sibling[siblings[:-1][same]] = siblings[1:][same]
+    eldest = np.ones(siblings.size, dtype=bool)
+    eldest[1:] = ~same
+    first_child = np.full(count, -1)
+    first_child[parent[siblings[eldest]]] = siblings[eldest]
+    successor = np.full(2 * count, -1)  # arc v: down to node v; arc count + v: up from it (the root's ends the tour)
+    successor[:count] = np.where(first_child >= 0, first_child, count + np.arange(count))
+    successor[count + below] = np.where(next_sibling[below] >= 0, next_sibling[below], count + parent[below])
+    step = 2 * count - 1 - _list_ranks(successor)  # each arc's place in the tour
+    entered = np.zeros(2 * count, dtype=np.int64)
+    entered[step[:count]] = 1
+    entered = np.cumsum(entered)  # the nodes entered up to each step of the tour
+    return parent, edge, entered[step[:count]] - 1, entered[step[count:]]
+
+
+@dataclass(frozen=True)
+class _Joints:
+    """Every joint of a design (a link and its parent link): each module's in its type's link order, the
+    modules in order. All modules of a type share their links, so each type's are a table, repeated."""
+
+    module: NDArray[np.int64]
+    moving: NDArray[np.int64]  # the link the joint moves (global link index)
+    above: NDArray[np.int64]  # its parent link
+    joint: NDArray[np.int64]  # index into Configuration.joints (−1 for a link without a joint)
+    axis: Array  # (joints, 3) in the moving link's frame
+
+    @classmethod
+    def of(cls, config: Configuration, offset: NDArray[np.int64]) -> _Joints:
+        types = config.module_types
+        distinct = list({id(t): t for t in types}.values())
+        kind_of = {id(t): k for k, t in enumerate(distinct)}
+        kind = np.array([kind_of[id(t)] for t in types], dtype=np.int64)
+        rows = [
+            [
+                (li, t.link_names.index(link.parent), t.joint_names.index(link.joint) if link.joint else -1, link.axis)
+                for li, link in enumerate(t.spec.links)
+                if link.parent is not None
+            ]
+            for t in distinct
+        ]
+        table = np.zeros((len(distinct), max(len(r) for r in rows), 3), dtype=np.int64)  # link, parent, joint
+        axes = np.zeros(table.shape)
+        for k, r in enumerate(rows):
+            for j, (*indices, axis) in enumerate(r):
+                table[k, j] = indices
+                axes[k, j] = np.asarray(axis, dtype=float)
+        below = np.array([len(r) for r in rows], dtype=np.int64)[kind]  # each module's links below its body
+        module = np.repeat(np.arange(len(types)), below)
+        local = np.arange(module.size) - np.repeat(np.cumsum(below) - below, below)
+        moving, above, joint = table[kind[module], local].T
+        joint_count = np.array([t.joint_count for t in distinct], dtype=np.int64)[kind]
+        joint_start = np.cumsum(joint_count) - joint_count  # where each module's joints begin
+        joint = np.where(joint >= 0, joint_start[module] + joint, -1)
+        return cls(module, offset[module] + moving, offset[module] + above, joint, axes[kind[module], local])
+
+
+@dataclass(frozen=True)
+class _Joined:
+    """The kinematics' connections (its tree edges, then its loop edges) as arrays: the parent and child
+    modules, their links (global link indices) and faces (indices into Configuration.faces), and the
+    connection (an index into Configuration.connections) with its text."""
+
+    parent: NDArray[np.int64]
+    child: NDArray[np.int64]
+    parent_link: NDArray[np.int64]
+    child_link: NDArray[np.int64]
+    parent_face: NDArray[np.int64]
+    child_face: NDArray[np.int64]
+    connection: NDArray[np.int64]
+    text: list[str]
+
+    @classmethod
+    def of(cls, config: Configuration, offset: NDArray[np.int64]) -> _Joined:
+        kinematics = config.kinematics
+        face_index = dict(zip(config.faces, range(len(config.faces)), strict=True))
+        connection_index = {c: k for k, c in enumerate(config.connections)}
+        rows = [
+            (
+                e.parent,
+                e.parent_link,
+                e.child,
+                e.child_link,
+                face_index[e.connection.face_a],
+                face_index[e.connection.face_b],
+                connection_index[e.connection],
+            )
+            for e in kinematics.tree_edges + kinematics.loop_edges
+        ]
+        parent, parent_link, child, child_link, face_a, face_b, connection = np.array(rows, dtype=np.int64).reshape(-1, 7).T
+        owner = np.repeat(np.arange(config.module_count), [len(t.face_names) for t in config.module_types])[face_a]
+        text = [str(c) for c in config.connections]
+        return cls(
+            parent,
+            child,
+            offset[parent] + parent_link,
+            offset[child] + child_link,
+            np.where(owner == parent, face_a, face_b),
+            np.where(owner == child, face_a, face_b),
+            connection,
+            [text[k] for k in connection.tolist()],
+        )
+
+
 class LoadModel:
     """The design's link tree in depth-first order, and its cuts."""
 
     def __init__(self, config: Configuration) -> None:
         self.config = config
-        types = config.module_types
-        self.offset = np.concatenate([[0], np.cumsum([len(t.link_names) for t in types])]).astype(int)
+        modules = config.modules
+        self.offset = np.concatenate([[0], np.cumsum([len(t.link_names) for t in config.module_types])]).astype(int)
         total = int(self.offset[-1])
-        adjacency: list[list[tuple[int, str, Any]]] = [[] for _ in range(total)]
-        for m, module_type in enumerate(types):
-            for li, link in enumerate(module_type.spec.links):
-                if link.parent is not None:
-                    parent = int(self.offset[m] + module_type.link_names.index(link.parent))
-                    child = int(self.offset[m] + li)
-                    joint = f"{config.modules[m]}.{link.joint}" if link.joint else None
-                    adjacency[parent].append((child, "joint", (m, li, joint)))
-                    adjacency[child].append((parent, "joint", (m, li, joint)))
-        kinematics = config.kinematics
-        for e in kinematics.tree_edges:
-            a = int(self.offset[e.parent] + e.parent_link)
-            b = int(self.offset[e.child] + e.child_link)
-            adjacency[a].append((b, "connector", e))
-            adjacency[b].append((a, "connector", e))
+        joints, joined = _Joints.of(config, self.offset), _Joined.of(config, self.offset)
+        inside, spanning = joints.module.size, len(config.kinematics.tree_edges)
+        ends = np.stack([joined.parent_link, joined.child_link], axis=1)  # each connection's two links
+        # The link tree's edges, in the order each link lists its neighbours (which decides the depth-first
+        # order): every module's joints, then the connections of the spanning tree.
+        edges = np.concatenate([np.stack([joints.above, joints.moving], axis=1), ends[:spanning]])
         root = int(self.offset[config.module_index[config.root]])
-        order: list[int] = []
-        first, last = np.zeros(total, int), np.zeros(total, int)
-        via: list[tuple[str, Any] | None] = [None] * total
-        stack: list[tuple[int, int, bool]] = [(root, -1, False)]
-        seen = np.zeros(total, dtype=bool)
-        parent_of = np.full(total, -1)
-        while stack:  # iterative DFS: first = entry position, last = exit position
-            node, parent, leaving = stack.pop()
-            if leaving:
-                last[node] = len(order)
-                continue
-            seen[node] = True
-            parent_of[node] = parent
-            first[node] = len(order)
-            order.append(node)
-            stack.append((node, parent, True))
-            for other, kind, data in adjacency[node]:
-                if not seen[other]:
-                    via[other] = (kind, data)
-                    stack.append((other, node, False))
-        self.order = np.array(order)
+        parent_of, edge_of, first, last = _depth_first(total, edges, root)
+        self.order = np.empty(total, dtype=np.int64)
+        self.order[first] = np.arange(total)
         self.parent_of = parent_of  # each link's parent in the depth-first tree (-1 for the root)
-        self.position = np.empty(total, dtype=int)
-        self.position[self.order] = np.arange(len(order))
+        self.position = first
         # The tree cut above a link lies on a loop when some loop connection closes a cycle through it.
-        ends = np.array(
-            [(self.offset[e.parent] + e.parent_link, self.offset[e.child] + e.child_link) for e in kinematics.loop_edges],
-            dtype=np.int64,
-        ).reshape(-1, 2)
-        looped = _on_cycles(parent_of, first, last, self.position, ends)
-        cuts: list[Cut] = []
-        on_loop: list[bool] = []
-        face_index = {f: i for i, f in enumerate(config.faces)}
-        faces_on_link = {  # per module type: the names of the faces on each of its links
-            id(t): [[f.name for f in t.spec.faces if t.link_names.index(f.link) == li] for li in range(len(t.link_names))]
-            for t in {id(t): t for t in types}.values()
+        looped = _on_cycles(parent_of, first, last, self.position, ends[spanning:])
+        # Every link but the root is the far side of the cut at the edge to its parent: the tree cuts, in
+        # link order. Then the connections that close loops, as cuts of their own: their load is the
+        # redundant wrench the loop analysis finds, acting on the child's face (a tree cut carries it when
+        # the cut separates the connection's two links; sign: the cut holds the far side against it).
+        far = np.flatnonzero(edge_of >= 0)
+        edge = edge_of[far]
+        far_link = joined.child_link.copy()  # each connection's link on the far side (a loop's: the child's)
+        far_of_edge = np.empty(len(edges), dtype=np.int64)
+        far_of_edge[edge] = far
+        far_link[:spanning] = far_of_edge[inside:]
+        face = np.where(far_link == joined.child_link, joined.child_face, joined.parent_face)  # on the far side
+        lo, hi = first[far_of_edge].tolist(), last[far_of_edge].tolist()
+        alone = [(m,) for m in modules]
+        names = [config.joints[j] if j >= 0 else None for j in joints.joint.tolist()]
+        pairs = [(modules[a], modules[b]) for a, b in zip(joined.parent.tolist(), joined.child.tolist(), strict=True)]
+        by_edge = [
+            Cut("joint", name or "", alone[m], name, lo[k], hi[k], link, None, axis)
+            for k, (name, m, link, axis) in enumerate(zip(names, joints.module.tolist(), joints.moving.tolist(), joints.axis))
+        ] + [
+            Cut("connector", joined.text[k], pairs[k], None, lo[inside + k], hi[inside + k], link, f, None)
+            for k, (link, f) in enumerate(zip(far_link[:spanning].tolist(), face[:spanning].tolist()))
+        ]
+        loop_cuts = [
+            Cut("connector", joined.text[k], pairs[k], None, 0, 0, b, f, None)
+            for k, b, f in zip(range(spanning, len(pairs)), far_link[spanning:].tolist(), face[spanning:].tolist())
+        ]
+        self.cuts = tuple([by_edge[k] for k in edge.tolist()] + loop_cuts)
+        self.on_loop = np.concatenate([looped[far], np.ones(len(loop_cuts), dtype=bool)])
+        self.loops = tuple(zip(joined.parent_link[spanning:].tolist(), far_link[spanning:].tolist(), face[spanning:].tolist()))
+
+        def column(per_joint: NDArray[Any], per_connection: NDArray[Any]) -> NDArray[Any]:  # in the cuts' order
+            by_edge = np.concatenate([per_joint, per_connection[:spanning]])
+            return np.concatenate([by_edge[edge], per_connection[spanning:]])
+
+        connections = len(pairs)
+        self._cut_table = {  # the cuts' fields as arrays, and each joint cut's joint, each connector's connection
+            "first": np.concatenate([first[far], np.zeros(connections - spanning, dtype=np.int64)]),
+            "last": np.concatenate([last[far], np.zeros(connections - spanning, dtype=np.int64)]),
+            "connector": column(np.zeros(inside, dtype=bool), np.ones(connections, dtype=bool)),
+            "face": column(np.zeros(inside, dtype=np.int64), face),
+            "link": column(joints.moving, far_link),
+            "axis": column(joints.axis, np.broadcast_to([0.0, 0.0, 1.0], (connections, 3))),
+            "joint": column(joints.joint, np.full(connections, -1)),
+            "connection": column(np.full(inside, -1), joined.connection),
         }
-        for node in range(total):
-            step = via[node]
-            if step is None:
-                continue
-            lo, hi = int(first[node]), int(last[node])
-            # Inside a loop the cut does not split the design; its load comes from the loop analysis below.
-            on_loop.append(bool(looped[node]))
-            kind, data = step
-            if kind == "connector":
-                e = data
-                far_module = e.child if self.offset[e.child] <= node < self.offset[e.child + 1] else e.parent
-                far_link = node - int(self.offset[far_module])
-                joined = (e.connection.face_a, e.connection.face_b)
-                face_name = next(
-                    name
-                    for name in faces_on_link[id(types[far_module])][far_link]
-                    if f"{config.modules[far_module]}.{name}" in joined
-                )
-                cuts.append(
-                    Cut(
-                        "connector",
-                        str(e.connection),
-                        (config.modules[e.parent], config.modules[e.child]),
-                        None,
-                        lo,
-                        hi,
-                        node,
-                        face_index[f"{config.modules[far_module]}.{face_name}"],
-                        None,
-                    )
-                )
-            else:
-                m, li, joint = data
-                spec = types[m].spec.links[li]
-                cuts.append(
-                    Cut(
-                        "joint",
-                        joint or "",
-                        (config.modules[m],),
-                        joint,
-                        lo,
-                        hi,
-                        int(self.offset[m] + li),
-                        None,
-                        np.asarray(spec.axis, dtype=float),
-                    )
-                )
-        # The connections that close loops, as cuts of their own: their load is the redundant wrench the
-        # loop analysis finds, acting on the child's face. A tree cut carries it when the cut separates
-        # the connection's two links (sign: the cut holds the far side against it).
-        loops: list[tuple[int, int, int]] = []
-        for e in kinematics.loop_edges:
-            a = int(self.offset[e.parent] + e.parent_link)
-            b = int(self.offset[e.child] + e.child_link)
-            faces = (e.connection.face_a, e.connection.face_b)
-            child_face = next(f for f in faces if naming.owner(f) == config.modules[e.child])
-            loops.append((a, b, face_index[child_face]))
-            cuts.append(
-                Cut(
-                    "connector",
-                    str(e.connection),
-                    (config.modules[e.parent], config.modules[e.child]),
-                    None,
-                    0,
-                    0,
-                    b,
-                    face_index[child_face],
-                    None,
-                )
-            )
-            on_loop.append(True)
-        self.cuts = tuple(cuts)
-        self.on_loop = np.array(on_loop, dtype=bool)
-        self.loops = tuple(loops)
 
     @cached_property
     def loop_sign(self) -> Array:
         """(cuts, loops): how each cut carries each loop connection's redundant wrench (±1, 0 if not)."""
         tree_cuts = len(self.cuts) - len(self.loops)
-        first = np.array([c.first for c in self.cuts[:tree_cuts]])[:, None]
-        last = np.array([c.last for c in self.cuts[:tree_cuts]])[:, None]
-        a = self.position[[a for a, _, _ in self.loops]][None, :]
-        b = self.position[[b for _, b, _ in self.loops]][None, :]
+        first = self._cut_table["first"][:tree_cuts, None]
+        last = self._cut_table["last"][:tree_cuts, None]
+        ends = np.array(self.loops, dtype=np.int64).reshape(-1, 3)
+        a = self.position[ends[:, 0]][None, :]
+        b = self.position[ends[:, 1]][None, :]
         sign = np.zeros((len(self.cuts), len(self.loops)))
         sign[:tree_cuts] = ((first <= a) & (a < last)).astype(float) - ((first <= b) & (b < last)).astype(float)
         sign[tree_cuts + np.arange(len(self.loops)), np.arange(len(self.loops))] = 1.0  # a loop connection's own
@@ -471,14 +543,13 @@ class LoadModel:
     @cached_property
     def _servo_compliance(self) -> Array:
         """(cuts,): 1 / the servo gain of each joint cut's module type (rad/(N·m)); 0 for a connector."""
-        config = self.config
-        return np.array(
-            [
-                1.0 / config.module_type_of(naming.owner(c.joint)).spec.simulation.servo_gain.value if c.joint else 0.0
-                for c in self.cuts
-            ],
-            dtype=float,
-        )
+        types = self.config.module_types
+        inverse = {id(t): 1.0 / t.spec.simulation.servo_gain.value for t in dict.fromkeys(types) if t.joint_count}
+        each_joint = np.repeat([inverse.get(id(t), 0.0) for t in types], [t.joint_count for t in types])
+        joint = self._cut_table["joint"]
+        compliance = np.zeros(joint.size)
+        compliance[joint >= 0] = each_joint[joint[joint >= 0]]
+        return compliance
 
     def _close_loops(self, solution: Solution, force: Array, moment: Array, origin: Array, normal: Array) -> tuple[Array, Array]:
         """Share the loads around the design's loops as its elastic parts would: the least strain energy.
@@ -621,10 +692,11 @@ class LoadModel:
         rows = self._loop_rows
         tree_cuts = len(self.cuts) - len(self.loops)
         tree = rows < tree_cuts
-        far = np.where(tree, self.order[[self.cuts[c].first for c in rows.tolist()]], 0)
-        far[~tree] = [self.loops[c - tree_cuts][1] for c in rows[~tree].tolist()]
-        near = np.where(tree, self.parent_of[far], 0)
-        near[~tree] = [self.loops[c - tree_cuts][0] for c in rows[~tree].tolist()]
+        loops = np.array(self.loops, dtype=np.int64).reshape(-1, 3)[rows[~tree] - tree_cuts]
+        far = self.order[self._cut_table["first"][rows]]  # a tree cut's far side: the link it enters first
+        far[~tree] = loops[:, 1]
+        near = self.parent_of[far]
+        near[~tree] = loops[:, 0]
         nodes, inverse = np.unique(np.concatenate([near, far]), return_inverse=True)
         near_local, far_local = inverse[: rows.size], inverse[rows.size :]
         graph = scipy.sparse.coo_matrix((np.ones(rows.size), (near_local, far_local)), shape=(nodes.size,) * 2)
@@ -635,14 +707,14 @@ class LoadModel:
         dof = np.full(nodes.size, -1)
         free = np.flatnonzero(~held)
         dof[free] = np.arange(free.size)
-        masks, row_index, column_index = [], [], []
-        block = np.arange(6)
+        masks, row_dof, column_dof = [], [], []
         for first, second in ((far_local, far_local), (near_local, near_local), (near_local, far_local), (far_local, near_local)):
             i, j = dof[first], dof[second]
             mask = (i >= 0) & (j >= 0)
             masks.append(mask)
-            row_index.append((6 * i[mask, None, None] + block[None, :, None] + 0 * block[None, None, :]).ravel())
-            column_index.append((6 * j[mask, None, None] + 0 * block[None, :, None] + block[None, None, :]).ravel())
+            row_dof.append(i[mask])
+            column_dof.append(j[mask])
+        block = np.arange(6)  # each 6 × 6 block, row by row: its entries' rows and columns
         return {
             "near": near,
             "far": far,
@@ -653,8 +725,8 @@ class LoadModel:
             "far_local": far_local,
             "free": free,
             "masks": masks,
-            "row": np.concatenate(row_index),
-            "column": np.concatenate(column_index),
+            "row": (6 * np.concatenate(row_dof)[:, None] + np.repeat(block, 6)).ravel(),
+            "column": (6 * np.concatenate(column_dof)[:, None] + np.tile(block, 6)).ravel(),
         }
 
     @cached_property
@@ -684,25 +756,18 @@ class LoadModel:
         return own * np.repeat(scale, counts, axis=1)
 
     @cached_property
-    def _cut_arrays(self) -> dict[str, NDArray]:  # type: ignore[type-arg]
-        cuts = self.cuts
+    def _cut_arrays(self) -> dict[str, NDArray[Any]]:
+        """The cuts' fields as arrays, with their limits: each joint's torque, each connector's pull, shear
+        and bending (∞ where a cut has none)."""
+        t = self._cut_table
         tables = self.config.tables
-        connection_of = {str(c): k for k, c in enumerate(self.config.connections)}
-        return {
-            "first": np.array([c.first for c in cuts], dtype=int),
-            "last": np.array([c.last for c in cuts], dtype=int),
-            "connector": np.array([c.kind == "connector" for c in cuts], dtype=bool),
-            "face": np.array([c.face if c.face is not None else 0 for c in cuts], dtype=int),
-            "link": np.array([c.link for c in cuts], dtype=int),
-            "axis": np.array([c.axis if c.axis is not None else (0.0, 0.0, 1.0) for c in cuts], dtype=float).reshape(-1, 3),
-            "torque_limit": np.array(
-                [tables.max_torque[self.config.joint_index[c.joint]] if c.joint else np.inf for c in cuts], dtype=float
-            ),
-            "connector_limits": np.array(
-                [tables.connector_limits[connection_of[c.name]] if c.kind == "connector" else (np.inf,) * 3 for c in cuts],
-                dtype=float,
-            ).reshape(-1, 3),
-        }
+        joint, connector, connection = t["joint"], t["connector"], t["connection"]
+        torque_limit = np.full(joint.size, np.inf)
+        torque_limit[joint >= 0] = tables.max_torque[joint[joint >= 0]]
+        connector_limits = np.full((connection.size, 3), np.inf)
+        connector_limits[connector] = tables.connector_limits[connection[connector]]
+        fields = ("first", "last", "connector", "face", "link", "axis")
+        return {**{k: t[k] for k in fields}, "torque_limit": torque_limit, "connector_limits": connector_limits}
 
 
 def ground_support(
