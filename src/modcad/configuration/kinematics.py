@@ -350,6 +350,15 @@ class Solution:
         """World link poses ``(N, M, L, 4, 4)``."""
         return self.module_poses[:, :, None] @ self.local
 
+    def shape_frames(self, rows: NDArray[np.int64]) -> tuple[Array, Array]:
+        """:meth:`ShapeTable.world_frames` of the shapes ``rows``: only their links' world poses are computed
+        (unless all are at hand already), the same products as :attr:`link_poses`."""
+        table = self.kinematics.shapes
+        if "link_poses" in self.__dict__:
+            return table.world_frames(self.link_poses, rows)
+        module, link = table.module[rows], table.link[rows]
+        return table.frames_from(self.module_poses[:, module] @ self.local[:, module, link], rows)
+
     @cached_property
     def face_poses(self) -> Array:
         """World face frames ``(N, F, 4, 4)`` in :attr:`Configuration.faces` order."""

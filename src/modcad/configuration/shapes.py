@@ -135,13 +135,14 @@ class ShapeTable:
         """Centres ``(N, S, 3)`` and rotations ``(N, S, 3, 3)`` (the shapes' axes) of every shape in the
         world, or of the shapes ``rows``."""
         if rows is None:
-            module, link, centre, frame = self.module, self.link, self.centre, self.frame
-        else:
-            module, link, centre, frame = self.module[rows], self.link[rows], self.centre[rows], self.frame[rows]
-        poses = link_poses[:, module, link]
+            return self.frames_from(link_poses[:, self.module, self.link], np.arange(self.count))
+        return self.frames_from(link_poses[:, self.module[rows], self.link[rows]], rows)
+
+    def frames_from(self, poses: Array, rows: NDArray[np.int64]) -> tuple[Array, Array]:
+        """:meth:`world_frames` of the shapes ``rows`` from the world poses of their links, ``(N, K, 4, 4)``."""
         links = poses[..., :3, :3]
-        centres = rotate(links, centre) + poses[..., :3, 3]
-        return centres, links @ frame
+        centres = rotate(links, self.centre[rows]) + poses[..., :3, 3]
+        return centres, links @ self.frame[rows]
 
     def lowest_z(self, module_poses: NDArray[np.float64], local: NDArray[np.float64]) -> NDArray[np.float64]:
         """The lowest z of every shape, ``(N, S)``, from world module poses ``(N, M, 4, 4)`` and

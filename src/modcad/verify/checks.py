@@ -210,9 +210,12 @@ def column_runs(mask: NDArray[np.bool_]) -> list[tuple[int, int, int]]:
 # --- ground --------------------------------------------------------------------
 def module_lowest(config: Configuration, lowest: Array) -> Array:
     """Each module's lowest z (N, M), from each shape's (N, S)."""
-    table = config.kinematics.shapes
+    module = config.kinematics.shapes.module  # the shapes come module by module
+    starts = np.searchsorted(module, np.arange(config.module_count))
     out = np.full((lowest.shape[0], config.module_count), np.inf)
-    np.minimum.at(out.T, table.module, lowest.T)
+    has = np.flatnonzero(np.diff(np.append(starts, len(module))) > 0)  # a module may have no shapes
+    if has.size:
+        out[:, has] = np.minimum.reduceat(lowest, starts[has], axis=1)
     return out
 
 

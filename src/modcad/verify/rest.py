@@ -190,7 +190,7 @@ def _pivot(config: Configuration, state: Solution, found: Contacts, stable: Supp
     if rows.size == 0:
         return edge
     table = config.kinematics.shapes
-    centres, rotations = table.world_frames(state.link_poses, rows)
+    centres, rotations = state.shape_frames(rows)
     radius = table.rolling_radius(rows, rotations[0], direction)
     if np.any(radius <= 0) or np.ptp(radius) > 1e-9:
         return edge

@@ -108,7 +108,7 @@ def contact_points(
     """Candidate contact points of the shapes ``rows`` (default all), (N, C, 3), and the shape row of each."""
     table = config.kinematics.shapes
     rows = np.arange(table.count) if rows is None else rows
-    centres, rotations = table.world_frames(solution.link_poses, rows)
+    centres, rotations = solution.shape_frames(rows)
     return table.ground_points(rotations, centres, rows)
 
 

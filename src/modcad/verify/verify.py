@@ -161,10 +161,16 @@ def link_contact(config: Configuration, found: Contacts) -> tuple[NDArray[np.boo
     owner_link = table.owner_link if table.owner_link is not None else table.link
     global_link = offsets[table.module[owners]] + owner_link[owners]
     n, links = points.shape[0], int(offsets[-1])
+    # By link, summing a link's points in their order: the points sorted by link (stably), summed in runs.
+    order = np.argsort(global_link, kind="stable")
+    starts = np.flatnonzero(np.r_[True, np.diff(global_link[order]) != 0]) if order.size else order
+    weight = touching[:, order].astype(float)
     count = np.zeros((n, links))
     total = np.zeros((n, links, 3))
-    np.add.at(count.T, global_link, touching.T.astype(float))  # by link, summing a link's points
-    np.add.at(total.transpose(1, 0, 2), global_link, (touching[..., None] * points).transpose(1, 0, 2))
+    if order.size:
+        used = global_link[order][starts]
+        count[:, used] = np.add.reduceat(weight, starts, axis=1)
+        total[:, used] = np.add.reduceat(weight[..., None] * points[:, order], starts, axis=1)
     contact = count > 0
     point = total / np.maximum(count, 1.0)[..., None]
     # How firmly each link stands: 1 on the lowest point, down to 0 at the edge of the contact tolerance.
