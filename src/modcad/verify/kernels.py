@@ -26,10 +26,13 @@ PINV_RCOND = 1e-15  # NumPy's default for pinv
 
 
 @njit(cache=True)
-def _pinv3_apply(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover - compiled
-    """``out = pinv(a) @ b`` for a symmetric 3 × 3 ``a``, by Jacobi's eigenvalue rotations."""
-    m = a.copy()
-    v = np.eye(3)
+def _pinv3_apply(a: np.ndarray, b: np.ndarray, out: np.ndarray, m: np.ndarray, v: np.ndarray) -> None:  # pragma: no cover
+    """``out = pinv(a) @ b`` for a symmetric 3 × 3 ``a``, by Jacobi's eigenvalue rotations (``m``, ``v``: 3 × 3
+    scratch, overwritten)."""
+    m[:, :] = a
+    v[:, :] = 0.0
+    for i in range(3):
+        v[i, i] = 1.0
     for _sweep in range(50):
         off = m[0, 1] * m[0, 1] + m[0, 2] * m[0, 2] + m[1, 2] * m[1, 2]
         scale = m[0, 0] * m[0, 0] + m[1, 1] * m[1, 1] + m[2, 2] * m[2, 2]
@@ -145,6 +148,8 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     active = np.empty(links, dtype=np.bool_)
     basis = np.empty((links, 3))
     gram = np.empty((3, 3))
+    eigen = np.empty((3, 3))  # scratch of _pinv3_apply
+    vectors = np.empty((3, 3))
     target = np.empty(3)
     coefficients = np.empty(3)
     force_sum = np.empty(links + 1)
@@ -159,11 +164,17 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     size = 6 * loops
     system = np.empty((size, size))
     right = np.empty(size)
-    crossed = np.empty((3, 3 * loops))
-    c_crossed = np.empty((3, 3 * loops))
-    c_moment = np.empty(3)
     compliance = np.empty((3, 3))
     point = np.empty((loops, 3))
+    loop_cuts = loop_rows.shape[0]
+    group_of = np.zeros(loop_cuts, dtype=np.int64)
+    group_sign = np.zeros((loop_cuts, loops))
+    groups = _loop_groups(loop_sign, group_of, group_sign) if loops > 0 else 0
+    group_sums = np.empty((loop_cuts, 3, 3, 3))
+    group_moments = np.empty((loop_cuts, 3, 3))
+    group_count = np.empty(loop_cuts)
+    lever = np.empty((loops, 3, 3, 3))
+    cross = np.empty((3, 3, 3))
     frame = np.empty((4, 4))
     for s in range(n):
         # Every link's pose, and its centre of mass in the world.
@@ -229,7 +240,7 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
             target[0] = module_mass * GRAVITY
             target[1] = 0.0
             target[2] = 0.0
-            _pinv3_apply(gram, target, coefficients)
+            _pinv3_apply(gram, target, coefficients, eigen, vectors)
             held = 0.0
             for g in range(lo, hi):
                 firm = firmness[s, g] if touching[s, g] else 0.0
@@ -257,7 +268,7 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
                         target[i] -= own[g] * basis[g, i]
                         for j in range(3):
                             gram[i, j] += firmness[s, g] * basis[g, i] * basis[g, j]
-            _pinv3_apply(gram, target, coefficients)
+            _pinv3_apply(gram, target, coefficients, eigen, vectors)
             worst = 0
             for g in range(links):
                 if active[g]:
@@ -332,7 +343,8 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
             _close_loops(
                 rot, pos, module_start, loop_rows, loop_sign, loop_face_module, loop_face_link, loop_face_frame,
                 cut_connector, origin, normal, force, moment, force_compliance, moment_compliance, servo_compliance,
-                system, right, crossed, c_crossed, c_moment, compliance, point,
+                system, right, compliance, point, groups, group_of, group_sign, group_sums, group_moments,
+                group_count, lever, cross,
             )  # fmt: skip
             for c in range(cuts):
                 if on_loop[c]:
@@ -367,13 +379,41 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _lever(point: np.ndarray, origin: np.ndarray, k: int, c: int) -> tuple[float, float, float]:  # pragma: no cover
-    """From cut c's origin to loop connection k's face."""
-    return point[k, 0] - origin[c, 0], point[k, 1] - origin[c, 1], point[k, 2] - origin[c, 2]
+def _loop_groups(loop_sign: np.ndarray, group_of: np.ndarray, group_sign: np.ndarray) -> int:  # pragma: no cover
+    """Group the cuts on loops by the loops they carry, with which signs (rows of ``loop_sign``): each row's
+    group into ``group_of``, each group's signs into ``group_sign``; returns the number of groups."""
+    rows, loops = loop_sign.shape
+    groups = 0
+    for r in range(rows):
+        found = -1
+        for g in range(groups):
+            same = True
+            for k in range(loops):
+                if group_sign[g, k] != loop_sign[r, k]:
+                    same = False
+                    break
+            if same:
+                found = g
+                break
+        if found < 0:
+            found = groups
+            for k in range(loops):
+                group_sign[found, k] = loop_sign[r, k]
+            groups += 1
+        group_of[r] = found
+    return groups
 
 
 @njit(cache=True)
-def _close_loops(  # noqa: PLR0913  # pragma: no cover - compiled
+def _cross_matrix(x: float, y: float, z: float, out: np.ndarray) -> None:  # pragma: no cover - compiled
+    """``out`` = [v]×, the matrix of ``v × ·``."""
+    out[0, 0], out[0, 1], out[0, 2] = 0.0, -z, y
+    out[1, 0], out[1, 1], out[1, 2] = z, 0.0, -x
+    out[2, 0], out[2, 1], out[2, 2] = -y, x, 0.0
+
+
+@njit(cache=True)
+def _close_loops(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     rot: np.ndarray,
     pos: np.ndarray,
     module_start: np.ndarray,
@@ -392,13 +432,26 @@ def _close_loops(  # noqa: PLR0913  # pragma: no cover - compiled
     servo_compliance: np.ndarray,
     system: np.ndarray,
     right: np.ndarray,
-    crossed: np.ndarray,
-    c_crossed: np.ndarray,
-    c_moment: np.ndarray,
     compliance: np.ndarray,
     point: np.ndarray,
+    groups: int,
+    group_of: np.ndarray,  # (R,) each cut's group (_loop_groups)
+    group_sign: np.ndarray,  # (R, K) each group's signs
+    sums: np.ndarray,  # scratch (R, 3, 3, 3): each group's S0, S1, S2
+    moments: np.ndarray,  # scratch (R, 3, 3): each group's T0, T1 and force sum
+    count: np.ndarray,  # scratch (R,)
+    lever: np.ndarray,  # scratch (K, 3, 3, 3): each loop's [p]×, [p]×ᵀ·S0, [p]×ᵀ·S1
+    cross: np.ndarray,  # scratch (3, 3, 3)
 ) -> None:
-    """The least strain energy around the loops (see ``LoadModel._close_loops``), for one state."""
+    """The least strain energy around the loops (see ``LoadModel._close_loops``), for one state.
+
+    Cut r on the loops carries loop connection k's force f_k and moment m_k with sign s_rk, at the lever
+    ``p_k − o_r`` from the cut's origin o_r to the connection's face p_k: its moment is
+    ``s_rk ([p_k]× − [o_r]×) f_k + s_rk m_k``. The energy's system sums, over the cuts, products of those
+    matrices with the cut's compliance C_r. Cuts that carry the same loops with the same signs are summed
+    first, as S0 = ΣC_r, S1 = ΣC_r[o_r]×, S2 = Σ[o_r]×ᵀC_r[o_r]× (and the same of their own wrenches), so
+    the blocks of each pair of loops are formed once a group, not once a cut.
+    """
     rows = loop_rows.shape[0]
     loops = loop_sign.shape[1]
     half = 3 * loops
@@ -411,60 +464,81 @@ def _close_loops(  # noqa: PLR0913  # pragma: no cover - compiled
                 + rot[g, i, 2] * loop_face_frame[k, 2, 3]
                 + pos[g, i]
             )
-    system[:, :] = 0.0
-    right[:] = 0.0
+    sums[:groups] = 0.0
+    moments[:groups] = 0.0
+    count[:groups] = 0.0
+    ox = cross[0]
+    c_ox = cross[1]
     for r in range(rows):
         c = loop_rows[r]
+        q = group_of[r]
         for i in range(3):
             for j in range(3):
                 compliance[i, j] = moment_compliance if i == j else 0.0
                 if not cut_connector[c]:
                     compliance[i, j] += normal[c, i] * normal[c, j] * servo_compliance[c]
+        _cross_matrix(origin[c, 0], origin[c, 1], origin[c, 2], ox)
         for i in range(3):
-            c_moment[i] = compliance[i, 0] * moment[c, 0] + compliance[i, 1] * moment[c, 1] + compliance[i, 2] * moment[c, 2]
-        # Only the loops that pass this cut (sign ≠ 0) add to the system: 3 × 3 blocks per pair of them.
-        # X_k = s_k·[lever_k]× (``crossed`` holds it for loop k at columns 3k…3k+2), S_k = s_k·I.
+            for j in range(3):
+                c_ox[i, j] = compliance[i, 0] * ox[0, j] + compliance[i, 1] * ox[1, j] + compliance[i, 2] * ox[2, j]
+        c_m0 = compliance[0, 0] * moment[c, 0] + compliance[0, 1] * moment[c, 1] + compliance[0, 2] * moment[c, 2]
+        c_m1 = compliance[1, 0] * moment[c, 0] + compliance[1, 1] * moment[c, 1] + compliance[1, 2] * moment[c, 2]
+        c_m2 = compliance[2, 0] * moment[c, 0] + compliance[2, 1] * moment[c, 1] + compliance[2, 2] * moment[c, 2]
+        moments[q, 0, 0] += c_m0  # T0 = Σ C·M
+        moments[q, 0, 1] += c_m1
+        moments[q, 0, 2] += c_m2
+        for i in range(3):
+            moments[q, 1, i] += ox[0, i] * c_m0 + ox[1, i] * c_m1 + ox[2, i] * c_m2  # T1 = Σ [o]×ᵀ·C·M
+            moments[q, 2, i] += force[c, i]  # Σ F
+            for j in range(3):
+                sums[q, 0, i, j] += compliance[i, j]
+                sums[q, 1, i, j] += c_ox[i, j]
+                sums[q, 2, i, j] += ox[0, i] * c_ox[0, j] + ox[1, i] * c_ox[1, j] + ox[2, i] * c_ox[2, j]
+        count[q] += 1.0
+    system[:, :] = 0.0
+    right[:] = 0.0
+    for q in range(groups):
+        s0, s1, s2 = sums[q, 0], sums[q, 1], sums[q, 2]
         for k in range(loops):
-            sign = loop_sign[r, k]
-            if sign == 0.0:
+            if group_sign[q, k] == 0.0:
                 continue
-            lx, ly, lz = _lever(point, origin, k, c)
-            x = crossed[:, 3 * k : 3 * k + 3]
-            x[0, 0], x[0, 1], x[0, 2] = 0.0, -sign * lz, sign * ly
-            x[1, 0], x[1, 1], x[1, 2] = sign * lz, 0.0, -sign * lx
-            x[2, 0], x[2, 1], x[2, 2] = -sign * ly, sign * lx, 0.0
-            for i in range(3):  # C·X_k
+            px = lever[k, 0]
+            _cross_matrix(point[k, 0], point[k, 1], point[k, 2], px)
+            for i in range(3):
                 for j in range(3):
-                    c_crossed[i, 3 * k + j] = compliance[i, 0] * x[0, j] + compliance[i, 1] * x[1, j] + compliance[i, 2] * x[2, j]
+                    lever[k, 1, i, j] = px[0, i] * s0[0, j] + px[1, i] * s0[1, j] + px[2, i] * s0[2, j]
+                    lever[k, 2, i, j] = px[0, i] * s1[0, j] + px[1, i] * s1[1, j] + px[2, i] * s1[2, j]
         for k1 in range(loops):
-            s1 = loop_sign[r, k1]
-            if s1 == 0.0:
+            sign1 = group_sign[q, k1]
+            if sign1 == 0.0:
                 continue
             a0 = 3 * k1
+            a_k1, b_k1 = lever[k1, 1], lever[k1, 2]
             for k2 in range(loops):
-                s2 = loop_sign[r, k2]
-                if s2 == 0.0:
+                sign2 = group_sign[q, k2]
+                if sign2 == 0.0:
                     continue
                 b0 = 3 * k2
+                both = sign1 * sign2
+                p_k2, b_k2 = lever[k2, 0], lever[k2, 2]
                 for a in range(3):
                     for b in range(3):
-                        # force-force: a·s1·s2·I + X_k1ᵀ C X_k2; force-moment: X_k1ᵀ C S_k2; moment-moment: s1·s2·C
-                        ff = crossed[0, a0 + a] * c_crossed[0, b0 + b] + crossed[1, a0 + a] * c_crossed[1, b0 + b]
-                        ff += crossed[2, a0 + a] * c_crossed[2, b0 + b]
+                        ff = a_k1[a, 0] * p_k2[0, b] + a_k1[a, 1] * p_k2[1, b] + a_k1[a, 2] * p_k2[2, b]
+                        ff += s2[a, b] - b_k1[a, b] - b_k2[b, a]
+                        ff *= both
                         if a == b:
-                            ff += force_compliance * s1 * s2
-                        fm = s2 * (crossed[0, a0 + a] * compliance[0, b] + crossed[1, a0 + a] * compliance[1, b]
-                                   + crossed[2, a0 + a] * compliance[2, b])  # fmt: skip
+                            ff += force_compliance * both * count[q]
+                        fm = both * (a_k1[a, b] - s1[b, a])
                         system[a0 + a, b0 + b] += ff
                         system[a0 + a, half + b0 + b] += fm
                         system[half + b0 + b, a0 + a] += fm
-                        system[half + a0 + a, half + b0 + b] += s1 * s2 * compliance[a, b]
+                        system[half + a0 + a, half + b0 + b] += both * s0[a, b]
+            p_k1 = lever[k1, 0]
+            t0, t1, f = moments[q, 0], moments[q, 1], moments[q, 2]
             for a in range(3):
-                right[a0 + a] += force_compliance * s1 * force[c, a]
-                right[a0 + a] += (
-                    crossed[0, a0 + a] * c_moment[0] + crossed[1, a0 + a] * c_moment[1] + crossed[2, a0 + a] * c_moment[2]
-                )
-                right[half + a0 + a] += s1 * c_moment[a]
+                right[a0 + a] += force_compliance * sign1 * f[a]
+                right[a0 + a] += sign1 * (p_k1[0, a] * t0[0] + p_k1[1, a] * t0[1] + p_k1[2, a] * t0[2] - t1[a])
+                right[half + a0 + a] += sign1 * t0[a]
     for a in range(2 * half):
         right[a] = -right[a]
     _solve(system, right)  # right becomes x: the loop connections' forces, then their moments
@@ -474,7 +548,7 @@ def _close_loops(  # noqa: PLR0913  # pragma: no cover - compiled
             sign = loop_sign[r, k]
             if sign == 0.0:
                 continue
-            lx, ly, lz = _lever(point, origin, k, c)
+            lx, ly, lz = point[k, 0] - origin[c, 0], point[k, 1] - origin[c, 1], point[k, 2] - origin[c, 2]
             fx, fy, fz = right[3 * k], right[3 * k + 1], right[3 * k + 2]
             force[c, 0] += sign * fx
             force[c, 1] += sign * fy
