@@ -1,7 +1,7 @@
 """The behavior check judges a state's support only where a bound cannot settle it.
 
-``come_to_rest(..., certify=True)`` must give, for every state of a behavior: the exact margin and
-kind wherever it judged the state; elsewhere a bound that is no more than the exact margin, above
+``come_to_rest(..., certify=True)`` must give, for every state of a behavior: the exact margin (to
+rounding: many states are judged by the compiled hull) and kind wherever it judged the state; elsewhere a bound that is no more than the exact margin, above
 the floor, with the state a stable polygon; the same rolling; and the same smallest margin.
 """
 
@@ -39,7 +39,8 @@ def compare(config: Configuration, behavior: str, dt: float, until: float | None
     assert judged is not None
     np.testing.assert_array_equal(fast.rolled, exact.rolled)
     np.testing.assert_array_equal(fast.rolled_over, exact.rolled_over)
-    np.testing.assert_array_equal(fast.support.margin[judged], exact.support.margin[judged])
+    # A behavior's states are judged by the compiled hull, one state by Qhull's: the same margin to rounding.
+    np.testing.assert_allclose(fast.support.margin[judged], exact.support.margin[judged], rtol=0, atol=1e-12)
     np.testing.assert_array_equal(fast.support.kind[judged], exact.support.kind[judged])
     bound = fast.support.margin[~judged]
     assert np.all(exact.support.kind[~judged] == "polygon")

@@ -52,3 +52,58 @@ def test_the_compiled_centre_of_mass_is_the_numpy_one(design: str, monkeypatch: 
         monkeypatch.setattr(stability, "COMPILED_STATES", 10**9)
         reference = stability.centre_of_mass(config, solution, held)
         np.testing.assert_allclose(compiled, reference, rtol=0, atol=1e-12)
+
+
+def _support_cases() -> list[tuple[np.ndarray, np.ndarray]]:
+    """Touching points (K, 2) and a centre of mass: random polygons with the centre inside and outside, and
+    the degenerate supports: one point (also repeated), two, several on a line, a square's corners with
+    points on its edges, duplicates that differ below the rounding."""
+    rng = np.random.default_rng(11)
+    cases = []
+    for k in range(200):
+        points = rng.uniform(-0.2, 0.2, size=(int(rng.integers(3, 25)), 2))
+        cases.append((points, rng.uniform(-0.3, 0.3, size=2) if k % 2 else points.mean(axis=0)))
+    square = np.array([[0, 0], [0.1, 0], [0.1, 0.1], [0, 0.1], [0.05, 0], [0.1, 0.05], [0.05, 0.05]])
+    line = np.array([[0.0, 0.0], [0.05, 0.05], [0.1, 0.1], [0.02, 0.02]])
+    for centre in ([0.05, 0.02], [0.2, 0.05], [0.05, 0.1], [-0.1, -0.1], [0.1, 0.1]):
+        point = np.array(centre, dtype=float)
+        cases += [
+            (square, point),
+            (line, point),
+            (line[:2], point),
+            (np.array([[0.03, 0.04]] * 3), point),
+            (square + np.array([[1e-12, 0.0]] * 7) * np.arange(7)[:, None], point),
+        ]
+    return cases
+
+
+def test_the_compiled_support_margin_is_the_numpy_one() -> None:
+    """A behavior's states are judged by the compiled support margin, one state by Qhull's hull: the same kind,
+    margin (to rounding) and polygon."""
+    from modcad.verify.kernels import support_margins_kernel
+
+    names = ("polygon", "line", "point")
+    cases = _support_cases()
+    width = max(len(points) for points, _ in cases)
+    n = len(cases)
+    points = np.zeros((n, width, 3))
+    touching = np.zeros((n, width), dtype=bool)
+    com = np.zeros((n, 3))
+    for k, (xy, centre) in enumerate(cases):
+        points[k, : len(xy), :2], touching[k, : len(xy)], com[k, :2] = xy, True, centre
+    margin, code = np.empty(n), np.zeros(n, dtype=np.int64)
+    vertices, count = np.empty((n, width, 2)), np.zeros(n, dtype=np.int64)
+    support_margins_kernel(points, touching, com, np.arange(n), margin, code, vertices, count)
+    for k, (xy, centre) in enumerate(cases):
+        expected_margin, expected_kind, expected_polygon = stability.support_margin(xy, centre)
+        assert names[code[k]] == expected_kind, k
+        assert margin[k] == pytest.approx(expected_margin, abs=1e-12), k
+        polygon = vertices[k, : count[k]]
+        if expected_kind == "polygon":  # the same vertices, both counterclockwise
+            assert len(polygon) == len(expected_polygon), k
+            start = int(np.argmin(np.linalg.norm(expected_polygon - polygon[0], axis=1)))
+            np.testing.assert_allclose(np.roll(expected_polygon, -start, axis=0), polygon, atol=1e-12)
+        elif expected_kind == "line":  # the same ends, in either order
+            assert {tuple(np.round(p, 9)) for p in polygon} == {tuple(np.round(p, 9)) for p in expected_polygon}, k
+        else:
+            np.testing.assert_allclose(polygon, expected_polygon, atol=1e-12)

@@ -596,3 +596,147 @@ def centre_of_mass_kernel(  # pragma: no cover - compiled
             held += payload[s, m]
         total = design_mass + held
         out[s, 0], out[s, 1], out[s, 2] = tx / total, ty / total, tz / total
+
+
+POLYGON, LINE, POINT = 0, 1, 2  # the support kinds of support_margins_kernel, by code
+
+
+@njit(cache=True)
+def _segment_distance(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:  # pragma: no cover
+    dx, dy = bx - ax, by - ay
+    length = dx * dx + dy * dy
+    t = 0.0 if length == 0.0 else min(max(((px - ax) * dx + (py - ay) * dy) / length, 0.0), 1.0)
+    ex, ey = px - (ax + t * dx), py - (ay + t * dy)
+    return np.sqrt(ex * ex + ey * ey)
+
+
+@njit(cache=True)
+def support_margins_kernel(  # noqa: PLR0912, PLR0915  # pragma: no cover - compiled
+    points: np.ndarray,  # (N, C, 3) candidate contact points
+    touching: np.ndarray,  # (N, C) bool
+    com: np.ndarray,  # (N, 3) centres of mass
+    rows: np.ndarray,  # (R,) the states to judge
+    margin: np.ndarray,  # out (N,)
+    kind: np.ndarray,  # out (N,) POLYGON, LINE or POINT
+    vertices: np.ndarray,  # out (N, C, 2) the support polygon (a line's two ends, a point), in order
+    count: np.ndarray,  # out (N,) how many vertices
+) -> None:
+    """:func:`~modcad.verify.stability.support_margin` of the touching points of each state ``rows``: the same
+    points (rounded to 1e-9 m, duplicates dropped), the same test for a line (the smaller singular value of
+    the spread under 1e-9 of the larger), and the convex hull by the monotone chain (counterclockwise from
+    the lowest x, points on an edge dropped, as Qhull drops them); the margin is minus the largest signed
+    distance to an edge's line when inside, else minus the distance to the nearest edge."""
+    capacity = points.shape[1]
+    xy = np.empty((capacity, 2))
+    hull = np.empty((2 * capacity + 1, 2))
+    for r in range(rows.shape[0]):
+        s = rows[r]
+        px, py = com[s, 0], com[s, 1]
+        k = 0
+        for c in range(capacity):
+            if touching[s, c]:
+                xy[k, 0] = np.rint(points[s, c, 0] * 1e9) / 1e9
+                xy[k, 1] = np.rint(points[s, c, 1] * 1e9) / 1e9
+                k += 1
+        for i in range(1, k):  # sort by x then y (insertion: a few points)
+            x0, y0 = xy[i, 0], xy[i, 1]
+            j = i - 1
+            while j >= 0 and (xy[j, 0] > x0 or (xy[j, 0] == x0 and xy[j, 1] > y0)):
+                xy[j + 1, 0], xy[j + 1, 1] = xy[j, 0], xy[j, 1]
+                j -= 1
+            xy[j + 1, 0], xy[j + 1, 1] = x0, y0
+        unique = 0
+        for i in range(k):
+            if unique == 0 or xy[i, 0] != xy[unique - 1, 0] or xy[i, 1] != xy[unique - 1, 1]:
+                xy[unique, 0], xy[unique, 1] = xy[i, 0], xy[i, 1]
+                unique += 1
+        if unique == 1:
+            margin[s] = -np.sqrt((px - xy[0, 0]) ** 2 + (py - xy[0, 1]) ** 2)
+            kind[s] = POINT
+            vertices[s, 0, 0], vertices[s, 0, 1] = xy[0, 0], xy[0, 1]
+            count[s] = 1
+            continue
+        mx, my = 0.0, 0.0
+        for i in range(unique):
+            mx += xy[i, 0]
+            my += xy[i, 1]
+        mx /= unique
+        my /= unique
+        sxx, sxy, syy = 0.0, 0.0, 0.0
+        for i in range(unique):
+            dx, dy = xy[i, 0] - mx, xy[i, 1] - my
+            sxx += dx * dx
+            sxy += dx * dy
+            syy += dy * dy
+        # The spread's singular values are the square roots of its scatter matrix's eigenvalues.
+        half_trace, root = 0.5 * (sxx + syy), np.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
+        large, small = np.sqrt(max(half_trace + root, 0.0)), np.sqrt(max(half_trace - root, 0.0))
+        if unique == 2 or small < 1e-9 * max(large, 1e-12):
+            if abs(sxy) > 0.0:
+                ux, uy = sxy, half_trace + root - sxx
+            elif sxx >= syy:
+                ux, uy = 1.0, 0.0
+            else:
+                ux, uy = 0.0, 1.0
+            norm = np.sqrt(ux * ux + uy * uy)
+            ux, uy = ux / norm, uy / norm
+            low, high = np.inf, -np.inf
+            for i in range(unique):
+                t = (xy[i, 0] - mx) * ux + (xy[i, 1] - my) * uy
+                low, high = min(low, t), max(high, t)
+            ax, ay, bx, by = mx + low * ux, my + low * uy, mx + high * ux, my + high * uy
+            margin[s] = -_segment_distance(px, py, ax, ay, bx, by)
+            kind[s] = LINE
+            vertices[s, 0, 0], vertices[s, 0, 1], vertices[s, 1, 0], vertices[s, 1, 1] = ax, ay, bx, by
+            count[s] = 2
+            continue
+        size = 0  # the lower chain, then the upper
+        for i in range(unique):
+            while (
+                size >= 2
+                and (hull[size - 1, 0] - hull[size - 2, 0]) * (xy[i, 1] - hull[size - 2, 1])
+                - (hull[size - 1, 1] - hull[size - 2, 1]) * (xy[i, 0] - hull[size - 2, 0])
+                <= 0.0
+            ):
+                size -= 1
+            hull[size, 0], hull[size, 1] = xy[i, 0], xy[i, 1]
+            size += 1
+        lower = size + 1
+        for i in range(unique - 2, -1, -1):
+            while (
+                size >= lower
+                and (hull[size - 1, 0] - hull[size - 2, 0]) * (xy[i, 1] - hull[size - 2, 1])
+                - (hull[size - 1, 1] - hull[size - 2, 1]) * (xy[i, 0] - hull[size - 2, 0])
+                <= 0.0
+            ):
+                size -= 1
+            hull[size, 0], hull[size, 1] = xy[i, 0], xy[i, 1]
+            size += 1
+        size -= 1  # the last is the first again
+        if size < 3:  # flat after all (as Qhull refuses it): the nearest point, on a line
+            nearest = np.inf
+            for i in range(unique):
+                nearest = min(nearest, np.sqrt((px - xy[i, 0]) ** 2 + (py - xy[i, 1]) ** 2))
+            margin[s] = -nearest
+            kind[s] = LINE
+            vertices[s, 0, 0], vertices[s, 0, 1], vertices[s, 1, 0], vertices[s, 1, 1] = xy[0, 0], xy[0, 1], xy[1, 0], xy[1, 1]
+            count[s] = 2
+            continue
+        worst = -np.inf  # the largest signed distance to an edge's line (outward positive)
+        for i in range(size):
+            ax, ay = hull[i, 0], hull[i, 1]
+            bx, by = hull[i + 1, 0], hull[i + 1, 1]
+            nx, ny = by - ay, ax - bx
+            length = np.sqrt(nx * nx + ny * ny)
+            worst = max(worst, (nx * (px - ax) + ny * (py - ay)) / length)
+        if worst <= 0.0:
+            margin[s] = -worst
+        else:
+            outside = np.inf
+            for i in range(size):
+                outside = min(outside, _segment_distance(px, py, hull[i, 0], hull[i, 1], hull[i + 1, 0], hull[i + 1, 1]))
+            margin[s] = -outside
+        kind[s] = POLYGON
+        for i in range(size):
+            vertices[s, i, 0], vertices[s, i, 1] = hull[i, 0], hull[i, 1]
+        count[s] = size

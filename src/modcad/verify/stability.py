@@ -44,6 +44,7 @@ CONTACT_TOLERANCE = 1e-3
 MARGIN_FLOOR = 1e-6
 STRIDE = 32  # states: how far apart a certified support first judges states
 _HULL_SLACK = 1e-8  # m: the hull is taken of points rounded to 1e-9 m (see support_margin); bounds allow for it
+_KIND_NAMES = np.array(["polygon", "line", "point"])  # by the codes of modcad.verify.kernels.support_margins_kernel
 
 
 @dataclass(frozen=True)
@@ -167,6 +168,21 @@ def support(
         margins[k], kinds[k], polygons[k] = support_margin(points[k][touching[k], :2], com[k, :2])
         judged[k] = True
 
+    def judge_all(states: NDArray[np.int64]) -> None:
+        """:func:`judge` of each of ``states``: compiled for a behavior's many states, one at a time otherwise."""
+        if n < COMPILED_STATES:
+            for k in states.tolist():
+                judge(k)
+            return
+        from modcad.verify.kernels import support_margins_kernel
+
+        margin, code = np.empty(n), np.zeros(n, dtype=np.int64)
+        vertices, count = np.empty(points.shape[:2] + (2,)), np.zeros(n, dtype=np.int64)
+        support_margins_kernel(points, touching, com, states, margin, code, vertices, count)
+        margins[states], kinds[states], judged[states] = margin[states], _KIND_NAMES[code[states]], True
+        for k in states.tolist():
+            polygons[k] = vertices[k, : count[k]].copy()
+
     def _bound(reference: NDArray[np.int64], at: NDArray[np.int64]) -> Array:
         """The lower bound on the margin at states ``at`` from the judged states ``reference`` (−inf where
         the touching points differ or the reference is not a stable polygon)."""
@@ -185,8 +201,7 @@ def support(
     # before it or after it with the same touching points) is not above both MARGIN_FLOOR and the
     # smallest margin judged, judge the middle of its interval and check that interval's states again.
     # (A state once settled stays settled: judging more can only lower the smallest margin.)
-    for k in sorted({*range(0, n, STRIDE), n - 1}):
-        judge(k)
+    judge_all(np.array(sorted({*range(0, n, STRIDE), n - 1}), dtype=np.int64))
     check = np.flatnonzero(~judged)
     while check.size:
         floor = max(MARGIN_FLOOR, float(margins[judged].min()) - _HULL_SLACK)
@@ -199,8 +214,7 @@ def support(
         if not short.any():
             break
         ends = np.unique(np.stack([before[short], after[short]], axis=1), axis=0)
-        for a, b in ends.tolist():
-            judge((a + b) // 2)
+        judge_all(np.unique((ends[:, 0] + ends[:, 1]) // 2))
         inside = np.zeros(n + 1, dtype=np.int64)  # the states strictly inside those intervals
         np.add.at(inside, ends[:, 0] + 1, 1)
         np.add.at(inside, ends[:, 1], -1)
