@@ -534,7 +534,14 @@ def _sample_pass(
     g_hit = np.zeros(gap.shape, dtype=bool)
     g_clear = np.maximum(gap, 0.0)
     g_culprit = np.full(gap.shape + (2,), -1, dtype=np.int64)
-    gs, gp = np.nonzero(gap < 0.0)
+    # A pair's shapes are evaluated at a grid sample where its spheres are nearer than it can move in a
+    # stretch beside it (further apart, the spheres alone certify those stretches): a shape's clearance is
+    # far above its module's spheres' gap, and spares looking inside.
+    moves = np.diff(g_closer, axis=0)
+    beside = np.zeros(gap.shape)
+    beside[1:] = moves
+    beside[:-1] = np.maximum(beside[:-1], moves)
+    gs, gp = np.nonzero(gap < beside)
     if gs.size:
         g_hit[gs, gp], g_clear[gs, gp], g_culprit[gs, gp] = _evaluate_distinct(
             model, states, grid[gs], pairs[gp, 0], pairs[gp, 1]
