@@ -611,6 +611,13 @@ def _segment_distance(px: float, py: float, ax: float, ay: float, bx: float, by:
 
 
 @njit(cache=True)
+def _turns_left(hull: np.ndarray, size: int, x: float, y: float) -> bool:  # pragma: no cover - compiled
+    """Whether the chain's last two points and (x, y) turn counterclockwise (strictly: not on a line)."""
+    ax, ay, bx, by = hull[size - 2, 0], hull[size - 2, 1], hull[size - 1, 0], hull[size - 1, 1]
+    return (bx - ax) * (y - ay) - (by - ay) * (x - ax) > 0.0
+
+
+@njit(cache=True)
 def support_margins_kernel(  # noqa: PLR0912, PLR0915  # pragma: no cover - compiled
     points: np.ndarray,  # (N, C, 3) candidate contact points
     touching: np.ndarray,  # (N, C) bool
@@ -692,23 +699,13 @@ def support_margins_kernel(  # noqa: PLR0912, PLR0915  # pragma: no cover - comp
             continue
         size = 0  # the lower chain, then the upper
         for i in range(unique):
-            while (
-                size >= 2
-                and (hull[size - 1, 0] - hull[size - 2, 0]) * (xy[i, 1] - hull[size - 2, 1])
-                - (hull[size - 1, 1] - hull[size - 2, 1]) * (xy[i, 0] - hull[size - 2, 0])
-                <= 0.0
-            ):
+            while size >= 2 and not _turns_left(hull, size, xy[i, 0], xy[i, 1]):
                 size -= 1
             hull[size, 0], hull[size, 1] = xy[i, 0], xy[i, 1]
             size += 1
         lower = size + 1
         for i in range(unique - 2, -1, -1):
-            while (
-                size >= lower
-                and (hull[size - 1, 0] - hull[size - 2, 0]) * (xy[i, 1] - hull[size - 2, 1])
-                - (hull[size - 1, 1] - hull[size - 2, 1]) * (xy[i, 0] - hull[size - 2, 0])
-                <= 0.0
-            ):
+            while size >= lower and not _turns_left(hull, size, xy[i, 0], xy[i, 1]):
                 size -= 1
             hull[size, 0], hull[size, 1] = xy[i, 0], xy[i, 1]
             size += 1
