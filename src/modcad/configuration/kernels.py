@@ -18,10 +18,13 @@ from numba import njit
 
 @njit(cache=True)
 def _times(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover - compiled
-    """``out = a @ b`` for 4 × 4 rigid transforms (``out`` may not be ``a`` or ``b``)."""
-    for i in range(4):
-        for j in range(4):
-            out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j] + a[i, 3] * b[3, j]
+    """``out = a @ b`` for 4 × 4 rigid transforms (``out`` may not be ``a`` or ``b``). Their last rows are
+    (0, 0, 0, 1), so the terms they add are exact zeros and ones, and are left out."""
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j]
+        out[i, 3] = a[i, 0] * b[0, 3] + a[i, 1] * b[1, 3] + a[i, 2] * b[2, 3] + a[i, 3]
+    out[3, 0], out[3, 1], out[3, 2], out[3, 3] = 0.0, 0.0, 0.0, 1.0
 
 
 @njit(cache=True)
@@ -44,7 +47,7 @@ def forward_kernel(  # noqa: PLR0913  # pragma: no cover - compiled
     n = states.shape[0]
     modules, links = link_parent.shape
     edges = edge_parent.shape[0]
-    target = np.empty((4, 4))
+    scratch = np.empty((4, 4))
     joined = np.empty((4, 4))
     inverse = np.empty((4, 4))
     held = np.empty((4, 4))
@@ -59,6 +62,7 @@ def forward_kernel(  # noqa: PLR0913  # pragma: no cover - compiled
                     for i in range(4):
                         out[i, i] = 1.0
                     continue
+                target = scratch if parent != 0 else out  # a link on the body: its pose is T(origin) · R itself
                 target[:, :] = 0.0
                 joint = link_joint[m, li]
                 if joint < 0:
@@ -87,9 +91,7 @@ def forward_kernel(  # noqa: PLR0913  # pragma: no cover - compiled
                     target[3, 3] = 1.0
                 for i in range(3):
                     target[i, 3] = link_origin[m, li, i]
-                if parent == 0:
-                    out[:, :] = target
-                else:
+                if parent != 0:
                     _times(local[s, m, parent], target, out)
         pose = poses[s]  # the root's stays the identity; every other is set from its parent's, parents first
         for m in range(modules):
