@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from modcad import naming
+from modcad.sim.kernels import pressing_kernel, smooth_loads_kernel, tracking_kernel
 
 if TYPE_CHECKING:
     from modcad.behavior.schedule import Run
@@ -88,8 +89,10 @@ class DisconnectionMonitor:
         return cls(period / (LOAD_SMOOTHING + period), np.zeros((count, 3)), np.ones(count, dtype=bool))
 
     def check(self, simulation: Simulation, time: float, setpoints: Array) -> list[Event]:
-        self.smoothed += self.alpha * (simulation.connector_loads() - self.smoothed)
-        smoothed, limits = self.smoothed, simulation.connector_limits
+        limits = simulation.connector_limits
+        if not smooth_loads_kernel(self.smoothed, simulation.connector_loads(), self.alpha, limits, self.intact):
+            return []  # the filter moved on; nothing intact is past a limit
+        smoothed = self.smoothed
         ratios = np.maximum(smoothed, [0.0, -np.inf, -np.inf]) / limits  # pushing the faces together is no load
         events = []
         for e in np.flatnonzero(self.intact & (ratios.max(axis=1, initial=0.0) > 1.0)):
@@ -118,24 +121,28 @@ class TrackingMonitor:
 
     period: float  # s between checks
     struggling: Array  # (joints,): s each joint has been saturated and off, up to now
-    reported: set[int] = field(default_factory=set)  # joints already reported
+    reported: NDArray[np.bool_]  # (joints,): already reported
+    saturated: Array  # (joints,): the actuator force from which a joint counts as saturated
 
     @classmethod
     def start(cls, simulation: Simulation, period: float) -> TrackingMonitor:
         """No joint struggling yet; checked every ``period`` seconds."""
-        return cls(period, np.zeros(simulation.config.joint_count))
+        count = simulation.config.joint_count
+        return cls(period, np.zeros(count), np.zeros(count, dtype=bool), 0.98 * simulation.force_limit)
 
     def check(self, simulation: Simulation, time: float, setpoints: Array) -> list[Event]:
+        d = simulation.data
+        if not tracking_kernel(
+            d.actuator_force, simulation.actuators, d.qpos, simulation.joint_qpos, np.asarray(setpoints, dtype=float),
+            self.saturated, TRACKING_ERROR, self.period, self.struggling, self.reported, TRACKING_TIME,
+        ):  # fmt: skip
+            return []
         joints = simulation.config.joints
-        force = np.abs(simulation.data.actuator_force[simulation.actuators])
+        force = np.abs(d.actuator_force[simulation.actuators])
         error = np.abs(simulation.joint_angles() - setpoints)
-        bad = (force >= 0.98 * simulation.force_limit) & (error > TRACKING_ERROR)
-        self.struggling = np.where(bad, self.struggling + self.period, 0.0)
         events = []
-        for j in np.flatnonzero(self.struggling > TRACKING_TIME):
-            if j in self.reported:
-                continue
-            self.reported.add(int(j))
+        for j in np.flatnonzero((self.struggling > TRACKING_TIME) & ~self.reported):
+            self.reported[j] = True
             joint = joints[j]
             events.append(
                 Event(
@@ -166,8 +173,9 @@ class FallMonitor:
     def check(self, simulation: Simulation, time: float, setpoints: Array) -> list[Event]:
         if self.fallen:
             return []
-        up = simulation.data.xmat[simulation.root_body].reshape(3, 3)[:, 2]
-        tipped = math.acos(min(1.0, max(-1.0, float(up @ self.placed[:, 2]))))  # rad between the up axes
+        x, placed = simulation.data.xmat[simulation.root_body], self.placed  # the root's up axis: x[2], x[5], x[8]
+        cosine = float(x[2] * placed[0, 2] + x[5] * placed[1, 2] + x[8] * placed[2, 2])
+        tipped = math.acos(min(1.0, max(-1.0, cosine)))  # rad between the up axes
         if not tipped > FALL_ANGLE:
             return []
         self.fallen = True
@@ -193,6 +201,8 @@ class CollisionMonitor:
     """
 
     apart: set[frozenset[str]]  # pairs the behavior keeps apart by construction: never checked
+    geom_module: NDArray[np.int64]  # each geom's module (index), -1 for the ground and props
+    watched: NDArray[np.bool_]  # (modules, modules): the pairs whose pressing is checked (not joined, apart, reported)
     touching: set[frozenset[str]] = field(default_factory=set)  # pairs already reported
     next_overlap_check: float = 0.0  # s: the exact check waits until then
 
@@ -201,29 +211,42 @@ class CollisionMonitor:
         """Nothing reported yet. Module pairs that ``kinematic_run`` (the behavior, run kinematically) moves only
         in parallel planes, apart along their normal (legs side by side): their faces may press where a servo
         sags, but they can never collide (verification's certificate), so their contacts need no exact check."""
-        if kinematic_run is None:
-            return cls(set())
         config = simulation.config
-        rooted = config.kinematics.solve(kinematic_run.start_state, placement="root")
-        pairs = simulation.collision_check_model().apart_in_plane(rooted.link_poses[0], kinematic_run.max_speeds())
         names = config.modules
-        return cls({frozenset((names[a], names[b])) for a, b in pairs})
+        apart: set[tuple[int, int]] = set()
+        if kinematic_run is not None:
+            rooted = config.kinematics.solve(kinematic_run.start_state, placement="root")
+            apart = simulation.collision_check_model().apart_in_plane(rooted.link_poses[0], kinematic_run.max_speeds())
+        watched = ~np.eye(len(names), dtype=bool)
+        index = config.module_index
+        for a, b in [*apart, *((index[x], index[y]) for x, y in map(tuple, simulation.joined))]:
+            watched[a, b] = watched[b, a] = False
+        geom_module = np.array([index.get(module, -1) for module in simulation.geom_module.tolist()], dtype=np.int64)
+        return cls({frozenset((names[a], names[b])) for a, b in apart}, geom_module, watched)
 
     def check(self, simulation: Simulation, time: float, setpoints: Array) -> list[Event]:
         d = simulation.data
-        deep = np.flatnonzero(d.contact.dist[: d.ncon] < -PENETRATION) if d.ncon else ()
-        pressed = set()
-        for contact in deep:
-            a, b = simulation.geom_module[d.contact.geom1[contact]], simulation.geom_module[d.contact.geom2[contact]]
-            pair = frozenset((a, b))
-            if a and b and a != b and pair not in simulation.joined and pair not in self.touching and pair not in self.apart:
-                pressed.add(pair)
+        count = d.ncon
+        if count == 0:
+            return []
+        contacts = d.contact
+        first, second = np.empty(count, dtype=np.int64), np.empty(count, dtype=np.int64)
+        found = pressing_kernel(
+            contacts.dist, contacts.geom1, contacts.geom2, count, PENETRATION, self.geom_module, self.watched, first, second
+        )
+        if found == 0:
+            return []
+        names = simulation.config.modules
+        pressed = {frozenset((names[a], names[b])) for a, b in zip(first[:found].tolist(), second[:found].tolist())}
         if not pressed or time < self.next_overlap_check:
             return []
         self.next_overlap_check = time + OVERLAP_CHECK_PERIOD
         events = []
+        index = simulation.config.module_index
         for pair in sorted(simulation.overlapping(setpoints, pressed), key=sorted):
             self.touching.add(pair)
+            a, b = (index[m] for m in pair)
+            self.watched[a, b] = self.watched[b, a] = False
             events.append(
                 Event(
                     "collision",

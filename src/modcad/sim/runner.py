@@ -28,6 +28,7 @@ from modcad.behavior.schedule import ActionRecord
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.connection import Connection
 from modcad.export.mjcf import MjcfMap, mjcf_element, qpos_of
+from modcad.sim import kernels
 from modcad.sim.monitors import (
     FALL_ANGLE,
     LOAD_SMOOTHING,
@@ -226,23 +227,11 @@ class Simulation:
         together (force, then torque, in the world frame, at the weld's anchor: the centre of face B),
         welds in order; a switched-off weld has none and reads as unloaded.
         """
-        d, m = self.data, self.model
-        out = np.zeros((len(self.config.connections), 3))
-        if d.ne == 0:  # MuJoCo puts the equality rows first: d.ne of them
-            return out
-        welds = d.efc_id[: d.ne : 6]
-        wrench = d.efc_force[: d.ne].reshape(-1, 6)
-        slot = self._eq_slot[welds]
-        normals = np.einsum("kij,kj->ki", d.xmat[m.eq_obj1id[welds]].reshape(-1, 3, 3), self._weld_normals[slot])
-        # The rotational rows act on half the relative rotation vector (a quaternion's vector
-        # part), so their force is twice the torque (torquescale 1).
-        force, torque = wrench[:, :3], 0.5 * wrench[:, 3:]
-        along = np.einsum("ki,ki->k", force, normals)
-        twist = np.einsum("ki,ki->k", torque, normals)
-        connections = self._weld_index[slot]
-        out[connections, 0] = along
-        out[connections, 1] = np.linalg.norm(force - along[:, None] * normals, axis=1)
-        out[connections, 2] = np.linalg.norm(torque - twist[:, None] * normals, axis=1)
+        d = self.data
+        out = np.empty((len(self.config.connections), 3))
+        kernels.connector_loads_kernel(
+            d.efc_id, d.efc_force, d.ne, self._eq_slot, self._weld_bodies, d.xmat, self._weld_normals, self._weld_index, out
+        )
         return out
 
     def weld_loads(self) -> Array:
@@ -299,6 +288,7 @@ class Simulation:
         start_pose = d.xpos[self.root_body].copy(), d.xmat[self.root_body].reshape(3, 3).copy()
         props_start = self.prop_positions()
         target = np.array(d.ctrl[self.actuators])
+        kernels.warm()  # loaded before the clock starts, as the model was built
         started = wallclock.perf_counter()
         periods = int(math.ceil(steps / every))
         for period_index in range(periods):

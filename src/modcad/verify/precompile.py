@@ -1,4 +1,4 @@
-"""Compile the statics kernels (:mod:`modcad.verify.kernels`) into numba's cache ahead of the first use.
+"""Compile the numba kernels (statics, kinematics, the simulation's) into numba's cache ahead of the first use.
 
     python -m modcad.verify.precompile
 
@@ -21,6 +21,9 @@ def precompile() -> None:
     name = next(iter(config.behaviors))
     duration = execute(config, config.behavior(name)).settled
     verify(config, name, dt=duration / (2 * COMPILED_STATES))  # enough samples for the compiled path
+    from modcad.sim.kernels import warm
+
+    warm()  # and the simulation's
 
 
 if __name__ == "__main__":
