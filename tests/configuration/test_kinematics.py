@@ -143,3 +143,24 @@ def test_the_compiled_kinematics_agree_with_the_numpy_statement(name: str) -> No
     np.testing.assert_allclose(
         placed.module_poses[:10], np.concatenate([kinematics.solve(s).module_poses for s in states[:10]]), atol=1e-12
     )
+
+
+@pytest.mark.parametrize("name", library_names())
+def test_the_compiled_lowest_points_agree_with_the_numpy_statement(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Each shape's lowest z over many states, compiled or by the kinds' own ``reach``: the same to rounding; the
+    library's shapes as they are, then each made a box, a cylinder and a sphere in turn (all three written out)."""
+    import dataclasses
+    import importlib
+
+    shapes_module = importlib.import_module("modcad.configuration.shapes")
+    config = loading.load(name)
+    states = np.random.default_rng(4).uniform(-np.pi, np.pi, (COMPILED_STATES + 1, config.joint_count))
+    solved = config.kinematics.solve(states, placement="root").oriented()
+    table = config.kinematics.shapes
+    for kinds in (table.kind, np.zeros_like(table.kind), np.ones_like(table.kind), np.full_like(table.kind, 2)):
+        shapes = dataclasses.replace(table, kind=kinds, per_module=None)
+        compiled = shapes.lowest_z(solved.module_poses, solved.local)
+        monkeypatch.setattr(shapes_module, "COMPILED_STATES", 10**9)
+        reference = shapes.lowest_z(solved.module_poses, solved.local)
+        monkeypatch.undo()
+        np.testing.assert_allclose(compiled, reference, rtol=0, atol=1e-12)

@@ -1,8 +1,9 @@
 """The behavior check judges a state's support only where a bound cannot settle it.
 
 ``come_to_rest(..., certify=True)`` must give, for every state of a behavior: the exact margin (to
-rounding: many states are judged by the compiled hull) and kind wherever it judged the state; elsewhere a bound that is no more than the exact margin, above
-the floor, with the state a stable polygon; the same rolling; and the same smallest margin.
+rounding: many states are judged by the compiled hull) and kind wherever it judged the state;
+elsewhere a bound that is no more than the exact margin, above the floor, with the state a stable
+polygon; the same rolling; and the same smallest margin.
 """
 
 from __future__ import annotations

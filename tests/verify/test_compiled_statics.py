@@ -5,11 +5,15 @@ behaviors, with the same findings) and the centre of mass."""
 
 from __future__ import annotations
 
+from importlib import import_module
+
 import numpy as np
 import pytest
 
 from modcad.verify import force, stability, verify
 from tests.verify.verdicts import _load, capture_loads, design_names
+
+verify_module = import_module("modcad.verify.verify")  # the module (the package's ``verify`` is the function)
 
 
 def _loads_both_ways(config, behavior: str | None, monkeypatch: pytest.MonkeyPatch):  # noqa: ANN001, ANN202
@@ -107,3 +111,20 @@ def test_the_compiled_support_margin_is_the_numpy_one() -> None:
             assert {tuple(np.round(p, 9)) for p in polygon} == {tuple(np.round(p, 9)) for p in expected_polygon}, k
         else:
             np.testing.assert_allclose(polygon, expected_polygon, atol=1e-12)
+
+
+@pytest.mark.parametrize("design", design_names())
+def test_the_compiled_link_contacts_are_the_numpy_ones(design: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Random states of every design, placed and come to rest: which links touch, where and how firmly, the
+    same to rounding whether compiled (a behavior's many states) or not (one state)."""
+    from modcad.verify.rest import come_to_rest
+
+    config = _load(design)
+    states = config.default_state + np.random.default_rng(5).uniform(-0.5, 0.5, size=(70, len(config.joints)))
+    resting = come_to_rest(config, config.kinematics.solve(states))
+    compiled = verify_module.link_contact(config, resting.contacts)
+    monkeypatch.setattr(verify_module, "COMPILED_STATES", 10**9)
+    reference = verify_module.link_contact(config, resting.contacts)
+    np.testing.assert_array_equal(compiled[0], reference[0])
+    np.testing.assert_allclose(compiled[1], reference[1], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(compiled[2], reference[2], rtol=0, atol=1e-12)

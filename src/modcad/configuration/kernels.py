@@ -15,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from modcad.modules.shape_kinds import Box, Cylinder, Sphere
+
 
 @njit(cache=True)
 def _times(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover - compiled
@@ -111,3 +113,41 @@ def forward_kernel(  # noqa: PLR0913  # pragma: no cover - compiled
             _times(edge_child_face_inverse[e], inverse, held)
             _times(joined, held, step)
             _times(pose[edge_parent[e]], step, pose[edge_child[e]])
+
+
+CYLINDER, BOX, SPHERE = Cylinder.code, Box.code, Sphere.code
+
+
+@njit(cache=True)
+def lowest_kernel(  # pragma: no cover - compiled
+    module_poses: np.ndarray,  # (N, M, 4, 4) in the world
+    local: np.ndarray,  # (N, M, L, 4, 4)
+    module: np.ndarray,  # (S,) each shape's module
+    link: np.ndarray,  # (S,) and the link that carries it
+    kind: np.ndarray,  # (S,) its kind's code: CYLINDER, BOX or SPHERE
+    centre: np.ndarray,  # (S, 3) its centre in that link
+    frame: np.ndarray,  # (S, 3, 3) its axes in that link
+    size: np.ndarray,  # (S, 3) its kind's three numbers
+    out: np.ndarray,  # out (N, S) each shape's lowest z
+) -> None:
+    """:meth:`ShapeTable.lowest_z <modcad.configuration.shapes.ShapeTable.lowest_z>` for shapes of the built-in
+    kinds: from only the z row of each shape's link frame, its centre's height less how far it reaches down
+    (each kind's ``reach``, :mod:`modcad.modules.shape_kinds`, written out)."""
+    n, shapes = module_poses.shape[0], module.shape[0]
+    z = np.empty(4)
+    for s in range(n):
+        for k in range(shapes):
+            row, pose = module_poses[s, module[k], 2], local[s, module[k], link[k]]
+            for j in range(4):
+                z[j] = row[0] * pose[0, j] + row[1] * pose[1, j] + row[2] * pose[2, j] + row[3] * pose[3, j]
+            height = z[0] * centre[k, 0] + z[1] * centre[k, 1] + z[2] * centre[k, 2] + z[3]
+            d0 = -(z[0] * frame[k, 0, 0] + z[1] * frame[k, 1, 0] + z[2] * frame[k, 2, 0])  # the world's −z, in the shape
+            d1 = -(z[0] * frame[k, 0, 1] + z[1] * frame[k, 1, 1] + z[2] * frame[k, 2, 1])
+            d2 = -(z[0] * frame[k, 0, 2] + z[1] * frame[k, 1, 2] + z[2] * frame[k, 2, 2])
+            if kind[k] == CYLINDER:
+                reach = abs(d2) * size[k, 1] + np.sqrt(d0 * d0 + d1 * d1) * size[k, 0]
+            elif kind[k] == BOX:
+                reach = abs(d0) * size[k, 0] + abs(d1) * size[k, 1] + abs(d2) * size[k, 2]
+            else:
+                reach = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) * size[k, 0]
+            out[s, k] = height - reach

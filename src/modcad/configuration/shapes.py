@@ -15,10 +15,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from modcad.modules.module_type import ModuleType
-from modcad.modules.shape_kinds import KINDS, ShapeKind, ShapeSpec, by_kind
+from modcad.modules.shape_kinds import KINDS, Box, Cylinder, ShapeKind, ShapeSpec, Sphere, by_kind
 from modcad.transforms import rotate
 
 Array = NDArray[np.float64]
+COMPILED_STATES = 64  # from this many states at once, lowest_z is compiled (modcad.configuration.kernels)
 
 
 def _invariant_carrier(module_type: ModuleType, link_index: int, shape: ShapeSpec) -> tuple[int, tuple[float, ...]]:
@@ -66,6 +67,11 @@ class ShapeTable:
     @property
     def count(self) -> int:
         return int(self.module.shape[0])
+
+    @property
+    def _built_in_kinds(self) -> bool:
+        """Whether every shape is of a kind the compiled lowest points know (cylinder, box, sphere)."""
+        return bool(np.isin(self.kind, [Cylinder.code, Box.code, Sphere.code]).all())
 
     @staticmethod
     def build(module_types: tuple[ModuleType, ...]) -> ShapeTable:
@@ -152,6 +158,12 @@ class ShapeTable:
         one link at a time over all modules.
         """
         n = module_poses.shape[0]
+        if n >= COMPILED_STATES and self._built_in_kinds:
+            from modcad.configuration.kernels import lowest_kernel
+
+            out = np.empty((n, self.count))
+            lowest_kernel(module_poses, local, self.module, self.link, self.kind, self.centre, self.frame, self.size, out)
+            return out
         module_z = module_poses[:, :, 2, :]
         if self.per_module is not None:
             return self._lowest_z_uniform(module_z, local)

@@ -737,3 +737,43 @@ def support_margins_kernel(  # noqa: PLR0912, PLR0915  # pragma: no cover - comp
         for i in range(size):
             vertices[s, i, 0], vertices[s, i, 1] = hull[i, 0], hull[i, 1]
         count[s] = size
+
+
+@njit(cache=True)
+def link_contact_kernel(  # pragma: no cover - compiled
+    points: np.ndarray,  # (N, C, 3) candidate contact points
+    touching: np.ndarray,  # (N, C) bool
+    order: np.ndarray,  # (C,) the points by link, in their order within a link
+    link_of: np.ndarray,  # (C,) each point's link (of the design)
+    tolerance: float,  # m: the contact band
+    contact: np.ndarray,  # out (N, links) bool
+    point: np.ndarray,  # out (N, links, 3)
+    stiffness: np.ndarray,  # out (N, links)
+) -> None:
+    """:func:`~modcad.verify.verify.link_contact`: each link's touching points summed in their order, their
+    mean, and how firmly the link stands (1 at the lowest, 0.01 at the band's edge, 0 off the ground)."""
+    n, links = contact.shape
+    count = np.empty(links)
+    for s in range(n):
+        count[:] = 0.0
+        point[s] = 0.0
+        for k in range(order.shape[0]):
+            c = order[k]
+            if touching[s, c]:
+                li = link_of[c]
+                count[li] += 1.0
+                for i in range(3):
+                    point[s, li, i] += points[s, c, i]
+        lowest = np.inf
+        for li in range(links):
+            contact[s, li] = count[li] > 0.0
+            if contact[s, li]:
+                for i in range(3):
+                    point[s, li, i] /= count[li]
+                lowest = min(lowest, point[s, li, 2])
+        for li in range(links):
+            if contact[s, li]:
+                firm = 1.0 - (point[s, li, 2] - lowest) / tolerance
+                stiffness[s, li] = min(max(firm, 0.01), 1.0)
+            else:
+                stiffness[s, li] = 0.0

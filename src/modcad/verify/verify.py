@@ -27,7 +27,7 @@ from modcad.errors import ModcadError
 from modcad.parallel import Background, Shares, can_fork
 from modcad.verify import checks
 from modcad.verify.collision import CollisionModel, SweepResult, collision_findings_for_run, collision_findings_for_state
-from modcad.verify.force import Cut, LoadModel, Loads
+from modcad.verify.force import COMPILED_STATES, Cut, LoadModel, Loads
 from modcad.verify.report import Finding, Report, Severity, Summary, WorstLoad
 from modcad.verify.rest import Resting, come_to_rest
 from modcad.verify.stability import CONTACT_TOLERANCE, Contacts
@@ -163,6 +163,12 @@ def link_contact(config: Configuration, found: Contacts) -> tuple[NDArray[np.boo
     n, links = points.shape[0], int(offsets[-1])
     # By link, summing a link's points in their order: the points sorted by link (stably), summed in runs.
     order = np.argsort(global_link, kind="stable")
+    if n >= COMPILED_STATES:  # a behavior's many states: the same arithmetic, compiled
+        from modcad.verify.kernels import link_contact_kernel
+
+        contact, point, stiffness = np.empty((n, links), dtype=bool), np.empty((n, links, 3)), np.empty((n, links))
+        link_contact_kernel(points, touching, order, global_link, CONTACT_TOLERANCE, contact, point, stiffness)
+        return contact, point, stiffness
     starts = np.flatnonzero(np.r_[True, np.diff(global_link[order]) != 0]) if order.size else order
     weight = touching[:, order].astype(float)
     count = np.zeros((n, links))
