@@ -777,3 +777,40 @@ def link_contact_kernel(  # pragma: no cover - compiled
                 stiffness[s, li] = min(max(firm, 0.01), 1.0)
             else:
                 stiffness[s, li] = 0.0
+
+
+@njit(cache=True)
+def margin_bound_kernel(  # pragma: no cover - compiled
+    points: np.ndarray,  # (N, C, 3) candidate contact points
+    touching: np.ndarray,  # (N, C) bool
+    com: np.ndarray,  # (N, 3)
+    margin: np.ndarray,  # (N,) the judged states' margins
+    polygon: np.ndarray,  # (N,) bool: judged a polygon
+    floor: float,  # a reference margin must be above this to bound anything
+    slack: float,  # m taken off every bound (the hull's rounding)
+    reference: np.ndarray,  # (K,) judged states
+    at: np.ndarray,  # (K,) the states to bound from them
+    out: np.ndarray,  # out (K,)
+) -> None:
+    """The lower bound of :func:`~modcad.verify.stability.support` with ``certify``: the reference's margin less
+    how far the centre of mass and the touching points moved (−inf where the touching points differ or the
+    reference is not a stable polygon)."""
+    for k in range(at.shape[0]):
+        r, s = reference[k], at[k]
+        if not (polygon[r] and margin[r] > floor):
+            out[k] = -np.inf
+            continue
+        same = True
+        feet = 0.0
+        for c in range(points.shape[1]):
+            if touching[s, c] != touching[r, c]:
+                same = False
+                break
+            if touching[r, c]:
+                dx, dy = points[s, c, 0] - points[r, c, 0], points[s, c, 1] - points[r, c, 1]
+                feet = max(feet, np.sqrt(dx * dx + dy * dy))
+        if not same:
+            out[k] = -np.inf
+            continue
+        dx, dy = com[s, 0] - com[r, 0], com[s, 1] - com[r, 1]
+        out[k] = margin[r] - (np.sqrt(dx * dx + dy * dy) + feet) - slack

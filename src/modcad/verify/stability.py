@@ -186,6 +186,12 @@ def support(
     def _bound(reference: NDArray[np.int64], at: NDArray[np.int64]) -> Array:
         """The lower bound on the margin at states ``at`` from the judged states ``reference`` (−inf where
         the touching points differ or the reference is not a stable polygon)."""
+        if n >= COMPILED_STATES:  # the same arithmetic, compiled
+            from modcad.verify.kernels import margin_bound_kernel
+
+            out = np.empty(len(at))
+            margin_bound_kernel(points, touching, com, margins, kinds == "polygon", MARGIN_FLOOR, _HULL_SLACK, reference, at, out)
+            return out
         same = np.all(touching[at] == touching[reference], axis=1)
         feet = np.where(touching[reference], 1.0, 0.0)
         moved = np.linalg.norm(points[at, :, :2] - points[reference, :, :2], axis=2)
