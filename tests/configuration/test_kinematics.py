@@ -164,3 +164,19 @@ def test_the_compiled_lowest_points_agree_with_the_numpy_statement(name: str, mo
         reference = shapes.lowest_z(solved.module_poses, solved.local)
         monkeypatch.undo()
         np.testing.assert_allclose(compiled, reference, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["walkbot", "centaur"])
+def test_the_compiled_loop_closures_agree_with_the_numpy_statement(name: str) -> None:
+    """How far a loop's faces are apart and turned, over many states: the same to rounding compiled (a
+    behavior's samples) or from the link poses, near closed (the default state, nudged) and far from it."""
+    config = loading.load(name)
+    rng = np.random.default_rng(6)
+    for spread in (0.01, np.pi):
+        states = config.default_state + rng.uniform(-spread, spread, (COMPILED_STATES + 1, config.joint_count))
+        compiled = config.kinematics.solve(states, placement="root").loop_closures
+        solved = config.kinematics.solve(states, placement="root")
+        assert solved.link_poses.shape[0] == len(states)  # with the link poses at hand, the NumPy statement
+        for a, b in zip(compiled, solved.loop_closures, strict=True):
+            np.testing.assert_allclose(a.position_error, b.position_error, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(a.angle_error, b.angle_error, rtol=0, atol=1e-9)

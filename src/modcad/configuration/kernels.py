@@ -151,3 +151,40 @@ def lowest_kernel(  # pragma: no cover - compiled
             else:
                 reach = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) * size[k, 0]
             out[s, k] = height - reach
+
+
+@njit(cache=True)
+def loop_closure_kernel(  # pragma: no cover - compiled
+    module_poses: np.ndarray,  # (N, M, 4, 4)
+    local: np.ndarray,  # (N, M, L, 4, 4)
+    parent: np.ndarray,  # (E,) each loop connection's modules and links
+    parent_link: np.ndarray,
+    child: np.ndarray,
+    child_link: np.ndarray,
+    joined: np.ndarray,  # (E, 4, 4) the parent's face, joined (offset turned)
+    face: np.ndarray,  # (E, 4, 4) the child's face
+    position: np.ndarray,  # out (N, E) how far apart the two faces' frames are
+    angle: np.ndarray,  # out (N, E) and by what angle they are turned
+) -> None:
+    """:attr:`Solution.loop_closures <modcad.configuration.kinematics.Solution.loop_closures>`: the frame the
+    parent's face wants the child's in, and the child's face, compared (the rotation between them by its
+    trace, ``R_aᵀ R_b``)."""
+    n, edges = module_poses.shape[0], parent.shape[0]
+    link = np.empty((4, 4))
+    a = np.empty((4, 4))
+    b = np.empty((4, 4))
+    for s in range(n):
+        for e in range(edges):
+            _times(module_poses[s, parent[e]], local[s, parent[e], parent_link[e]], link)
+            _times(link, joined[e], a)
+            _times(module_poses[s, child[e]], local[s, child[e], child_link[e]], link)
+            _times(link, face[e], b)
+            squared, trace = 0.0, 0.0
+            for i in range(3):
+                offset = 0.0  # the child's face origin in the wanted frame: R_aᵀ (t_b − t_a)
+                for k in range(3):
+                    offset += a[k, i] * (b[k, 3] - a[k, 3])
+                    trace += a[k, i] * b[k, i]
+                squared += offset * offset
+            position[s, e] = np.sqrt(squared)
+            angle[s, e] = np.arccos(min(max((trace - 1.0) / 2.0, -1.0), 1.0))

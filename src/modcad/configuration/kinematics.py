@@ -373,12 +373,25 @@ class Solution:
         # All loop connections at once: (N, E, 4, 4) poses of the links each joins.
         parent, parent_link = [e.parent for e in edges], [e.parent_link for e in edges]
         child, child_link = [e.child for e in edges], [e.child_link for e in edges]
+        joined, face = self.kinematics._loop_frames
+        n = len(self.module_poses)
+        if n >= COMPILED_STATES and "link_poses" not in self.__dict__:  # the same comparison, compiled
+            from modcad.configuration.kernels import loop_closure_kernel
+
+            position, angle = np.empty((n, len(edges))), np.empty((n, len(edges)))
+            index = np.array([parent, parent_link, child, child_link], dtype=np.int64)
+            loop_closure_kernel(
+                self.module_poses, self.local, index[0], index[1], index[2], index[3], joined, face, position, angle
+            )
+            return tuple(
+                LoopClosure(connection=e.connection, position_error=position[:, k], angle_error=angle[:, k])
+                for k, e in enumerate(edges)
+            )
         if "link_poses" in self.__dict__:
             near, far = self.link_poses[:, parent, parent_link], self.link_poses[:, child, child_link]
         else:
             near = self.module_poses[:, parent] @ self.local[:, parent, parent_link]
             far = self.module_poses[:, child] @ self.local[:, child, child_link]
-        joined, face = self.kinematics._loop_frames
         difference = rigid_inverse(near @ joined) @ (far @ face)
         position = np.linalg.norm(difference[..., :3, 3], axis=-1)  # (N, E)
         angle = rotation_angle(difference)
