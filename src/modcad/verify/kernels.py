@@ -71,6 +71,42 @@ def _pinv3_apply(a: np.ndarray, b: np.ndarray, out: np.ndarray, m: np.ndarray, v
 
 
 @njit(cache=True)
+def _solve_symmetric(a: np.ndarray, b: np.ndarray, spare: np.ndarray) -> None:  # pragma: no cover - compiled
+    """Solve ``a x = b`` in place (``b`` becomes x) for a symmetric positive definite ``a``, by Cholesky's
+    factors (half the work of elimination); should a pivot not be positive, by :func:`_solve` on a copy
+    kept in ``spare``."""
+    n = a.shape[0]
+    spare[:, :] = a
+    right = b.copy()
+    for j in range(n):
+        d = a[j, j]
+        for k in range(j):
+            d -= a[j, k] * a[j, k]
+        if not d > 0.0:
+            a[:, :] = spare
+            b[:] = right
+            _solve(a, b)
+            return
+        d = np.sqrt(d)
+        a[j, j] = d
+        for i in range(j + 1, n):
+            v = a[i, j]
+            for k in range(j):
+                v -= a[i, k] * a[j, k]
+            a[i, j] = v / d
+    for i in range(n):  # L y = b
+        v = b[i]
+        for k in range(i):
+            v -= a[i, k] * b[k]
+        b[i] = v / a[i, i]
+    for i in range(n - 1, -1, -1):  # Lᵀ x = y
+        v = b[i]
+        for k in range(i + 1, n):
+            v -= a[k, i] * b[k]
+        b[i] = v / a[i, i]
+
+
+@njit(cache=True)
 def _solve(a: np.ndarray, b: np.ndarray) -> None:  # pragma: no cover - compiled
     """Solve ``a x = b`` in place (``b`` becomes x), Gaussian elimination with partial pivoting."""
     n = a.shape[0]
@@ -175,6 +211,7 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     group_count = np.empty(loop_cuts)
     lever = np.empty((loops, 3, 3, 3))
     cross = np.empty((3, 3, 3))
+    spare = np.empty((size, size))
     frame = np.empty((4, 4))
     for s in range(n):
         # Every link's pose, and its centre of mass in the world.
@@ -320,8 +357,8 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
                 hanging[c] = 0.0
             if cut_connector[c]:
                 g = module_start[face_module[c]] + face_link[c]
-                for i in range(3):
-                    for j in range(4):
+                for i in range(3):  # the face frame's origin and normal (its columns 3 and 2) in the world
+                    for j in (2, 3):
                         frame[i, j] = rot[g, i, 0] * face_frame[c, 0, j] + rot[g, i, 1] * face_frame[c, 1, j]
                         frame[i, j] += rot[g, i, 2] * face_frame[c, 2, j]
                     frame[i, 3] += pos[g, i]
@@ -344,7 +381,7 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
                 rot, pos, module_start, loop_rows, loop_sign, loop_face_module, loop_face_link, loop_face_frame,
                 cut_connector, origin, normal, force, moment, force_compliance, moment_compliance, servo_compliance,
                 system, right, compliance, point, groups, group_of, group_sign, group_sums, group_moments,
-                group_count, lever, cross,
+                group_count, lever, cross, spare,
             )  # fmt: skip
             for c in range(cuts):
                 if on_loop[c]:
@@ -442,6 +479,7 @@ def _close_loops(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     count: np.ndarray,  # scratch (R,)
     lever: np.ndarray,  # scratch (K, 3, 3, 3): each loop's [p]×, [p]×ᵀ·S0, [p]×ᵀ·S1
     cross: np.ndarray,  # scratch (3, 3, 3)
+    spare: np.ndarray,  # scratch like ``system``
 ) -> None:
     """The least strain energy around the loops (see ``LoadModel._close_loops``), for one state.
 
@@ -541,7 +579,7 @@ def _close_loops(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
                 right[half + a0 + a] += sign1 * t0[a]
     for a in range(2 * half):
         right[a] = -right[a]
-    _solve(system, right)  # right becomes x: the loop connections' forces, then their moments
+    _solve_symmetric(system, right, spare)  # right becomes x: the loop connections' forces, then their moments
     for r in range(rows):
         c = loop_rows[r]
         for k in range(loops):
