@@ -415,7 +415,7 @@ def collision_findings_for_run(
     pair cannot clear and solves the kinematics once for all the new times.
     """
     config = model.config
-    states = sample_states(times)
+    states = _Sampled(sample_states, times)
     start = config.kinematics.solve(states[:1], placement="root")
     certified = model.apart_in_plane(start.link_poses[0], joint_speeds)
     # Every unjoined pair but those that moving in parallel planes keeps apart (they need no check at all).
@@ -469,6 +469,19 @@ def collision_findings_for_run(
     return SweepResult(_collision_intervals(config, model, timelines), len(times), refined, min_duration)
 
 
+class _Sampled:
+    """A run's states at ``times``, sampled when asked (``[index]``): a sweep needs only some of them."""
+
+    def __init__(self, sample_states: Callable[[Array], Array], times: Array) -> None:
+        self.sample_states, self.times = sample_states, times
+
+    def __getitem__(self, index: NDArray[np.int64] | slice) -> Array:
+        return self.sample_states(self.times[index])
+
+
+States = Array | _Sampled  # the states of a sweep's samples: all at hand, or sampled when asked
+
+
 class _Motion:
     """The motion bound of module pairs: ``closer(t)`` (m), nondecreasing, such that between two times the
     clearance of a pair shrinks by at most the difference of its ``closer``: the lever of the pair
@@ -504,7 +517,7 @@ Watched = tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.bool_], Array, 
 
 def _sample_pass(
     model: CollisionModel,
-    states: Array,
+    states: States,
     times: Array,
     pairs: NDArray[np.int64],
     motion: _Motion,
@@ -598,7 +611,7 @@ def _sample_pass(
     return out
 
 
-def _module_centres(model: CollisionModel, states: Array, samples: NDArray[np.int64], given: Array | None) -> Array:
+def _module_centres(model: CollisionModel, states: States, samples: NDArray[np.int64], given: Array | None) -> Array:
     """The modules' body origins (root at the origin) at ``samples``, (K, M, 3): from ``given`` if passed,
     else solved at the distinct samples."""
     if given is not None:
@@ -612,7 +625,7 @@ def _module_centres(model: CollisionModel, states: Array, samples: NDArray[np.in
 
 
 def _sphere_gaps(
-    model: CollisionModel, states: Array, samples: NDArray[np.int64], pairs: NDArray[np.int64], given: Array | None
+    model: CollisionModel, states: States, samples: NDArray[np.int64], pairs: NDArray[np.int64], given: Array | None
 ) -> Array:
     """How far apart the bounding spheres of every pair are at each of ``samples``, (K, P); negative: they meet."""
     centres = _module_centres(model, states, samples, given)
@@ -621,7 +634,7 @@ def _sphere_gaps(
 
 
 def _pair_gaps(
-    model: CollisionModel, states: Array, samples: NDArray[np.int64], pairs: NDArray[np.int64], given: Array | None
+    model: CollisionModel, states: States, samples: NDArray[np.int64], pairs: NDArray[np.int64], given: Array | None
 ) -> Array:
     """:func:`_sphere_gaps` of one pair per sample: ``pairs[k]`` at ``samples[k]``, (K,)."""
     needed, at = np.unique(samples, return_inverse=True)
@@ -633,7 +646,7 @@ def _pair_gaps(
 
 def _evaluate_distinct(
     model: CollisionModel,
-    states: Array,
+    states: States,
     sample: NDArray[np.int64],
     i: NDArray[np.int64],
     j: NDArray[np.int64],
@@ -656,7 +669,7 @@ def _evaluate_distinct(
         joints, _ = model.path(int(i[rows[0]]), int(j[rows[0]]))
         # Rows are in sample order within a pair: a row whose path joints have the angles of the pair's
         # previous candidate row takes that row's answer (as many as distinct poses, and far cheaper).
-        keys = np.round(states[sample[rows][:, None], joints], 12) if joints else np.zeros((len(rows), 1))
+        keys = np.round(states[sample[rows]][:, joints], 12) if joints else np.zeros((len(rows), 1))
         new = np.ones(len(rows), dtype=bool)
         new[1:] = (keys[1:] != keys[:-1]).any(axis=1)
         owner[rows] = rows[np.maximum.accumulate(np.where(new, np.arange(len(rows)), 0))]
