@@ -512,8 +512,9 @@ def test_attach_by_two_clicks_with_a_ghost_and_an_offset_from_the_keyboard(brows
         time.sleep(0.1)
     theirs = dict(session_tab.scene.part_faces)
     plate = _facing_dot(session_tab, theirs)
-    tab.page.mouse.click(*_on_screen(tab, session_tab, theirs[plate]))
-    tab.wait_for(f"cannot join here: {plate} has a ckbot_plate connector")
+    why = f"cannot join here: {plate} has a ckbot_plate connector"
+    _click_until(tab, *_on_screen(tab, session_tab, theirs[plate]), lambda: why in tab.text())
+    tab.wait_for(why)
     tab.shot("16-a-face-that-cannot-join")
 
 
