@@ -167,3 +167,34 @@ def test_the_motion_bound_counts_how_far_the_joints_on_the_path_turn() -> None:
     # Before the first action starts and after the run settles, nothing on the path moves.
     later = motion.at(np.array([run.settled, run.settled + 1.0]))[:, 0]
     assert later[0] == later[1]
+
+
+def test_a_behavior_of_one_sample_reports_the_collision_it_starts_in() -> None:
+    """Fingers already closed into each other, and a behavior that asks for the angle they have: it is over
+    at once (one sample), and that sample collides, as the configuration check says."""
+    grasper = loading.load("grasper")
+    pinched = grasper.state({"f1.m1.pan": np.radians(45), "f2.m1.pan": -np.radians(45)})
+    config = with_behaviors(grasper, b="set(f1.m1.pan, 45deg)")
+    report = verify(config, "b", state=pinched)
+    assert report.summary.samples == 1
+    assert [(f.modules, f.t_start, f.t_end) for f in report.by_check("collision")] == [(("f1.m3", "f2.m3"), 0.0, 0.0)]
+
+
+@pytest.mark.slow
+def test_a_pair_overlapping_while_its_joints_rest_is_not_certified_apart_by_rounding(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The centaur's walker grasps its own palm while only the torso's pan turns: the pair's motion bound is
+    the same at both ends of those stretches, computed two ways that round differently, and must never let
+    an overlapping sample pass as apart. The collision is one interval, as evaluating every sample finds."""
+    text = (
+        "series(parallel(set(body.a.f1.m1.left, 75.4deg, speed=37deg/s)), parallel(set(body.b.palm.m1.pan, 54.9deg, "
+        "speed=54deg/s)), parallel(set(arm.f1.m3.right, 37.8deg, speed=121deg/s), set(body.a.palm.m2.pan, -84.0deg, "
+        "speed=98deg/s)), parallel(set(front.pan, -18.5deg, speed=134deg/s)))"
+    )
+    config = loading.load("centaur").with_behaviors({"b": text})
+    found = {}
+    for grid in (1, collision.GRID):
+        monkeypatch.setattr(collision, "GRID", grid)
+        report = verify(config, "b", dt=0.001)
+        found[grid] = [(f.modules, f.t_start, f.t_end) for f in report.findings if f.check == "collision"]
+    assert found[collision.GRID] == found[1]
+    assert [f for f in found[1] if f[0] == ("body.a.f1.m2", "body.b.palm.m3")][0][1:] == pytest.approx((3.708, 3.994), abs=2e-3)

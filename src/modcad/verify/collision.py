@@ -431,7 +431,7 @@ def collision_findings_for_run(
         # refined, unless shorter than the minimum duration or inside a collision.
         first, second = intervals[:, 2], intervals[:, 3]
         begin, end = times[intervals[:, 0]], times[intervals[:, 1]]
-        unclear = (clear[first] + clear[second] - (closer[second] - closer[first]) <= 0.0) | (hit[first] != hit[second])
+        unclear = (clear[first] + clear[second] - _moved(closer[first], closer[second]) <= 0.0) | (hit[first] != hit[second])
         todo = np.flatnonzero((end - begin > min_duration * (1 + 1e-9)) & unclear & ~(hit[first] & hit[second]))
         if todo.size:
             pending[pair] = [(float(begin[k]), float(end[k])) for k in todo]
@@ -463,7 +463,7 @@ def collision_findings_for_run(
                 s0, s1 = timeline[u0], timeline[u1]
                 if u1 - u0 <= min_duration * (1 + 1e-9) or (s0[0] and s1[0]):
                     continue
-                if s0[0] or s1[0] or s0[1] + s1[1] - (s1[3] - s0[3]) <= 0.0:
+                if s0[0] or s1[0] or s0[1] + s1[1] - max(s1[3] - s0[3], 0.0) <= 0.0:
                     next_round.setdefault(pair, []).append((u0, u1))
         pending = next_round
     return SweepResult(_collision_intervals(config, model, timelines), len(times), refined, min_duration)
@@ -504,6 +504,12 @@ class _Motion:
         for c in chunks(len(times), 8192):
             out[c] = np.einsum("kj,jk->k", self.travel(times[c]), self.weights[:, pairs[c]])
         return out
+
+
+def _moved(earlier: Array, later: Array) -> Array:
+    """How much closer a pair can have come between two times, from its ``closer`` at both (:class:`_Motion`):
+    never negative (``closer`` cannot decrease; the rounding of two ways of computing it can)."""
+    return np.maximum(later - earlier, 0.0)
 
 
 GRID = 32  # the sample pass evaluates every GRID-th sample; those between only where the motion bound cannot clear them
@@ -550,7 +556,7 @@ def _sample_pass(
     # A pair's shapes are evaluated at a grid sample where its spheres are nearer than it can move in a
     # stretch beside it (further apart, the spheres alone certify those stretches): a shape's clearance is
     # far above its module's spheres' gap, and spares looking inside.
-    moves = np.diff(g_closer, axis=0)
+    moves = _moved(g_closer[:-1], g_closer[1:])
     beside = np.zeros(gap.shape)
     beside[1:] = moves
     beside[:-1] = np.maximum(beside[:-1], moves)
@@ -559,8 +565,13 @@ def _sample_pass(
         g_hit[gs, gp], g_clear[gs, gp], g_culprit[gs, gp] = _evaluate_distinct(
             model, states, grid[gs], pairs[gp, 0], pairs[gp, 1]
         )
-    need = g_hit[:-1] | g_hit[1:] | (g_clear[:-1] + g_clear[1:] - np.diff(g_closer, axis=0) <= 0.0)
+    need = g_hit[:-1] | g_hit[1:] | (g_clear[:-1] + g_clear[1:] - moves <= 0.0)
     stretch, p_of = np.nonzero(need)  # (grid interval, pair) rows, by interval then pair
+    if len(grid) == 1:  # one sample, no stretch: the pairs that overlap there
+        none = np.zeros((0, 4), dtype=np.int64)
+        return {
+            int(p): (none, grid, g_hit[:, p], g_clear[:, p], g_culprit[:, p], g_closer[:, p]) for p in np.flatnonzero(g_hit[0])
+        }
     if stretch.size == 0:
         return {}
     # Every sample inside those stretches, with the bound from the stretch's two ends.
@@ -571,8 +582,8 @@ def _sample_pass(
     pair = p_of[owner]
     closer = motion.rows(times[sample], pair)
     bound = np.maximum(
-        g_clear[stretch, p_of][owner] - (closer - g_closer[stretch, p_of][owner]),
-        g_clear[stretch + 1, p_of][owner] - (g_closer[stretch + 1, p_of][owner] - closer),
+        g_clear[stretch, p_of][owner] - _moved(g_closer[stretch, p_of][owner], closer),
+        g_clear[stretch + 1, p_of][owner] - _moved(closer, g_closer[stretch + 1, p_of][owner]),
     )
     hit = np.zeros(sample.size, dtype=bool)
     clear = bound.copy()
