@@ -69,3 +69,40 @@ def test_a_behavior_check_with_its_sweep_on_the_second_core_is_the_same(
     forked = verify(config, behavior, dt=0.002)
     assert any(f.check == "collision" for f in alone.findings)  # the sweep has something to say
     assert forked == alone
+
+
+@needs_fork
+def test_shares_give_every_item_once_to_a_caller_and_its_child() -> None:
+    """The parent takes from the front and a child from the back until they meet: between them, every item
+    once."""
+    from modcad.parallel import Shares
+
+    shares = Shares(50)
+
+    def child() -> list[int]:
+        taken = []
+        while (k := shares.back()) is not None:
+            taken.append(k)
+        return taken
+
+    background = Background(child)
+    mine = []
+    while (k := shares.front()) is not None:
+        mine.append(k)
+    theirs = background.result()
+    assert sorted(mine + theirs) == list(range(50))
+    assert mine == sorted(mine) and theirs == sorted(theirs, reverse=True)
+
+
+def test_shares_take_nothing_when_the_other_process_holds_the_lock_too_long(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Should the other process die while taking an item, nothing more is taken here (the caller does what
+    is left), rather than waiting forever."""
+    from modcad import parallel
+
+    monkeypatch.setattr(parallel, "LOCK_WAIT", 0.05)
+    shares = parallel.Shares(3)
+    assert shares.front() == 0
+    shares._lock.acquire()  # as a process that died holding it
+    assert shares.front() is None and shares.back() is None
+    shares._lock.release()
+    assert shares.back() == 2 and shares.front() == 1 and shares.front() is None

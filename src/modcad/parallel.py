@@ -17,6 +17,7 @@ from collections.abc import Callable
 from typing import Any, Generic, TypeVar
 
 T = TypeVar("T")
+LOCK_WAIT = 5.0  # s: the longest a Shares counter waits for the other process
 
 
 def cores() -> int:
@@ -91,21 +92,25 @@ class Shares:
 
     def front(self) -> int | None:
         """The next item from the front, or None when none is left."""
-        with self._lock:
-            item = int(self._ends[0])
-            if item > self._ends[1]:
-                return None
-            self._ends[0] = item + 1
-            return item
+        return self._take(0, 1)
 
     def back(self) -> int | None:
         """The next item from the back, or None when none is left."""
-        with self._lock:
-            item = int(self._ends[1])
-            if item < self._ends[0]:
+        return self._take(1, -1)
+
+    def _take(self, end: int, step: int) -> int | None:
+        # The lock is held for a few instructions; should it not come within LOCK_WAIT (the other process
+        # died holding it), nothing is taken: whatever was not done is then done by the caller.
+        if not self._lock.acquire(timeout=LOCK_WAIT):
+            return None
+        try:
+            item = int(self._ends[end])
+            if (item - self._ends[1 - end]) * step > 0:
                 return None
-            self._ends[1] = item - 1
+            self._ends[end] = item + step
             return item
+        finally:
+            self._lock.release()
 
 
 def _gone() -> Any:

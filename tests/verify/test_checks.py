@@ -134,3 +134,23 @@ def test_the_papers_demonstrations() -> None:
     gait = verify(loading.load(EXAMPLES / "walkbot_colliding_gait.yaml"), "bad_walk")
     collisions = gait.by_check("collision")
     assert any(f.modules == ("w.b.f1.m3", "w.b.f2.m3") and f.t_start > 0.5 for f in collisions)
+
+
+def test_a_loop_finding_reports_its_worst_sample_by_either_tolerance() -> None:
+    """Faces whose centres meet but turn apart: the finding gives the largest angle of the run, not the angle
+    at the sample whose (tiny) distance happens to be largest."""
+    import numpy as np
+
+    from modcad.configuration.connection import Connection
+    from modcad.configuration.kinematics import LoopClosure
+    from modcad.verify.checks import loop_findings
+
+    closure = LoopClosure(
+        Connection("a.front", "b.back", 0),
+        position_error=np.array([0.0, 3e-17, 1e-17, 2e-17, 0.0]),  # the largest distance at 5°
+        angle_error=np.radians([0.0, 5.0, 18.4, 2.0, 0.0]),
+    )
+    (finding,) = loop_findings((closure,), np.arange(5) * 0.1)
+    assert finding.t_start == pytest.approx(0.1) and finding.t_end == pytest.approx(0.3)
+    assert finding.data["angle_error_deg"] == pytest.approx(18.4)
+    assert "18.4°" in finding.message and math.isclose(finding.data["position_error_m"], 1e-17)

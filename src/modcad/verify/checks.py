@@ -161,8 +161,11 @@ def loop_findings(closures: tuple[LoopClosure, ...], times: Array | None = None)
     out = []
     for closure in closures:
         bad = (closure.position_error > LOOP_POSITION_TOLERANCE) | (closure.angle_error > LOOP_ANGLE_TOLERANCE)
+        # The worst sample of a run: the one furthest past either tolerance (the faces may be turned apart
+        # while their centres meet).
+        excess = np.maximum(closure.position_error / LOOP_POSITION_TOLERANCE, closure.angle_error / LOOP_ANGLE_TOLERANCE)
         for start, end in _runs(bad):
-            worst = int(np.argmax(closure.position_error[start : end + 1])) + start
+            worst = int(np.argmax(excess[start : end + 1])) + start
             connection = closure.connection
             when = "" if times is None else f" from {times[start]:.3f} s to {times[end]:.3f} s"
             out.append(
