@@ -2,8 +2,8 @@
 
 The goal: the centaur's walk (29 modules, its body's crawl) at least 10× faster than real time on
 one core; its ``pick_and_carry`` among the props of ``examples/scenes/box_beside.yaml`` is timed
-too. Each figure includes modcad's own work per 10 ms control step (the interpreter, connector
-loads, events); the raw MuJoCo stepping rate of the same model standing is printed beside it as
+too. Each figure includes modcad's own work per control period (8 ms at a 4 ms step: the
+interpreter, connector loads, events); the raw MuJoCo stepping rate of the same model standing is printed beside it as
 the reference, and their ratio is the share of the time MuJoCo itself takes.
 
     python benchmarks/simulation.py

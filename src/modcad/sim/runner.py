@@ -70,7 +70,9 @@ Array = NDArray[np.float64]
 # design on wheels rolls onto a plate without the momentum to tip over it (0.2 s tipped an arm on two
 # wheels that comes to rest 18 mm inside its support): quasi-static, as verification assumes.
 SETTLE_TIME = 1.0
-CONTROL_PERIOD = 0.01  # s: set-points, connector loads and events are updated every 10 ms (a module's control loop)
+# s: set-points, connector loads and events are updated about every 10 ms (a module's control loop), in whole
+# timesteps: round(CONTROL_PERIOD / timestep) of them, 2 (8 ms) at the usual 4 ms step.
+CONTROL_PERIOD = 0.01
 
 
 @dataclass(frozen=True)
