@@ -147,26 +147,30 @@ def test_a_bound_between_grid_samples_never_exceeds_the_exact_clearance() -> Non
 
 
 def test_the_motion_bound_counts_how_far_the_joints_on_the_path_turn() -> None:
-    """A pair's motion bound grows by its lever times the angle its path's joints turn, both ways counted,
-    and not at all while they rest: the walker's fingers, closed and opened again by a.grasp."""
+    """A pair's motion bound counts the angle its path's joints turn, both ways, and bounds how much any two
+    modules' distance changes between two times: the walker's fingers, closed and opened again by a.grasp."""
     config = loading.load("walkbot")
     model = CollisionModel(config)
     from modcad.behavior.schedule import execute
 
     run = execute(config, config.behavior("a.grasp"))
     index = config.module_index
-    pair = np.array([sorted((index["a.f1.m2"], index["a.f2.m2"]))])
-    motion = collision._Motion(model, pair, run.travel)
+    pair = np.array([sorted((index["a.f1.m3"], index["a.f2.m3"]))])
     joints, _ = model.path(int(pair[0, 0]), int(pair[0, 1]))
     start, end = run.sample(0.0), run.final_state
     # Each joint turns at least by the difference of its angles, and the bound is the lever times the sum.
     turned = run.travel(np.array([run.settled]))[0, joints] - run.travel(np.array([0.0]))[0, joints]
     assert np.all(turned >= np.abs(end[joints] - start[joints]) - 1e-12)
-    closer = motion.at(np.array([0.0, run.settled]))[:, 0]
-    assert closer[1] - closer[0] == pytest.approx(model.lever(int(pair[0, 0]), int(pair[0, 1])) * turned.sum())
-    # Before the first action starts and after the run settles, nothing on the path moves.
-    later = motion.at(np.array([run.settled, run.settled + 1.0]))[:, 0]
-    assert later[0] == later[1]
+    # And it holds: the two modules' body origins (points of their shapes' carriers) never come closer, or
+    # go further apart, between two times than the bound allows.
+    times = np.linspace(0.0, run.settled, 100)
+    pairs = model.pairs
+    closer = collision._Motion(model, pairs, run.travel).at(times)  # (times, pairs)
+    origins = config.kinematics.solve(run.sample(times), placement="root").module_poses[..., :3, 3]
+    distance = np.linalg.norm(origins[:, pairs[:, 0]] - origins[:, pairs[:, 1]], axis=2)  # (times, pairs)
+    change = np.abs(distance[:, None] - distance[None, :])
+    assert np.all(change <= np.abs(closer[:, None] - closer[None, :]) + 1e-12)
+    assert change.max() > 0.001  # the modules do move (3 mm at most: the pans turn the bodies about their axles)
 
 
 def test_a_behavior_of_one_sample_reports_the_collision_it_starts_in() -> None:

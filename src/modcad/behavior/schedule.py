@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -192,9 +193,14 @@ class Run:
         two times a joint turns by at most the difference, and by exactly that when it keeps one direction."""
         t = np.clip(np.asarray(times, dtype=float), 0.0, self.settled)
         out = np.empty(t.shape + (len(self.trajectories),))
-        for j, (jt, jq) in enumerate(self.trajectories):
-            out[..., j] = np.interp(t, jt, np.concatenate([[0.0], np.cumsum(np.abs(np.diff(jq)))]))
+        for j, ((jt, _), turned) in enumerate(zip(self.trajectories, self._turned, strict=True)):
+            out[..., j] = np.interp(t, jt, turned)
         return out
+
+    @cached_property
+    def _turned(self) -> list[NDArray[np.float64]]:
+        """Each joint's travel at its trajectory's knots (see :meth:`travel`)."""
+        return [np.concatenate([[0.0], np.cumsum(np.abs(np.diff(jq)))]) for _, jq in self.trajectories]
 
     def to_json(self) -> dict[str, object]:
         joints = self.config.joints

@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from modcad import naming
 from modcad.configuration.connection import Connection
-from modcad.configuration.shapes import ShapeTable
+from modcad.configuration.shapes import COMPILED_STATES, ShapeTable
 from modcad.configuration.union_find import UnionFind
 from modcad.modules.kinematics import link_poses
 from modcad.transforms import joining_transform, rigid_inverse, rotation, rotation_angle
@@ -31,10 +31,6 @@ if TYPE_CHECKING:
     from modcad.configuration.configuration import Configuration
 
 Array = NDArray[np.float64]
-# From this many states at once (a behavior's samples), :meth:`Kinematics.solve` uses the compiled kernel
-# (modcad.configuration.kernels); below it (one state, as the studio and a configuration check ask), the
-# NumPy statement of the method, which needs no compilation.
-COMPILED_STATES = 64
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,7 @@ kind, a group of rows at a time.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,7 +20,10 @@ from modcad.modules.shape_kinds import KINDS, Box, Cylinder, ShapeKind, ShapeSpe
 from modcad.transforms import rotate
 
 Array = NDArray[np.float64]
-COMPILED_STATES = 64  # from this many states at once, lowest_z is compiled (modcad.configuration.kernels)
+# From this many states at once (a behavior's samples), the batched computations of configuration/ and
+# verify/ run in their compiled kernels, state by state; below it (one state, as the studio and a configuration
+# check ask), in their NumPy statements, which need no compilation.
+COMPILED_STATES = 64
 
 
 def _invariant_carrier(module_type: ModuleType, link_index: int, shape: ShapeSpec) -> tuple[int, tuple[float, ...]]:
@@ -68,7 +72,7 @@ class ShapeTable:
     def count(self) -> int:
         return int(self.module.shape[0])
 
-    @property
+    @cached_property
     def _built_in_kinds(self) -> bool:
         """Whether every shape is of a kind the compiled lowest points know (cylinder, box, sphere)."""
         return bool(np.isin(self.kind, [Cylinder.code, Box.code, Sphere.code]).all())

@@ -237,13 +237,6 @@ class CollisionModel:
             joints += self._joints_between(i, set(self.table.link[self.shape_start[i] : self.shape_stop[i]].tolist()))
         return sorted(set(joints)), hops
 
-    def closing_speed(self, i: int, j: int, joint_speeds: Array) -> float:
-        """How fast (m/s) the clearance between modules i and j can shrink when the joints move at most at
-        ``joint_speeds`` (rad/s, state order): the speeds of the joints on their path times how far any
-        point of the pair can be from those joints' axes (the module pitch per hop, plus a module's radius)."""
-        joints, _ = self.path(i, j)
-        return float(joint_speeds[joints].sum()) * self.lever(i, j) if joints else 0.0
-
     def lever(self, i: int, j: int) -> float:
         """How far (m) any point of modules i and j can be from the axes of the joints on their path: the
         module pitch per hop, plus a module's radius. A turn of those joints by a total angle θ (rad)
@@ -676,11 +669,12 @@ def _evaluate_distinct(
     pair_key = i.astype(np.int64) * model.config.module_count + j
     order = np.argsort(pair_key, kind="stable")
     owner = np.empty(count, dtype=np.int64)  # the row whose answer each row takes
+    angles = states[sample]  # each row's state, sampled once
     for rows in np.split(order, np.flatnonzero(np.diff(pair_key[order])) + 1):
         joints, _ = model.path(int(i[rows[0]]), int(j[rows[0]]))
         # Rows are in sample order within a pair: a row whose path joints have the angles of the pair's
         # previous candidate row takes that row's answer (as many as distinct poses, and far cheaper).
-        keys = np.round(states[sample[rows]][:, joints], 12) if joints else np.zeros((len(rows), 1))
+        keys = np.round(angles[rows][:, joints], 12) if joints else np.zeros((len(rows), 1))
         new = np.ones(len(rows), dtype=bool)
         new[1:] = (keys[1:] != keys[:-1]).any(axis=1)
         owner[rows] = rows[np.maximum.accumulate(np.where(new, np.arange(len(rows)), 0))]

@@ -45,6 +45,7 @@ from numpy.typing import NDArray
 
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import Solution
+from modcad.configuration.shapes import COMPILED_STATES
 from modcad.transforms import rotate
 
 Array = NDArray[np.float64]
@@ -58,10 +59,6 @@ CONNECTOR_TO_SERVO = 100.0
 # connections' redundant wrenches (a dense system of 6 unknowns a loop); past it (a lattice), from the
 # links' small displacements (a sparse system of 6 unknowns a link on a loop, one state at a time).
 DENSE_LOOPS = 12
-# From this many states at once (a behavior's samples), the loads are computed by the compiled kernel
-# (modcad.verify.kernels), state by state; below it (one state, as the studio and a configuration
-# check ask), by the NumPy statement of the method here, which needs no compilation.
-COMPILED_STATES = 64
 
 
 def _on_cycles(
