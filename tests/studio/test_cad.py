@@ -7,6 +7,7 @@ import math
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -362,3 +363,37 @@ def test_a_ring_held_beyond_its_joint_turns_the_joint_the_other_way_from_where_i
     count = len(turned)
     _drag(tilt.control, tilt.base, math.radians(5), "update")
     assert len(turned) == count
+
+
+# --- the verdict's marks in the 3D view ---------------------------------------------------------------
+def test_the_support_and_centre_of_mass_marks_are_moved_and_recoloured_not_drawn_anew(tmp_path: Path) -> None:
+    """A lone module: stable on its wheels (green marks), its front plate lifted 45° it rolls over (red). The
+    marks are the same two scene nodes throughout, at the verdict's support polygon and centre of mass."""
+    import viser
+
+    from modcad.studio.scene import GREEN, RED, Scene
+
+    server = viser.ViserServer(host="127.0.0.1", port=8133, verbose=False)
+    try:
+        client = SimpleNamespace(scene=server.scene, camera=SimpleNamespace(), atomic=server.atomic)
+        scene = Scene(client, lambda face: None)  # type: ignore[arg-type]
+        session = Session(tmp_path / "workspace", "module")
+        scene.draw(session.design, session.free_faces(), session.pose)
+        standing = session.verdict()
+        scene.show_verdict(standing)
+        support, com = scene.support, scene.com
+        polygon = standing.support.polygons[0]
+        assert len(polygon) >= 3 and support.points.shape == (len(polygon), 2, 3)
+        assert np.allclose(support.points[:, 0, :2], polygon, atol=1e-6)  # each side starts at a corner
+        assert tuple(support.colors) == GREEN and tuple(com.color) == GREEN
+        assert np.allclose(com.position[:2], standing.support.centre_of_mass[0, :2])
+        session.set_joint("m1.tilt", math.radians(45))
+        falling = session.verdict()
+        assert not falling.stable
+        scene.show_verdict(falling)
+        assert scene.support is support and scene.com is com
+        assert tuple(support.colors) == RED and tuple(com.color) == RED
+        assert np.allclose(com.position[:2], falling.support.centre_of_mass[0, :2])
+        assert not np.allclose(com.position[:2], standing.support.centre_of_mass[0, :2])
+    finally:
+        server.stop()

@@ -30,6 +30,19 @@ from modcad.studio.panels.verdicts import Header, error_text
 from modcad.studio.scene import Scene
 from modcad.studio.session import Session, Verdict
 
+SEND_WAIT_S = 0.02  # at most this long for queued messages to leave before more are queued
+
+
+def send_now(client: viser.ClientHandle) -> None:
+    """Send the messages queued for ``client`` in a window of their own: return once viser's sender has
+    taken them (at most :data:`SEND_WAIT_S`), so that messages queued next go in a later window."""
+    buffer = client._websock_connection.get_message_buffer()  # viser is pinned: its buffer's cursors are known
+    last = buffer.message_counter - 1
+    client.flush()
+    deadline = time.perf_counter() + SEND_WAIT_S
+    while buffer.generator_cursors.get(client.client_id, last) < last and time.perf_counter() < deadline:
+        time.sleep(0.0005)
+
 
 class Tab:
     """One browser tab: its session, its 3D view and its panels."""
@@ -104,8 +117,7 @@ class Tab:
         as finding the library designs a new structure contains takes up to seconds)."""
         self.handles.clear()
         self.build.picked = self.build.offering = False
-        self.scene.draw(self.session.design, self.session.free_faces(), self.session.pose)
-        self.verify_now()
+        self.verify_now(lambda: self.scene.draw(self.session.design, self.session.free_faces(), self.session.pose))
         self.refill()
         self.build.show_part()
 
@@ -117,14 +129,24 @@ class Tab:
         self.header.show_title(self.session)
         self.build.show_contents()
 
-    def verify_now(self) -> None:
-        """The verdicts of the design in its pose, and how long they took to show."""
+    def verify_now(self, redraw: Callable[[], None] | None = None) -> None:
+        """The verdicts of the design in its pose, and how long they took to show; then ``redraw`` (the 3D
+        view of a new design or pose) and the verdict's marks in the view, together.
+
+        The verdict lines leave first, in a message window of their own: the page applies a window with
+        nothing 3D in it at once, but one with 3D content only at the view's next frame, and a frame takes
+        100-250 ms in a browser drawing without a GPU."""
         started = time.perf_counter()
         verdict = self.session.verdict()
-        self.show_verdict(verdict)
+        self.header.show_verdict(verdict, self.session.size_text())
         self.last_latency_ms = (time.perf_counter() - started) * 1000
         self.header.show_latency(self.last_latency_ms)
         self.fix.show(verdict.report.valid)
+        send_now(self.client)
+        with self.client.atomic():
+            if redraw is not None:
+                redraw()
+            self.scene.show_verdict(verdict)
 
     def show_verdict(self, verdict: Verdict) -> None:
         self.header.show_verdict(verdict, self.session.size_text())
@@ -168,9 +190,12 @@ class Tab:
         """Pose ``joint`` (radians, clipped at its limits): the verdicts first (the page shows them before it
         redraws the scene), then the design and the ghost where the pose puts them."""
         self.session.set_joint(joint, angle)
-        self.verify_now()
-        self.scene.pose(self.session.pose)
-        self.build.show_ghost()
+
+        def redraw() -> None:
+            self.scene.pose(self.session.pose)
+            self.build.show_ghost()
+
+        self.verify_now(redraw)
 
     def turn_joint(self, joint: str, angle: float) -> float:
         """A handle dragged: pose ``joint`` and show the verdicts; the angle taken."""
