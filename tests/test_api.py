@@ -41,7 +41,7 @@ def test_verify_gives_a_report_with_json() -> None:
     data = json.loads(json.dumps(report.to_json()))
     assert {"design", "modules", "order", "behavior", "valid", "findings"} <= set(data)
     assert data["summary"]["max_payload_kg"] == pytest.approx(0.05)
-    assert not modcad.verify(modcad.load(ROOT / "examples" / "walkbot_flipped_legs.yaml")).valid
+    assert not modcad.verify(modcad.load(ROOT / "examples" / "walkbot_legs_up.yaml")).valid
 
 
 def test_simulate_takes_a_scene_file_and_reports_distance_and_speed() -> None:

@@ -92,7 +92,7 @@ def test_modcad_explore_on_a_scheduler_and_workers_started_by_dask(tmp_path: Pat
         ]
         args = [
             "explore",
-            str(EXAMPLES / "walkbot_flipped_legs.yaml"),
+            str(EXAMPLES / "walkbot_legs_up.yaml"),
             "--offset",
             "b.palm.m1.right",
             "--offset",
@@ -104,6 +104,19 @@ def test_modcad_explore_on_a_scheduler_and_workers_started_by_dask(tmp_path: Pat
         assert run.returncode == 1, run.stderr  # none valid
         result = json.loads(run.stdout)
         assert result["checked"] == 16 and result["valid"] == 0 and result["best"] is None
+        offsets = ["--offset", "b.palm.m1.left", "--offset", "b.palm.m3.left"]
+        turned = subprocess.run(
+            [sys.executable, "-m", "modcad", "explore", str(EXAMPLES / "walkbot_flipped_legs.yaml"), *offsets]
+            + ["--scheduler", address, "--json"],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        assert turned.returncode == 0, turned.stderr
+        space = json.loads(turned.stdout)  # 4 × 4 offsets of b's fingers: only both at 0° close both hips
+        assert space["checked"] == 16 and space["valid"] == 1
+        assert space["best"]["changes"] == {"b.palm.m1.left": 0.0, "b.palm.m3.left": 0.0}
+        assert [v["valid"] for v in space["variants"]].count(True) == 1
         walkbot = subprocess.run(
             [sys.executable, "-m", "modcad", "explore", "walkbot", "--offset", "b.palm.m1.left", "--offset", "b.palm.m3.left"]
             + ["--scheduler", address, "--json", "-o", str(tmp_path / "best.yaml"), "--plot", str(tmp_path / "space.png")],

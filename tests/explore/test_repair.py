@@ -23,7 +23,7 @@ def test_the_flipped_walkbot_is_repaired_by_rejoining_a_finger() -> None:
     legs and tips. Rejoining one finger at the left wheel, as the grasper has it, brings a third leg down:
     one change, and it stands (no offset or starting angle alone can: a finger hangs along its hip's
     axis, so turning it about that axis only turns the straight leg in place)."""
-    flipped = modcad.load(EXAMPLES / "walkbot_flipped_legs.yaml")
+    flipped = modcad.load(EXAMPLES / "walkbot_legs_up.yaml")
     result = repair(flipped)
     assert not result.original.valid and result.fixed is not None
     assert len(result.fixed.changes) == 1
@@ -31,6 +31,19 @@ def test_the_flipped_walkbot_is_repaired_by_rejoining_a_finger() -> None:
     assert change.kind == "face" and change.before in ("b.palm.m1.right", "b.palm.m3.right")
     assert change.after == str(change.before).replace("right", "left")
     assert set(result.candidates) == {"offset", "joint", "face"}
+
+
+def test_legs_joined_half_a_turn_round_are_repaired_by_their_two_offsets() -> None:
+    """The flipped walkbot's hips cannot close: b's two fingers are joined at 180°. Each offset mends one
+    hip connection, so the fewest changes are two: both back to 0°."""
+    result = repair(modcad.load(EXAMPLES / "walkbot_flipped_legs.yaml"))
+    assert not result.original.valid and result.fixed is not None
+    changes = sorted(result.fixed.changes, key=lambda c: c.target)
+    assert [(c.kind, c.target, c.before, c.after) for c in changes] == [
+        ("offset", "b.palm.m1.left", 180.0, 0.0),
+        ("offset", "b.palm.m3.left", 180.0, 0.0),
+    ]
+    assert result.fixed.valid and result.fixed.margin_m == pytest.approx(0.09, abs=1e-6)
 
 
 def test_a_valid_design_needs_no_change() -> None:
@@ -54,7 +67,7 @@ def test_a_fallen_tower_is_repaired_by_its_starting_angle() -> None:
 def test_modcad_repair_writes_a_design_that_verifies(tmp_path: Path) -> None:
     fixed = tmp_path / "fixed.yaml"
     run = subprocess.run(
-        [sys.executable, "-m", "modcad", "repair", str(EXAMPLES / "walkbot_flipped_legs.yaml"), "-o", str(fixed)],
+        [sys.executable, "-m", "modcad", "repair", str(EXAMPLES / "walkbot_legs_up.yaml"), "-o", str(fixed)],
         capture_output=True,
         text=True,
         check=False,
@@ -64,6 +77,24 @@ def test_modcad_repair_writes_a_design_that_verifies(tmp_path: Path) -> None:
     assert "rejoin:" in fixed.read_text()
     check = subprocess.run(
         [sys.executable, "-m", "modcad", "verify", str(fixed), "--json"], capture_output=True, text=True, check=False
+    )
+    assert check.returncode == 0 and json.loads(check.stdout)["valid"]
+    turned = tmp_path / "turned.yaml"
+    offsets = subprocess.run(
+        [sys.executable, "-m", "modcad", "repair", str(EXAMPLES / "walkbot_flipped_legs.yaml"), "-o", str(turned)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert offsets.returncode == 0, offsets.stderr
+    out = " ".join(offsets.stdout.split())
+    assert (
+        "2 change(s) make it valid" in out
+        and "b.palm.m1.left: offset 180° → 0°" in out
+        and "b.palm.m3.left: offset 180° → 0°" in out
+    )
+    check = subprocess.run(
+        [sys.executable, "-m", "modcad", "verify", str(turned), "--json"], capture_output=True, text=True, check=False
     )
     assert check.returncode == 0 and json.loads(check.stdout)["valid"]
     again = subprocess.run(

@@ -25,7 +25,7 @@ def _write(path: Path, text: str) -> Path:
 def test_rejoin_moves_a_connection_inside_a_part_and_round_trips(tmp_path: Path) -> None:
     """The flipped walkbot's second finger joined at its palm's left wheel, as the grasper has it."""
     text = (
-        "modcad: 1\nname: mended\nparts:\n  w: " + str(EXAMPLES / "walkbot_flipped_legs.yaml") + "\n"
+        "modcad: 1\nname: mended\nparts:\n  w: " + str(EXAMPLES / "walkbot_legs_up.yaml") + "\n"
         "rejoin:\n  w.b.palm.m3.right: w.b.palm.m3.left\n"
     )
     mended = loading.load(_write(tmp_path / "mended.yaml", text))
@@ -45,7 +45,7 @@ def test_rejoin_moves_a_connection_inside_a_part_and_round_trips(tmp_path: Path)
     ],
 )
 def test_a_bad_rejoin_names_the_line_and_what_is_allowed(tmp_path: Path, rejoin: str, message: str) -> None:
-    text = "modcad: 1\nname: bad\nparts:\n  w: " + str(EXAMPLES / "walkbot_flipped_legs.yaml") + f"\nrejoin:\n  {rejoin}\n"
+    text = "modcad: 1\nname: bad\nparts:\n  w: " + str(EXAMPLES / "walkbot_legs_up.yaml") + f"\nrejoin:\n  {rejoin}\n"
     with pytest.raises(DesignFileError) as info:
         loading.load(_write(tmp_path / "bad.yaml", text))
     assert f"{tmp_path / 'bad.yaml'}:6: rejoin." in str(info.value) and message in str(info.value)
@@ -117,7 +117,7 @@ def test_explore_where_the_flipped_walkbots_fingers_join() -> None:
     design as it is stands on two and tips."""
     from modcad.explore.search import face_axis
 
-    flipped = modcad.load(EXAMPLES / "walkbot_flipped_legs.yaml")
+    flipped = modcad.load(EXAMPLES / "walkbot_legs_up.yaml")
     axis = face_axis(flipped, "b.palm.m1.right")
     assert [None if c is None else c.after for c in axis] == [None, "b.palm.m1.left"]
     outcomes = explore(flipped, combinations([axis, face_axis(flipped, "b.palm.m3.right")]))
@@ -137,7 +137,7 @@ def test_two_changes_of_one_connection_and_offsets_of_a_rejoined_one() -> None:
     varied = vary(car, (turn, again))
     joined = [c for c in varied.own_connections if "fl.right" in (c.face_a, c.face_b)]
     assert len(joined) == 1 and joined[0].offset_deg == 90.0
-    flipped = modcad.load(EXAMPLES / "walkbot_flipped_legs.yaml")
+    flipped = modcad.load(EXAMPLES / "walkbot_legs_up.yaml")
     moved = vary(flipped, (Change("face", "b.palm.m3.right", "b.palm.m3.right", "b.palm.m3.left", partner="b.f2.m1.back"),))
     turned = vary(moved, (offset_change(moved, "b.palm.m3.left", 90),))
     assert turned.own_rejoins == {"b.palm.m3.right": "b.palm.m3.left"} and turned.own_offsets == {"b.palm.m3.right": 90.0}
@@ -149,7 +149,7 @@ def test_two_changes_of_one_connection_and_offsets_of_a_rejoined_one() -> None:
 def test_a_face_a_rejoin_leaves_is_free_for_another() -> None:
     """Rejoining b's first finger from the right wheel to the left leaves the right wheel free: another
     connection inside b may now be rejoined there (its hook's... here: the second finger's own module)."""
-    flipped = modcad.load(EXAMPLES / "walkbot_flipped_legs.yaml")
+    flipped = modcad.load(EXAMPLES / "walkbot_legs_up.yaml")
     moved = vary(flipped, (Change("face", "b.palm.m1.right", "b.palm.m1.right", "b.palm.m1.left", partner="b.f1.m1.back"),))
     assert "b.palm.m1.right" in moved.free_faces
     from modcad.explore.search import face_axis

@@ -37,7 +37,7 @@ def studio(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, Path
     workspace = tmp_path_factory.mktemp("workspace")
     (workspace / "broken.yaml").write_text("modcad: 1\nname: broken\nparts: [oops\n")
     (workspace / "away.yaml").write_text("modcad: 1\nname: away\nparts:\n  a: module\n  b: ../elsewhere/x.yaml\n")
-    for name in ("walkbot_flipped_legs.yaml", "flipped_grasper.yaml", "walkbot_colliding_gait.yaml"):
+    for name in ("walkbot_legs_up.yaml", "flipped_grasper.yaml", "walkbot_colliding_gait.yaml"):
         shutil.copy(ROOT / "examples" / name, workspace / name)
     port = _free_port()
     server = serve(workspace, "grasper", port=port)
@@ -290,9 +290,9 @@ def test_module_types_in_the_library_attach_only_where_their_connectors_join(bro
 
 def test_suggest_a_fix_for_the_flipped_walkbot_apply_it_and_undo_it(browser: object, studio: tuple[str, Path]) -> None:
     tab = Studio(browser, studio[0])
-    tab.choose("Design", "walkbot_flipped_legs.yaml")
+    tab.choose("Design", "walkbot_legs_up.yaml")
     tab.click("Open")
-    body = tab.wait_for("walkbot_flipped_legs · 18 modules")
+    body = tab.wait_for("walkbot_legs_up · 18 modules")
     assert "UNSTABLE: the centre of mass is 10.0 mm outside the support" in body
     tab.click("Suggest a fix")  # the repair runs in the background; the page says how far it has got
     tab.wait_for("searching for a fix…|suggested fix")
@@ -446,7 +446,7 @@ def test_choose_a_design_by_its_thumbnail(browser: object, studio: tuple[str, Pa
     tab = Studio(browser, studio[0])
     session_tab = _server_tab(tab)
     tab.tab("Gallery")
-    card = tab.wait_for("walkbot_flipped_legs.yaml")
+    card = tab.wait_for("walkbot_legs_up.yaml")
     assert "18 modules, order 3, smores" in tab.wait_for("18 modules, order 3, smores")
     assert "29 modules" in card or "29 modules" in tab.wait_for("29 modules")  # the centaur's card
     # every library card gets its picture (drawn, or read from the cache)

@@ -446,9 +446,9 @@ def _flipped_walkbot(tmp_path: Path) -> Session:
     """A session on the walkbot whose left grasper has its fingers on the wrong wheels (a copy in its workspace)."""
     workspace = tmp_path / "workspace"
     workspace.mkdir()
-    for name in ("walkbot_flipped_legs.yaml", "flipped_grasper.yaml"):
+    for name in ("walkbot_legs_up.yaml", "flipped_grasper.yaml"):
         shutil.copy(EXAMPLES / name, workspace / name)
-    return Session(workspace, "walkbot_flipped_legs.yaml")
+    return Session(workspace, "walkbot_legs_up.yaml")
 
 
 def _settled(session: Session, timeout_s: float = 300.0) -> Suggestion | None:
@@ -462,7 +462,7 @@ def _settled(session: Session, timeout_s: float = 300.0) -> Suggestion | None:
 
 def test_a_design_with_rejoin_opens_edits_undoes_and_saves_without_losing_it(tmp_path: Path) -> None:
     session = _flipped_walkbot(tmp_path)
-    text = (EXAMPLES / "walkbot_flipped_legs.yaml").read_text()
+    text = (EXAMPLES / "walkbot_legs_up.yaml").read_text()
     (tmp_path / "workspace" / "rejoined.yaml").write_text(text + "rejoin:\n  b.palm.m3.right: b.palm.m3.left\n")
     session.open("rejoined.yaml")
     assert session.draft.rejoins == (("b.palm.m3.right", "b.palm.m3.left"),)

@@ -88,7 +88,7 @@ def modcad(*args: str) -> subprocess.CompletedProcess[str]:
 def test_cli_exit_codes() -> None:
     ok = modcad("verify", "car", "--json")
     assert ok.returncode == 0 and json.loads(ok.stdout)["valid"] is True
-    bad = modcad("verify", str(EXAMPLES / "walkbot_flipped_legs.yaml"))
+    bad = modcad("verify", str(EXAMPLES / "walkbot_legs_up.yaml"))
     assert bad.returncode == 1 and "unstable" in bad.stdout
     both = modcad("verify", "car", "--all-behaviors", "--json")
     reports = json.loads(both.stdout)
@@ -126,7 +126,7 @@ def test_cli_bad_input(args: tuple[str, ...], message: str) -> None:
 
 @pytest.mark.slow
 def test_the_papers_demonstrations() -> None:
-    flipped = verify(loading.load(EXAMPLES / "walkbot_flipped_legs.yaml"))
+    flipped = verify(loading.load(EXAMPLES / "walkbot_legs_up.yaml"))
     (unstable,) = flipped.by_check("stability")
     # It stands on its two right feet (0.08 m wide plates, at x = 0); its centre of mass is over the
     # middle of its body (x = −0.05, less what the right legs pull it over): outside by about 1 cm.
@@ -134,6 +134,20 @@ def test_the_papers_demonstrations() -> None:
     gait = verify(loading.load(EXAMPLES / "walkbot_colliding_gait.yaml"), "bad_walk")
     collisions = gait.by_check("collision")
     assert any(f.modules == ("w.b.f1.m3", "w.b.f2.m3") and f.t_start > 0.5 for f in collisions)
+
+
+def test_legs_joined_half_a_turn_round_leave_the_hips_apart() -> None:
+    """The flipped walkbot: b's fingers joined at 180° turn each of its legs back to front about its own
+    (vertical) axis. A leg's hip module then has its right face where its left face was, pointing away from
+    the a leg beside it: the hip connection's faces are two half pitches apart (100 mm) and face the same
+    way (180°). It still stands on its four feet, as the walkbot does (margin 90 mm)."""
+    flipped = verify(loading.load(EXAMPLES / "walkbot_flipped_legs.yaml"))
+    loops = flipped.by_check("loop")
+    assert not flipped.valid and {f.severity for f in flipped.findings if f.severity == "error"} == {"error"}
+    assert {f.modules for f in loops} == {("a.f1.m1", "b.f2.m1"), ("a.f2.m1", "b.f1.m1")}
+    assert all(f.severity == "error" and "100.0 mm and 180.0° apart" in f.message for f in loops)
+    assert [f.check for f in flipped.findings if f.severity == "error"] == ["loop", "loop"]
+    assert flipped.summary["stability_margin_m"] == pytest.approx(0.09, abs=1e-6)
 
 
 def test_a_loop_finding_reports_its_worst_sample_by_either_tolerance() -> None:
