@@ -63,40 +63,33 @@ def test_a_fallen_tower_is_repaired_by_its_starting_angle() -> None:
     assert modcad.verify(modcad.explore.variants.vary(tower, result.fixed.changes)).valid
 
 
-@pytest.mark.slow
-def test_modcad_repair_writes_a_design_that_verifies(tmp_path: Path) -> None:
-    fixed = tmp_path / "fixed.yaml"
+def _repair_and_verify(example: str, fixed: Path) -> str:
+    """``modcad repair`` of an example into ``fixed``, which must then verify valid: repair's output."""
     run = subprocess.run(
-        [sys.executable, "-m", "modcad", "repair", str(EXAMPLES / "walkbot_legs_up.yaml"), "-o", str(fixed)],
+        [sys.executable, "-m", "modcad", "repair", str(EXAMPLES / example), "-o", str(fixed)],
         capture_output=True,
         text=True,
         check=False,
     )
     assert run.returncode == 0, run.stderr
-    assert "1 change(s) make it valid" in run.stdout and "joined to b.palm.m" in run.stdout
-    assert "rejoin:" in fixed.read_text()
     check = subprocess.run(
         [sys.executable, "-m", "modcad", "verify", str(fixed), "--json"], capture_output=True, text=True, check=False
     )
     assert check.returncode == 0 and json.loads(check.stdout)["valid"]
+    return " ".join(run.stdout.split())
+
+
+@pytest.mark.slow
+def test_modcad_repair_writes_a_design_that_verifies(tmp_path: Path) -> None:
+    fixed = tmp_path / "fixed.yaml"
+    out = _repair_and_verify("walkbot_legs_up.yaml", fixed)
+    assert "1 change(s) make it valid" in out and "joined to b.palm.m" in out
+    assert "rejoin:" in fixed.read_text()
     turned = tmp_path / "turned.yaml"
-    offsets = subprocess.run(
-        [sys.executable, "-m", "modcad", "repair", str(EXAMPLES / "walkbot_flipped_legs.yaml"), "-o", str(turned)],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert offsets.returncode == 0, offsets.stderr
-    out = " ".join(offsets.stdout.split())
-    assert (
-        "2 change(s) make it valid" in out
-        and "b.palm.m1.left: offset 180° → 0°" in out
-        and "b.palm.m3.left: offset 180° → 0°" in out
-    )
-    check = subprocess.run(
-        [sys.executable, "-m", "modcad", "verify", str(turned), "--json"], capture_output=True, text=True, check=False
-    )
-    assert check.returncode == 0 and json.loads(check.stdout)["valid"]
+    out = _repair_and_verify("walkbot_flipped_legs.yaml", turned)
+    assert "2 change(s) make it valid" in out
+    assert "b.palm.m1.left: offset 180° → 0°" in out and "b.palm.m3.left: offset 180° → 0°" in out
+    assert "b.palm.m1.left: 0" in turned.read_text()
     again = subprocess.run(
         [sys.executable, "-m", "modcad", "repair", "car", "--json"], capture_output=True, text=True, check=False
     )
