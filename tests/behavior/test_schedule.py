@@ -178,3 +178,18 @@ def test_travel_counts_every_turn_both_ways(module: Configuration) -> None:
     np.testing.assert_allclose(travel[:, tilt], np.radians([0.0, 30.0, 60.0, 60.0, 120.0, 120.0]), atol=1e-9)
     assert r.sample(r.settled)[tilt] == pytest.approx(0.0)
     np.testing.assert_array_equal(np.delete(travel, tilt, axis=1), 0.0)
+
+
+def test_sampling_gives_held_joints_their_angle_and_moving_ones_theirs(module: Configuration) -> None:
+    """The tilt starts at 20° (the start state) and turns to 50° at 30°/s; the pan is set to 10° before the
+    run and never moves: it is 10° at every time, before the start and after the end too, and the tilt
+    is 20° + 30°/s · t in between, in any shape of times."""
+    start = {"module.pan": math.radians(10), "module.tilt": math.radians(20)}
+    r = run(module, "set(module.tilt, 50deg, speed=30deg/s)", start)
+    tilt, pan = module.joint_index["module.tilt"], module.joint_index["module.pan"]
+    times = np.array([[-1.0, 0.0, 0.5], [1.0, r.settled, r.settled + 3.0]])
+    states = r.sample(times)
+    assert states.shape == (2, 3, len(module.joints))
+    np.testing.assert_array_equal(states[..., pan], math.radians(10))
+    np.testing.assert_allclose(np.degrees(states[..., tilt]), [[20.0, 20.0, 35.0], [50.0, 50.0, 50.0]], atol=1e-9)
+    assert r.sample(0.5).shape == (len(module.joints),) and r.sample(0.5)[pan] == math.radians(10)

@@ -141,9 +141,24 @@ class Run:
         """
         t = np.clip(np.asarray(times, dtype=float), 0.0, self.settled)
         out = np.empty(t.shape + (len(self.trajectories),))
-        for j, (jt, jq) in enumerate(self.trajectories):
+        held, angles = self._held
+        out[..., held] = angles  # what interpolation would give them, without a call a joint
+        for j in self._moving:
+            jt, jq = self.trajectories[j]
             out[..., j] = np.interp(t, jt, jq)
         return out
+
+    @cached_property
+    def _held(self) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+        """The joints that keep one angle through the run (most of a large design's), and their angles."""
+        held = [j for j, (_, jq) in enumerate(self.trajectories) if np.all(jq == jq[0])]
+        return np.array(held, dtype=np.int64), np.array([self.trajectories[j][1][0] for j in held])
+
+    @cached_property
+    def _moving(self) -> list[int]:
+        """The other joints, in order."""
+        held = set(self._held[0].tolist())
+        return [j for j in range(len(self.trajectories)) if j not in held]
 
     @property
     def final_state(self) -> NDArray[np.float64]:
@@ -192,9 +207,9 @@ class Run:
         (any shape ``S``): an array ``S + (joints,)``, exact (the trajectories are piecewise linear). Between
         two times a joint turns by at most the difference, and by exactly that when it keeps one direction."""
         t = np.clip(np.asarray(times, dtype=float), 0.0, self.settled)
-        out = np.empty(t.shape + (len(self.trajectories),))
-        for j, ((jt, _), turned) in enumerate(zip(self.trajectories, self._turned, strict=True)):
-            out[..., j] = np.interp(t, jt, turned)
+        out = np.zeros(t.shape + (len(self.trajectories),))  # a held joint turns nowhere
+        for j in self._moving:
+            out[..., j] = np.interp(t, self.trajectories[j][0], self._turned[j])
         return out
 
     @cached_property
