@@ -34,14 +34,24 @@ SEND_WAIT_S = 0.02  # at most this long for queued messages to leave before more
 
 
 def send_now(client: viser.ClientHandle) -> None:
-    """Send the messages queued for ``client`` in a window of their own: return once viser's sender has
-    taken them (at most :data:`SEND_WAIT_S`), so that messages queued next go in a later window."""
+    """Send the messages queued for ``client`` in a window of their own, and return once they are written to
+    the page's socket (or after :data:`SEND_WAIT_S`): messages queued next go in a later window, and work
+    that holds the interpreter next (refilling the lists after an attach takes up to a second) does not
+    hold them back."""
     buffer = client._websock_connection.get_message_buffer()  # viser is pinned: its buffer's cursors are known
     last = buffer.message_counter - 1
     client.flush()
     deadline = time.perf_counter() + SEND_WAIT_S
     while buffer.generator_cursors.get(client.client_id, last) < last and time.perf_counter() < deadline:
         time.sleep(0.0005)
+    # The sender has taken them; it encodes and writes them in the same step of its task, so a callback
+    # queued on its loop now runs once they are written.
+    written = threading.Event()
+    try:
+        buffer.event_loop.call_soon_threadsafe(written.set)
+    except RuntimeError:  # the server's loop has closed: nothing is sent any more
+        return
+    written.wait(max(0.0, deadline - time.perf_counter()))
 
 
 class Tab:
