@@ -70,8 +70,9 @@ def test_a_cluster_is_workers_or_a_scheduler_not_both() -> None:
 
 @pytest.mark.slow
 def test_modcad_explore_on_a_scheduler_and_workers_started_by_dask(tmp_path: Path) -> None:
-    """`dask scheduler` and two `dask worker`s on loopback; the flipped walkbot's two finger joins, each at
-    its four offsets: 16 variants, none valid (an offset only turns a straight leg about its own axis)."""
+    """`dask scheduler` and two `dask worker`s on loopback. The legs-up walkbot's two finger joins, each at
+    its four offsets: 16 variants, none valid (an offset only turns a straight leg about its own axis). The
+    flipped walkbot's (fingers joined at 180°): 16 variants, one valid (both at 0°: both hips close)."""
     dask = shutil.which("dask", path=str(Path(sys.executable).parent))
     assert dask, "the dask command comes with distributed"
     scheduler_file = tmp_path / "scheduler.json"

@@ -18,13 +18,13 @@ from modcad.modules import load_module_type
 EXAMPLES = Path(__file__).parents[2] / "examples"
 
 
-def test_the_flipped_walkbot_is_repaired_by_rejoining_a_finger() -> None:
+def test_the_legs_up_walkbot_is_repaired_by_rejoining_a_finger() -> None:
     """Its grasper b has both fingers on its palm's right wheels, which point up: it stands on a's two
     legs and tips. Rejoining one finger at the left wheel, as the grasper has it, brings a third leg down:
     one change, and it stands (no offset or starting angle alone can: a finger hangs along its hip's
     axis, so turning it about that axis only turns the straight leg in place)."""
-    flipped = modcad.load(EXAMPLES / "walkbot_legs_up.yaml")
-    result = repair(flipped)
+    legs_up = modcad.load(EXAMPLES / "walkbot_legs_up.yaml")
+    result = repair(legs_up)
     assert not result.original.valid and result.fixed is not None
     assert len(result.fixed.changes) == 1
     change = result.fixed.changes[0]
@@ -89,7 +89,8 @@ def test_modcad_repair_writes_a_design_that_verifies(tmp_path: Path) -> None:
     out = _repair_and_verify("walkbot_flipped_legs.yaml", turned)
     assert "2 change(s) make it valid" in out
     assert "b.palm.m1.left: offset 180° → 0°" in out and "b.palm.m3.left: offset 180° → 0°" in out
-    assert "b.palm.m1.left: 0" in turned.read_text()
+    written = turned.read_text()
+    assert "b.palm.m1.left: 0\n" in written and "b.palm.m3.left: 0\n" in written
     again = subprocess.run(
         [sys.executable, "-m", "modcad", "repair", "car", "--json"], capture_output=True, text=True, check=False
     )

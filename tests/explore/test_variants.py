@@ -23,7 +23,7 @@ def _write(path: Path, text: str) -> Path:
 
 
 def test_rejoin_moves_a_connection_inside_a_part_and_round_trips(tmp_path: Path) -> None:
-    """The flipped walkbot's second finger joined at its palm's left wheel, as the grasper has it."""
+    """The legs-up walkbot's second finger joined at its palm's left wheel, as the grasper has it."""
     text = (
         "modcad: 1\nname: mended\nparts:\n  w: " + str(EXAMPLES / "walkbot_legs_up.yaml") + "\n"
         "rejoin:\n  w.b.palm.m3.right: w.b.palm.m3.left\n"
@@ -111,16 +111,16 @@ def test_explore_checks_every_combination_and_ranks_the_valid_first() -> None:
     assert margins == sorted(margins, reverse=True)
 
 
-def test_explore_where_the_flipped_walkbots_fingers_join() -> None:
+def test_explore_where_the_legs_up_walkbots_fingers_join() -> None:
     """Each finger of b at its palm's right wheel or moved to the left one: 2 × 2 = 4 variants. Moving
     both gives the walkbot's four legs (margin 90 mm, as the walkbot's); moving one, three legs; the
     design as it is stands on two and tips."""
     from modcad.explore.search import face_axis
 
-    flipped = modcad.load(EXAMPLES / "walkbot_legs_up.yaml")
-    axis = face_axis(flipped, "b.palm.m1.right")
+    legs_up = modcad.load(EXAMPLES / "walkbot_legs_up.yaml")
+    axis = face_axis(legs_up, "b.palm.m1.right")
     assert [None if c is None else c.after for c in axis] == [None, "b.palm.m1.left"]
-    outcomes = explore(flipped, combinations([axis, face_axis(flipped, "b.palm.m3.right")]))
+    outcomes = explore(legs_up, combinations([axis, face_axis(legs_up, "b.palm.m3.right")]))
     assert [len(o.changes) for o in outcomes] == [2, 1, 1, 0] and [o.valid for o in outcomes] == [True, True, True, False]
     assert outcomes[0].margin_m == pytest.approx(0.09, abs=1e-6)
     assert outcomes[0].to_json()["changes"] == {"b.palm.m1.right": "b.palm.m1.left", "b.palm.m3.right": "b.palm.m3.left"}
@@ -137,8 +137,8 @@ def test_two_changes_of_one_connection_and_offsets_of_a_rejoined_one() -> None:
     varied = vary(car, (turn, again))
     joined = [c for c in varied.own_connections if "fl.right" in (c.face_a, c.face_b)]
     assert len(joined) == 1 and joined[0].offset_deg == 90.0
-    flipped = modcad.load(EXAMPLES / "walkbot_legs_up.yaml")
-    moved = vary(flipped, (Change("face", "b.palm.m3.right", "b.palm.m3.right", "b.palm.m3.left", partner="b.f2.m1.back"),))
+    legs_up = modcad.load(EXAMPLES / "walkbot_legs_up.yaml")
+    moved = vary(legs_up, (Change("face", "b.palm.m3.right", "b.palm.m3.right", "b.palm.m3.left", partner="b.f2.m1.back"),))
     turned = vary(moved, (offset_change(moved, "b.palm.m3.left", 90),))
     assert turned.own_rejoins == {"b.palm.m3.right": "b.palm.m3.left"} and turned.own_offsets == {"b.palm.m3.right": 90.0}
     assert turned.used_faces["b.palm.m3.left"].offset_deg == 90.0
@@ -149,8 +149,8 @@ def test_two_changes_of_one_connection_and_offsets_of_a_rejoined_one() -> None:
 def test_a_face_a_rejoin_leaves_is_free_for_another() -> None:
     """Rejoining b's first finger from the right wheel to the left leaves the right wheel free: another
     connection inside b may now be rejoined there (its hook's... here: the second finger's own module)."""
-    flipped = modcad.load(EXAMPLES / "walkbot_legs_up.yaml")
-    moved = vary(flipped, (Change("face", "b.palm.m1.right", "b.palm.m1.right", "b.palm.m1.left", partner="b.f1.m1.back"),))
+    legs_up = modcad.load(EXAMPLES / "walkbot_legs_up.yaml")
+    moved = vary(legs_up, (Change("face", "b.palm.m1.right", "b.palm.m1.right", "b.palm.m1.left", partner="b.f1.m1.back"),))
     assert "b.palm.m1.right" in moved.free_faces
     from modcad.explore.search import face_axis
 

@@ -58,7 +58,7 @@ def test_the_lifted_cantilever_disconnects_or_cannot_lift() -> None:
     assert not result.report.valid
 
 
-def test_the_flipped_walkbot_falls() -> None:
+def test_the_legs_up_walkbot_falls() -> None:
     result = simulate(loading.load(EXAMPLES / "walkbot_legs_up.yaml"), duration=2.0)
     assert any(e.kind == "fall" for e in result.events)
     assert not result.report.valid

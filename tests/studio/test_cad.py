@@ -4,6 +4,7 @@ attachment and the reasons a face cannot join, gallery thumbnails and their cach
 from __future__ import annotations
 
 import math
+import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -373,7 +374,10 @@ def test_the_support_and_centre_of_mass_marks_are_moved_and_recoloured_not_drawn
 
     from modcad.studio.scene import GREEN, RED, Scene
 
-    server = viser.ViserServer(host="127.0.0.1", port=8133, verbose=False)
+    with socket.socket() as probe:  # a port nothing else uses
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    server = viser.ViserServer(host="127.0.0.1", port=port, verbose=False)
     try:
         client = SimpleNamespace(scene=server.scene, camera=SimpleNamespace(), atomic=server.atomic)
         scene = Scene(client, lambda face: None)  # type: ignore[arg-type]
@@ -395,5 +399,11 @@ def test_the_support_and_centre_of_mass_marks_are_moved_and_recoloured_not_drawn
         assert tuple(support.colors) == RED and tuple(com.color) == RED
         assert np.allclose(com.position[:2], falling.support.centre_of_mass[0, :2])
         assert not np.allclose(com.position[:2], standing.support.centre_of_mass[0, :2])
+        edge = falling.support.polygons[0]  # rolled over onto an edge: two points, one segment between them
+        assert edge.shape == (2, 2) and support.points.shape == (1, 2, 3)
+        assert np.allclose(support.points[0, :, :2], edge, atol=1e-6)
+        scene.draw(session.design, session.free_faces(), session.pose)  # drawn anew: the marks stay, and follow
+        scene.show_verdict(standing)
+        assert scene.support is support and tuple(support.colors) == GREEN
     finally:
         server.stop()

@@ -288,7 +288,7 @@ def test_module_types_in_the_library_attach_only_where_their_connectors_join(bro
     tab.shot("9-ckbot-on-a-hub-on-the-grasper")
 
 
-def test_suggest_a_fix_for_the_flipped_walkbot_apply_it_and_undo_it(browser: object, studio: tuple[str, Path]) -> None:
+def test_suggest_a_fix_for_the_legs_up_walkbot_apply_it_and_undo_it(browser: object, studio: tuple[str, Path]) -> None:
     tab = Studio(browser, studio[0])
     tab.choose("Design", "walkbot_legs_up.yaml")
     tab.click("Open")

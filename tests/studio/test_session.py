@@ -442,7 +442,7 @@ def test_module_type_parts_are_saved_by_type_and_load_as_the_same_modules(tmp_pa
 FIXED_LEG = "b.f2.m1.back: joined to b.palm.m3.right → b.palm.m3.left"  # the one change that makes it stand
 
 
-def _flipped_walkbot(tmp_path: Path) -> Session:
+def _legs_up_walkbot(tmp_path: Path) -> Session:
     """A session on the walkbot whose left grasper has its fingers on the wrong wheels (a copy in its workspace)."""
     workspace = tmp_path / "workspace"
     workspace.mkdir()
@@ -461,7 +461,7 @@ def _settled(session: Session, timeout_s: float = 300.0) -> Suggestion | None:
 
 
 def test_a_design_with_rejoin_opens_edits_undoes_and_saves_without_losing_it(tmp_path: Path) -> None:
-    session = _flipped_walkbot(tmp_path)
+    session = _legs_up_walkbot(tmp_path)
     text = (EXAMPLES / "walkbot_legs_up.yaml").read_text()
     (tmp_path / "workspace" / "rejoined.yaml").write_text(text + "rejoin:\n  b.palm.m3.right: b.palm.m3.left\n")
     session.open("rejoined.yaml")
@@ -481,7 +481,7 @@ def test_a_design_with_rejoin_opens_edits_undoes_and_saves_without_losing_it(tmp
 
 
 def test_suggest_a_fix_in_the_background_apply_it_and_undo_it(tmp_path: Path) -> None:
-    session = _flipped_walkbot(tmp_path)
+    session = _legs_up_walkbot(tmp_path)
     assert session.suggestion() is None and not session.verdict().report.valid
     with pytest.raises(ModcadError, match="^there is no suggested fix to apply; ask for one first"):
         session.apply_suggestion()
@@ -504,7 +504,7 @@ def test_suggest_a_fix_in_the_background_apply_it_and_undo_it(tmp_path: Path) ->
 
 
 def test_an_edit_makes_a_suggestion_stale_and_it_is_refused(tmp_path: Path) -> None:
-    session = _flipped_walkbot(tmp_path)
+    session = _legs_up_walkbot(tmp_path)
     with pytest.raises(BehaviorError, match="has no behavior 'nope'"):
         session.suggest_fix("nope")
     assert session.suggestion() is None  # refused before a search starts

@@ -126,11 +126,11 @@ def test_cli_bad_input(args: tuple[str, ...], message: str) -> None:
 
 @pytest.mark.slow
 def test_the_papers_demonstrations() -> None:
-    flipped = verify(loading.load(EXAMPLES / "walkbot_legs_up.yaml"))
-    (unstable,) = flipped.by_check("stability")
+    legs_up = verify(loading.load(EXAMPLES / "walkbot_legs_up.yaml"))
+    (unstable,) = legs_up.by_check("stability")
     # It stands on its two right feet (0.08 m wide plates, at x = 0); its centre of mass is over the
     # middle of its body (x = −0.05, less what the right legs pull it over): outside by about 1 cm.
-    assert unstable.severity == "error" and flipped.summary["stability_margin_m"] < -0.005
+    assert unstable.severity == "error" and legs_up.summary["stability_margin_m"] < -0.005
     gait = verify(loading.load(EXAMPLES / "walkbot_colliding_gait.yaml"), "bad_walk")
     collisions = gait.by_check("collision")
     assert any(f.modules == ("w.b.f1.m3", "w.b.f2.m3") and f.t_start > 0.5 for f in collisions)
@@ -143,7 +143,7 @@ def test_legs_joined_half_a_turn_round_leave_the_hips_apart() -> None:
     way (180°). It still stands on its four feet, as the walkbot does (margin 90 mm)."""
     flipped = verify(loading.load(EXAMPLES / "walkbot_flipped_legs.yaml"))
     loops = flipped.by_check("loop")
-    assert not flipped.valid and {f.severity for f in flipped.findings if f.severity == "error"} == {"error"}
+    assert not flipped.valid
     assert {f.modules for f in loops} == {("a.f1.m1", "b.f2.m1"), ("a.f2.m1", "b.f1.m1")}
     assert all(f.severity == "error" and "100.0 mm and 180.0° apart" in f.message for f in loops)
     assert [f.check for f in flipped.findings if f.severity == "error"] == ["loop", "loop"]

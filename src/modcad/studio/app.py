@@ -125,9 +125,13 @@ class Tab:
     def refresh(self) -> None:
         """After a change of design: redraw, verdicts, refill the lists (after the verdicts, which come first,
         as finding the library designs a new structure contains takes up to seconds)."""
-        self.handles.clear()
         self.build.picked = self.build.offering = False
-        self.verify_now(lambda: self.scene.draw(self.session.design, self.session.free_faces(), self.session.pose))
+
+        def redraw() -> None:  # the rings are 3D too: removed after the verdict lines have gone
+            self.handles.clear()
+            self.scene.draw(self.session.design, self.session.free_faces(), self.session.pose)
+
+        self.verify_now(redraw)
         self.refill()
         self.build.show_part()
 
