@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import json
+import re
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -52,3 +55,22 @@ def test_explore_on_local_workers() -> None:
     run = _modcad("explore", "walkbot", "--offset", "b.palm.m1.left", "--offset", "b.palm.m3.left", "--workers", "2", "--json")
     assert run.returncode == 0, run.stderr
     assert json.loads(run.stdout)["checked"] == 16
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_an_exploration_with_what_was_checked() -> None:
+    """3,904 variants (a hip's tilt at 61 angles, three fingers' offsets): interrupted after 10 s, the command
+    says how many it checked, and its JSON has exactly those, with no traceback."""
+    args = ["explore", "walkbot", "--joint", "a.f1.m1.tilt=-30deg:30deg:1deg", "--json"]
+    for face in ("b.palm.m1.left", "b.palm.m3.left", "a.palm.m1.left"):
+        args += ["--offset", face]
+    process = subprocess.Popen([sys.executable, "-m", "modcad", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(10)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=60)
+    stopped = re.search(r"stopped: (\d+) of 3904 variants checked", err)
+    assert stopped is not None and "Traceback" not in err, err
+    checked = int(stopped.group(1))
+    assert 0 < checked < 3904 and process.returncode in (0, 1)
+    result = json.loads(out)
+    assert result["checked"] == checked == len(result["variants"])
