@@ -200,7 +200,6 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     size = 6 * loops
     system = np.empty((size, size))
     right = np.empty(size)
-    compliance = np.empty((3, 3))
     point = np.empty((loops, 3))
     loop_cuts = loop_rows.shape[0]
     group_of = np.zeros(loop_cuts, dtype=np.int64)
@@ -380,7 +379,7 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
             _close_loops(
                 rot, pos, module_start, loop_rows, loop_sign, loop_face_module, loop_face_link, loop_face_frame,
                 cut_connector, origin, normal, force, moment, force_compliance, moment_compliance, servo_compliance,
-                system, right, compliance, point, groups, group_of, group_sign, group_sums, group_moments,
+                system, right, point, groups, group_of, group_sign, group_sums, group_moments,
                 group_count, lever, cross, spare,
             )  # fmt: skip
             for c in range(cuts):
@@ -469,7 +468,6 @@ def _close_loops(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     servo_compliance: np.ndarray,
     system: np.ndarray,
     right: np.ndarray,
-    compliance: np.ndarray,
     point: np.ndarray,
     groups: int,
     group_of: np.ndarray,  # (R,) each cut's group (_loop_groups)
@@ -488,7 +486,9 @@ def _close_loops(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     ``s_rk ([p_k]× − [o_r]×) f_k + s_rk m_k``. The energy's system sums, over the cuts, products of those
     matrices with the cut's compliance C_r. Cuts that carry the same loops with the same signs are summed
     first, as S0 = ΣC_r, S1 = ΣC_r[o_r]×, S2 = Σ[o_r]×ᵀC_r[o_r]× (and the same of their own wrenches), so
-    the blocks of each pair of loops are formed once a group, not once a cut.
+    the blocks of each pair of loops are formed once a group, not once a cut. C_r is μI for a connector and
+    μI + σ n nᵀ for a joint about n, so its products come in closed form: with w = n × o,
+    C[o]× = μ[o]× + σ n wᵀ and [o]×ᵀC[o]× = μ(|o|²I − o oᵀ) + σ w wᵀ.
     """
     rows = loop_rows.shape[0]
     loops = loop_sign.shape[1]
@@ -506,32 +506,47 @@ def _close_loops(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     moments[:groups] = 0.0
     count[:groups] = 0.0
     ox = cross[0]
-    c_ox = cross[1]
     for r in range(rows):
         c = loop_rows[r]
         q = group_of[r]
-        for i in range(3):
-            for j in range(3):
-                compliance[i, j] = moment_compliance if i == j else 0.0
-                if not cut_connector[c]:
-                    compliance[i, j] += normal[c, i] * normal[c, j] * servo_compliance[c]
-        _cross_matrix(origin[c, 0], origin[c, 1], origin[c, 2], ox)
-        for i in range(3):
-            for j in range(3):
-                c_ox[i, j] = compliance[i, 0] * ox[0, j] + compliance[i, 1] * ox[1, j] + compliance[i, 2] * ox[2, j]
-        c_m0 = compliance[0, 0] * moment[c, 0] + compliance[0, 1] * moment[c, 1] + compliance[0, 2] * moment[c, 2]
-        c_m1 = compliance[1, 0] * moment[c, 0] + compliance[1, 1] * moment[c, 1] + compliance[1, 2] * moment[c, 2]
-        c_m2 = compliance[2, 0] * moment[c, 0] + compliance[2, 1] * moment[c, 1] + compliance[2, 2] * moment[c, 2]
+        # C = μ I (+ σ n nᵀ at a joint): its products with [o]× and M in closed form.
+        mu = moment_compliance
+        sigma = 0.0 if cut_connector[c] else servo_compliance[c]
+        ox0, oy0, oz0 = origin[c, 0], origin[c, 1], origin[c, 2]
+        n0, n1, n2 = normal[c, 0], normal[c, 1], normal[c, 2]
+        m0, m1, m2 = moment[c, 0], moment[c, 1], moment[c, 2]
+        nm = sigma * (n0 * m0 + n1 * m1 + n2 * m2)
+        c_m0 = mu * m0 + nm * n0  # C·M
+        c_m1 = mu * m1 + nm * n1
+        c_m2 = mu * m2 + nm * n2
         moments[q, 0, 0] += c_m0  # T0 = Σ C·M
         moments[q, 0, 1] += c_m1
         moments[q, 0, 2] += c_m2
+        moments[q, 1, 0] += c_m1 * oz0 - c_m2 * oy0  # T1 = Σ [o]×ᵀ·C·M = Σ (C·M) × o
+        moments[q, 1, 1] += c_m2 * ox0 - c_m0 * oz0
+        moments[q, 1, 2] += c_m0 * oy0 - c_m1 * ox0
+        moments[q, 2, 0] += force[c, 0]  # Σ F
+        moments[q, 2, 1] += force[c, 1]
+        moments[q, 2, 2] += force[c, 2]
+        _cross_matrix(ox0, oy0, oz0, ox)
+        w0 = n1 * oz0 - n2 * oy0  # w = n × o, so that nᵀ[o]× = wᵀ
+        w1 = n2 * ox0 - n0 * oz0
+        w2 = n0 * oy0 - n1 * ox0
+        oo = ox0 * ox0 + oy0 * oy0 + oz0 * oz0
+        nv = (n0, n1, n2)
+        wv = (w0, w1, w2)
+        ov = (ox0, oy0, oz0)
         for i in range(3):
-            moments[q, 1, i] += ox[0, i] * c_m0 + ox[1, i] * c_m1 + ox[2, i] * c_m2  # T1 = Σ [o]×ᵀ·C·M
-            moments[q, 2, i] += force[c, i]  # Σ F
             for j in range(3):
-                sums[q, 0, i, j] += compliance[i, j]
-                sums[q, 1, i, j] += c_ox[i, j]
-                sums[q, 2, i, j] += ox[0, i] * c_ox[0, j] + ox[1, i] * c_ox[1, j] + ox[2, i] * c_ox[2, j]
+                s0 = sigma * nv[i] * nv[j]  # S0 += C
+                s1 = mu * ox[i, j] + sigma * nv[i] * wv[j]  # S1 += C[o]×
+                s2 = sigma * wv[i] * wv[j] - mu * ov[i] * ov[j]  # S2 += [o]×ᵀC[o]× = μ(|o|²I − ooᵀ) + σ wwᵀ
+                if i == j:
+                    s0 += mu
+                    s2 += mu * oo
+                sums[q, 0, i, j] += s0
+                sums[q, 1, i, j] += s1
+                sums[q, 2, i, j] += s2
         count[q] += 1.0
     system[:, :] = 0.0
     right[:] = 0.0
