@@ -538,15 +538,15 @@ def _close_loops(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
         ov = (ox0, oy0, oz0)
         for i in range(3):
             for j in range(3):
-                s0 = sigma * nv[i] * nv[j]  # S0 += C
-                s1 = mu * ox[i, j] + sigma * nv[i] * wv[j]  # S1 += C[o]×
-                s2 = sigma * wv[i] * wv[j] - mu * ov[i] * ov[j]  # S2 += [o]×ᵀC[o]× = μ(|o|²I − ooᵀ) + σ wwᵀ
+                add0 = sigma * nv[i] * nv[j]  # S0 += C
+                add1 = mu * ox[i, j] + sigma * nv[i] * wv[j]  # S1 += C[o]×
+                add2 = sigma * wv[i] * wv[j] - mu * ov[i] * ov[j]  # S2 += [o]×ᵀC[o]× = μ(|o|²I − ooᵀ) + σ wwᵀ
                 if i == j:
-                    s0 += mu
-                    s2 += mu * oo
-                sums[q, 0, i, j] += s0
-                sums[q, 1, i, j] += s1
-                sums[q, 2, i, j] += s2
+                    add0 += mu
+                    add2 += mu * oo
+                sums[q, 0, i, j] += add0
+                sums[q, 1, i, j] += add1
+                sums[q, 2, i, j] += add2
         count[q] += 1.0
     system[:, :] = 0.0
     right[:] = 0.0
