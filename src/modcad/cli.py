@@ -477,6 +477,21 @@ def _print_report(report: Any) -> None:
             console.print(f"    … and {len(group) - shown} more (--json lists them all)")
 
 
+def _warn_unbuildable(config: Configuration) -> None:
+    """Say, before simulating, which connections cannot be made in the design's state: MuJoCo welds every
+    connection, so it pulls those faces together at the start, which a real robot could not be built to do."""
+    from modcad.verify.checks import loop_findings
+
+    closures = config.kinematics.solve(config.default_state, placement="root").loop_closures
+    err = Console(stderr=True, soft_wrap=True)
+    for finding in loop_findings(closures):
+        err.print(
+            f"[bold yellow]warning:[/] {escape(finding.message.split(';')[0])} in its state: it cannot be built so, "
+            "and the simulation's weld pulls the two faces together at the start",
+            highlight=False,
+        )
+
+
 @app.command()
 def simulate(
     design: DesignArgument,
@@ -502,6 +517,7 @@ def simulate(
         config.behavior(behavior)
     elif duration is None:
         duration = 2.0
+    _warn_unbuildable(config)
     from rich.progress import Progress
 
     with Progress(transient=True, console=Console(stderr=True), disable=as_json) as bar:

@@ -84,6 +84,30 @@ def test_cli_simulate() -> None:
         [sys.executable, "-m", "modcad", "simulate", "car", "--duration", "-1"], capture_output=True, text=True, timeout=300
     )
     assert bad.returncode == 2 and "--duration must be" in bad.stderr and "Traceback" not in bad.stderr
+    assert "warning" not in result.stderr  # the car's connections all close
+
+
+@pytest.mark.slow
+def test_cli_simulate_warns_of_connections_that_cannot_be_made() -> None:
+    """The flipped walkbot's two hip connections are 100 mm and 180° apart in its state: simulate says so
+    before it runs (MuJoCo welds them together anyway), with the same numbers as verify, and still runs."""
+    import json
+    import subprocess
+    import sys
+
+    run = subprocess.run(
+        [sys.executable, "-m", "modcad", "simulate", str(EXAMPLES / "walkbot_flipped_legs.yaml"), "--duration", "0.1", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    warnings = [line for line in run.stderr.splitlines() if line.startswith("warning:")]
+    assert len(warnings) == 2 and all("100.0 mm and 180.0° apart" in w and "cannot be built" in w for w in warnings)
+    assert {w.split(" closes")[0] for w in warnings} == {
+        "warning: connection a.f1.m1.left : b.f2.m1.right (0 deg)",
+        "warning: connection a.f2.m1.left : b.f1.m1.right (0 deg)",
+    }
+    assert run.returncode == 1 and json.loads(run.stdout)["valid"] is False
 
 
 @pytest.mark.slow
