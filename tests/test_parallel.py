@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 
 import pytest
 
@@ -89,7 +90,9 @@ def test_shares_give_every_item_once_to_a_caller_and_its_child() -> None:
     mine = []
     while (k := shares.front()) is not None:
         mine.append(k)
+        time.sleep(0.02)  # an item takes a while here, so the child takes its share from the back meanwhile
     theirs = background.result()
+    assert mine and theirs  # both took some
     assert sorted(mine + theirs) == list(range(50))
     assert mine == sorted(mine) and theirs == sorted(theirs, reverse=True)
 

@@ -477,19 +477,19 @@ def _print_report(report: Any) -> None:
             console.print(f"    … and {len(group) - shown} more (--json lists them all)")
 
 
-def _warn_unbuildable(config: Configuration) -> None:
+def _warn_unbuildable(config: Configuration, err: Console) -> None:
     """Say, before simulating, which connections cannot be made in the design's state: MuJoCo welds every
     connection, so it pulls those faces together at the start, which a real robot could not be built to do."""
     from modcad.verify.checks import loop_findings
 
-    closures = config.kinematics.solve(config.default_state, placement="root").loop_closures
-    err = Console(stderr=True, soft_wrap=True)
-    for finding in loop_findings(closures):
-        err.print(
-            f"[bold yellow]warning:[/] {escape(finding.message.split(';')[0])} in its state: it cannot be built so, "
-            "and the simulation's weld pulls the two faces together at the start",
-            highlight=False,
-        )
+    for closure in config.kinematics.loop_closures(config.default_state):
+        for finding in loop_findings((closure,)):  # the one state: a finding when the faces are apart
+            apart = f"{finding.data['position_error_m'] * 1000:.1f} mm and {finding.data['angle_error_deg']:.1f}°"
+            err.print(
+                f"[yellow]warning:[/] connection {escape(str(closure.connection))} cannot be made in the design's state: "
+                f"its faces are {apart} apart, and the simulation's weld pulls them together at the start",
+                highlight=False,
+            )
 
 
 @app.command()
@@ -517,10 +517,11 @@ def simulate(
         config.behavior(behavior)
     elif duration is None:
         duration = 2.0
-    _warn_unbuildable(config)
+    err = Console(stderr=True, soft_wrap=True)
+    _warn_unbuildable(config, err)
     from rich.progress import Progress
 
-    with Progress(transient=True, console=Console(stderr=True), disable=as_json) as bar:
+    with Progress(transient=True, console=err, disable=as_json) as bar:
         task = bar.add_task(f"simulating {config.name}", total=1.0)
         result = run_simulation(
             config,

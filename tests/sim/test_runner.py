@@ -102,8 +102,8 @@ def test_cli_simulate_warns_of_connections_that_cannot_be_made() -> None:
         timeout=300,
     )
     warnings = [line for line in run.stderr.splitlines() if line.startswith("warning:")]
-    assert len(warnings) == 2 and all("100.0 mm and 180.0° apart" in w and "cannot be built" in w for w in warnings)
-    assert {w.split(" closes")[0] for w in warnings} == {
+    assert len(warnings) == 2 and all("cannot be made" in w and "100.0 mm and 180.0° apart" in w for w in warnings)
+    assert {w.split(" cannot")[0] for w in warnings} == {
         "warning: connection a.f1.m1.left : b.f2.m1.right (0 deg)",
         "warning: connection a.f2.m1.left : b.f1.m1.right (0 deg)",
     }

@@ -514,7 +514,6 @@ def test_attach_by_two_clicks_with_a_ghost_and_an_offset_from_the_keyboard(brows
     plate = _facing_dot(session_tab, theirs)
     why = f"cannot join here: {plate} has a ckbot_plate connector"
     _click_until(tab, *_on_screen(tab, session_tab, theirs[plate]), lambda: why in tab.text())
-    tab.wait_for(why)
     tab.shot("16-a-face-that-cannot-join")
 
 

@@ -152,19 +152,21 @@ class Tab:
         100-250 ms in a browser drawing without a GPU."""
         started = time.perf_counter()
         verdict = self.session.verdict()
+        self.fix.show(verdict.report.valid)  # panel text too: it leaves with the verdict lines
+        self.show_verdict(verdict, redraw, started)
+
+    def show_verdict(self, verdict: Verdict, redraw: Callable[[], None] | None = None, started: float | None = None) -> None:
+        """``verdict``'s lines (and, given ``started``, how long since then they took), sent at once; then
+        ``redraw`` and the verdict's marks in the 3D view, together (see :meth:`verify_now`)."""
         self.header.show_verdict(verdict, self.session.size_text())
-        self.last_latency_ms = (time.perf_counter() - started) * 1000
-        self.header.show_latency(self.last_latency_ms)
-        self.fix.show(verdict.report.valid)
+        if started is not None:
+            self.last_latency_ms = (time.perf_counter() - started) * 1000
+            self.header.show_latency(self.last_latency_ms)
         send_now(self.client)
         with self.client.atomic():
             if redraw is not None:
                 redraw()
             self.scene.show_verdict(verdict)
-
-    def show_verdict(self, verdict: Verdict) -> None:
-        self.header.show_verdict(verdict, self.session.size_text())
-        self.scene.show_verdict(verdict)
 
     def choose_face(self, face: str) -> None:
         with self.lock:

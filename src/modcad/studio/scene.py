@@ -210,7 +210,6 @@ class Scene:
         self.markers: Markers | None = None  # the free faces' markers, if any face is free
         self.support: Any = None  # the support polygon's lines
         self.com: Any = None  # the centre of mass's dot
-        self.marks_colour: tuple[int, int, int] | None = None  # theirs: green when the design stands
         self.red: frozenset[str] | set[str] = frozenset()
         self.selected: str | None = None  # the module whose joints have handles
         self.part: tuple[Drawing, Markers | None, Array] | None = None  # the design to attach, its faces, its place
@@ -287,29 +286,26 @@ class Scene:
 
     def show_verdict(self, verdict: Verdict) -> None:
         """Colliding modules red; the support polygon and the centre of mass on the ground. The two marks are
-        moved, not drawn anew, and only what changed is sent: a new mark makes the page prepare its drawing
-        again, which waits for the frame being drawn."""
+        drawn once and then moved and recoloured (viser sends only the values that changed): a new mark makes
+        the page prepare its drawing again, which waits for the frame being drawn."""
         self.paint(verdict.colliding)
         colour = GREEN if verdict.stable else RED
         polygon = verdict.support.polygons[0]
-        points = np.zeros((0, 2, 3), dtype=np.float32)
+        points = np.zeros((0, 2, 3))
         if len(polygon) >= 2:
             closed = np.vstack([polygon, polygon[:1]]) if len(polygon) > 2 else polygon
             segments = np.stack([closed[:-1], closed[1:]], axis=1)
-            points = np.concatenate([segments, np.full(segments.shape[:2] + (1,), 0.002)], axis=2).astype(np.float32)
+            points = np.concatenate([segments, np.full(segments.shape[:2] + (1,), 0.002)], axis=2)
+        com = verdict.support.centre_of_mass[0]
+        position = (float(com[0]), float(com[1]), 0.003)
         if self.support is None:
             self.support = self.client.scene.add_line_segments("/support", points, colour, thickness=0.004)
-            self.com = self.client.scene.add_icosphere("/com", radius=0.012, color=colour)
-            self.marks_colour = colour
-        elif points.shape != self.support.points.shape or not np.array_equal(points, self.support.points):
-            self.support.points = points
-        if self.marks_colour != colour:
-            self.support.colors = np.array(colour, dtype=np.uint8)
-            self.com.color = self.marks_colour = colour
-        com = verdict.support.centre_of_mass[0]
-        position = np.array([com[0], com[1], 0.003])
-        if not np.array_equal(position, self.com.position):
-            self.com.position = position
+            self.com = self.client.scene.add_icosphere("/com", radius=0.012, color=colour, position=position)
+            return
+        self.support.points = points
+        self.support.colors = np.array(colour, dtype=np.uint8)
+        self.com.color = colour
+        self.com.position = position
 
     def paint(self, red: frozenset[str] | set[str]) -> None:
         """Modules in ``red`` red, the selected module light blue, the rest their own colours."""

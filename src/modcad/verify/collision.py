@@ -456,7 +456,7 @@ def collision_findings_for_run(
                 s0, s1 = timeline[u0], timeline[u1]
                 if u1 - u0 <= min_duration * (1 + 1e-9) or (s0[0] and s1[0]):
                     continue
-                if s0[0] or s1[0] or s0[1] + s1[1] - max(s1[3] - s0[3], 0.0) <= 0.0:
+                if s0[0] or s1[0] or s0[1] + s1[1] - max(s1[3] - s0[3], 0.0) <= 0.0:  # _moved, of floats
                     next_round.setdefault(pair, []).append((u0, u1))
         pending = next_round
     return SweepResult(_collision_intervals(config, model, timelines), len(times), refined, min_duration)

@@ -73,18 +73,21 @@ def _pinv3_apply(a: np.ndarray, b: np.ndarray, out: np.ndarray, m: np.ndarray, v
 @njit(cache=True)
 def _solve_symmetric(a: np.ndarray, b: np.ndarray, spare: np.ndarray) -> None:  # pragma: no cover - compiled
     """Solve ``a x = b`` in place (``b`` becomes x) for a symmetric positive definite ``a``, by Cholesky's
-    factors (half the work of elimination); should a pivot not be positive, by :func:`_solve` on a copy
-    kept in ``spare``."""
+    factors (half the work of elimination); should a pivot not be positive, by :func:`_solve` on ``a`` made
+    whole again. The factors overwrite only ``a``'s diagonal (kept in ``spare[0]``) and lower triangle (its
+    upper triangle mirrors it), and ``b`` is not touched until they are done."""
     n = a.shape[0]
-    spare[:, :] = a
-    right = b.copy()
+    for j in range(n):
+        spare[0, j] = a[j, j]
     for j in range(n):
         d = a[j, j]
         for k in range(j):
             d -= a[j, k] * a[j, k]
         if not d > 0.0:
-            a[:, :] = spare
-            b[:] = right
+            for i in range(n):
+                a[i, i] = spare[0, i]
+                for k in range(i):
+                    a[i, k] = a[k, i]
             _solve(a, b)
             return
         d = np.sqrt(d)
@@ -209,9 +212,8 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     group_moments = np.empty((loop_cuts, 3, 3))
     group_count = np.empty(loop_cuts)
     lever = np.empty((loops, 3, 3, 3))
-    cross = np.empty((3, 3, 3))
+    cross = np.empty((3, 3))
     spare = np.empty((size, size))
-    frame = np.empty((4, 4))
     for s in range(n):
         # Every link's pose, and its centre of mass in the world.
         for g in range(links):
@@ -357,13 +359,11 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
             if cut_connector[c]:
                 g = module_start[face_module[c]] + face_link[c]
                 for i in range(3):  # the face frame's origin and normal (its columns 3 and 2) in the world
-                    for j in (2, 3):
-                        frame[i, j] = rot[g, i, 0] * face_frame[c, 0, j] + rot[g, i, 1] * face_frame[c, 1, j]
-                        frame[i, j] += rot[g, i, 2] * face_frame[c, 2, j]
-                    frame[i, 3] += pos[g, i]
-                for i in range(3):
-                    origin[c, i] = frame[i, 3]
-                    normal[c, i] = frame[i, 2]
+                    normal[c, i] = rot[g, i, 0] * face_frame[c, 0, 2] + rot[g, i, 1] * face_frame[c, 1, 2]
+                    normal[c, i] += rot[g, i, 2] * face_frame[c, 2, 2]
+                    origin[c, i] = rot[g, i, 0] * face_frame[c, 0, 3] + rot[g, i, 1] * face_frame[c, 1, 3]
+                    origin[c, i] += rot[g, i, 2] * face_frame[c, 2, 3]
+                    origin[c, i] += pos[g, i]
             else:
                 g = cut_link[c]
                 for i in range(3):
@@ -476,7 +476,7 @@ def _close_loops(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     moments: np.ndarray,  # scratch (R, 3, 3): each group's T0, T1 and force sum
     count: np.ndarray,  # scratch (R,)
     lever: np.ndarray,  # scratch (K, 3, 3, 3): each loop's [p]×, [p]×ᵀ·S0, [p]×ᵀ·S1
-    cross: np.ndarray,  # scratch (3, 3, 3)
+    cross: np.ndarray,  # scratch (3, 3): [o]×
     spare: np.ndarray,  # scratch like ``system``
 ) -> None:
     """The least strain energy around the loops (see ``LoadModel._close_loops``), for one state.
@@ -505,7 +505,7 @@ def _close_loops(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     sums[:groups] = 0.0
     moments[:groups] = 0.0
     count[:groups] = 0.0
-    ox = cross[0]
+    ox = cross
     for r in range(rows):
         c = loop_rows[r]
         q = group_of[r]

@@ -14,7 +14,7 @@ def precompile() -> None:
     that a first behavior check does not wait for them: the statics of a short behavior of the library's walker."""
     import modcad.loading as loading
     from modcad.behavior.schedule import execute
-    from modcad.verify.force import COMPILED_STATES
+    from modcad.configuration.shapes import COMPILED_STATES
     from modcad.verify.verify import verify
 
     config = loading.load("walkbot")

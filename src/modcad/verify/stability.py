@@ -32,8 +32,8 @@ from scipy.spatial import ConvexHull, QhullError
 
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import Solution
+from modcad.configuration.shapes import COMPILED_STATES
 from modcad.transforms import rotate
-from modcad.verify.force import COMPILED_STATES
 
 Array = NDArray[np.float64]
 # m: a point this close to the lowest one is in contact (numerical slack, not a stance: a plate 2.5 mm

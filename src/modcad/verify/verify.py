@@ -23,11 +23,12 @@ from modcad.behavior.nodes import Named, Node
 from modcad.behavior.schedule import Run, execute
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import LoopClosure
+from modcad.configuration.shapes import COMPILED_STATES
 from modcad.errors import ModcadError
 from modcad.parallel import Background, Shares, can_fork
 from modcad.verify import checks
 from modcad.verify.collision import CollisionModel, SweepResult, collision_findings_for_run, collision_findings_for_state
-from modcad.verify.force import COMPILED_STATES, Cut, LoadModel, Loads
+from modcad.verify.force import Cut, LoadModel, Loads
 from modcad.verify.report import Finding, Report, Severity, Summary, WorstLoad
 from modcad.verify.rest import Resting, come_to_rest
 from modcad.verify.stability import CONTACT_TOLERANCE, Contacts

@@ -168,8 +168,7 @@ class BehaviorsPanel:
     def show_moment(self, run: Run, t: float) -> None:
         """The design posed as ``run`` has it at ``t`` seconds, with that pose's verdicts."""
         state = run.sample(np.array([t]))[0]
-        self.tab.scene.pose(state)
-        self.tab.show_verdict(self.tab.session.verdict(state))
+        self.tab.show_verdict(self.tab.session.verdict(state), lambda: self.tab.scene.pose(state))
 
     def play(self) -> None:
         if self.run is None and self.simulated is None:
