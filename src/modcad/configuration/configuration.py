@@ -26,8 +26,8 @@ from numpy.typing import NDArray
 
 from modcad import naming
 from modcad.configuration.connection import Connection, ConnectionLike, as_connection
-from modcad.configuration.tables import DesignTables
-from modcad.configuration.union_find import UnionFind
+from modcad.configuration.tables import DesignTables, FaceTable
+from modcad.configuration.union_find import join_in_order
 from modcad.errors import (
     CompositionError,
     ConnectorError,
@@ -177,6 +177,16 @@ class Configuration:
         return tuple(f"{m}.{f}" for m, t in zip(self.modules, self.module_types) for f in t.face_names)
 
     @cached_property
+    def face_table(self) -> FaceTable:
+        """Every face's row, module and type data, for looking faces up at once (see :class:`FaceTable`)."""
+        return FaceTable.of(self)
+
+    @cached_property
+    def connection_faces(self) -> NDArray[np.int64]:
+        """The face rows (:attr:`face_table`) of each connection's two faces, (connections, 2)."""
+        return self.face_table.connection_faces(self, self.connections)
+
+    @cached_property
     def used_faces(self) -> dict[str, Connection]:
         """Face path → the connection that uses it."""
         out: dict[str, Connection] = {}
@@ -276,6 +286,8 @@ class Configuration:
 
     def resolve_face(self, face_path: str) -> tuple[str, str]:
         """``(module path, face)`` of a face path, or a clear error."""
+        if face_path in self.face_table.index:  # a face of the design (never a module path too)
+            return split_face(face_path)
         if face_path in self.module_index:
             names = self.module_type_of(face_path).face_names
             raise UnknownFaceError(f"'{face_path}' is a module, not a face: name one of its faces; faces are {choices(names)}")
@@ -291,8 +303,8 @@ class Configuration:
 
     def connector_of(self, face_path: str) -> Connector:
         """The connector type a face carries."""
-        module, face = self.resolve_face(face_path)
-        return self.module_type_of(module).face_connectors[face]
+        table = self.face_table
+        return table.connectors[table.kind[table.row(self, face_path)]]
 
     def join_offsets(self, face_a: str, face_b: str) -> tuple[int, ...]:
         """The offsets (degrees) at which two faces can join, or an error naming both faces and their
@@ -451,10 +463,15 @@ def compose(
     for face_path, new_face in candidate.own_rejoins.items():
         with _located("rejoin", face_path):
             _check_rejoin(candidate, face_path, new_face)
-    for index, connection in enumerate(candidate.own_connections):
-        with _located("connections", index):
-            _check_connection(candidate, connection)
-    _check_connected(candidate)
+    faces = _own_faces(candidate)
+    if faces is None or not _all_connections_pass(candidate, faces):
+        # One is wrong (or it is a case the check at once is too strict about): one by one, in order,
+        # which names the first culprit.
+        for index, connection in enumerate(candidate.own_connections):
+            with _located("connections", index):
+                _check_connection(candidate, connection)
+        faces = candidate.face_table.connection_faces(candidate, candidate.own_connections)
+    _check_connected(candidate, faces)
     if root is not None and root not in candidate.module_index:
         raise UnknownModuleError(
             f"root '{root}' is not a module of '{name}'; modules are {choices(candidate.modules)}", ("root",)
@@ -528,6 +545,51 @@ def _check_connection(config: Configuration, connection: Connection) -> None:
         )
 
 
+def _own_faces(config: Configuration) -> NDArray[np.int64] | None:
+    """:meth:`FaceTable.connection_faces` of the own connections, or None (not an error) if one names no face."""
+    paths = [face for c in config.own_connections for face in (c.face_a, c.face_b)]
+    if not all(isinstance(face, str) for face in paths):
+        return None
+    index = config.face_table.index
+    rows = [index.get(face, -1) for face in paths]
+    return None if -1 in rows else np.array(rows, dtype=np.int64).reshape(-1, 2)
+
+
+def _all_connections_pass(config: Configuration, faces: NDArray[np.int64]) -> bool:
+    """Whether every own connection passes :func:`_check_connection`, decided for all of them at once
+    from their face rows ``faces`` (:func:`_own_faces`).
+
+    True only when each would: its faces are on two different parts, neither joined inside a part nor
+    used by another connection, and their connectors join at its offset. False hands the connections
+    to :func:`_check_connection` one by one, which names the first culprit (or, in the odd case this
+    is too strict about, passes them all).
+    """
+    own = config.own_connections
+    offsets = [c.offset_deg for c in own]
+    if not all(isinstance(o, int | float) for o in offsets):
+        return False
+    table = config.face_table
+    parts = _module_parts(config)[table.module[faces]]
+    if (parts[:, 0] == parts[:, 1]).any() or (np.bincount(faces.reshape(-1)) > 1).any():
+        return False  # a part joined to itself, or a face used twice
+    inner = config.rejoined_inner_faces
+    if inner and any(face in inner for c in own for face in (c.face_a, c.face_b)):
+        return False
+    # The connectors decide the offsets: once per pair of face kinds, then once per distinct offset.
+    pairs, which = table.pairs(faces)
+    allowed = []
+    for a, b in pairs:
+        connector, other = table.connectors[a], table.connectors[b]
+        allowed.append(connector.offsets_with(other) if connector.joins(other) else ())
+    return all(_offset_in(offset, allowed[pair]) for offset, pair in set(zip(offsets, which.tolist())))
+
+
+def _module_parts(config: Configuration) -> NDArray[np.int64]:
+    """The part (its index in :attr:`Configuration.parts`) each module lies in."""
+    counts = [part.module_count for _, part in config.parts]
+    return np.repeat(np.arange(len(counts), dtype=np.int64), counts)
+
+
 def _offset_in(offset: float, allowed: Sequence[int]) -> bool:
     return any(min(d := abs(offset - o) % 360.0, 360.0 - d) < 1e-9 for o in allowed)
 
@@ -589,12 +651,11 @@ def _check_rejoin(config: Configuration, face_path: str, new_face: str) -> None:
         )
 
 
-def _check_connected(config: Configuration) -> None:
-    groups = UnionFind(config.part_names)
-    for connection in config.own_connections:
-        groups.union(connection.face_a.split(".", 1)[0], connection.face_b.split(".", 1)[0])
-    main = groups.find(config.part_names[0])
-    loose = [p for p in config.part_names if groups.find(p) != main]
+def _check_connected(config: Configuration, faces: NDArray[np.int64]) -> None:
+    """That the own connections (checked already; ``faces``, their face rows) join every part to the first."""
+    parts = _module_parts(config)[config.face_table.module[faces]].reshape(-1, 2)
+    _, group = join_in_order(len(config.parts), parts.tolist())
+    loose = [p for p, g in zip(config.part_names, group, strict=True) if g != group[0]]
     if loose:
         raise DisconnectedError(
             f"parts {', '.join(loose)} of '{config.name}' are not connected to part '{config.part_names[0]}'; "

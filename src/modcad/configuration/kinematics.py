@@ -16,14 +16,13 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import TYPE_CHECKING
 
-import networkx as nx
 import numpy as np
 from numpy.typing import NDArray
 
-from modcad import naming
 from modcad.configuration.connection import Connection
 from modcad.configuration.shapes import COMPILED_STATES, ShapeTable
-from modcad.configuration.union_find import UnionFind
+from modcad.configuration.tables import distinct_types
+from modcad.configuration.union_find import join_in_order
 from modcad.modules.kinematics import link_poses
 from modcad.transforms import joining_transform, rigid_inverse, rotation, rotation_angle
 
@@ -49,7 +48,7 @@ class LoopClosure:
         return (self.position_error <= position_tolerance) & (self.angle_error <= angle_tolerance)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)  # slots: one is made per connection
 class _Edge:
     parent: int
     parent_link: int
@@ -72,6 +71,7 @@ class _EdgeArrays:
     child_link: NDArray[np.int64]
     parent_face_joined: Array
     child_face_inverse: Array
+    levels: tuple[tuple[int, int], ...]  # [start, stop) of the edges of each depth in the tree, in order
 
 
 class Kinematics:
@@ -80,51 +80,81 @@ class Kinematics:
     def __init__(self, config: Configuration) -> None:
         self.config = config
         types = config.module_types
-        self.max_links = max(len(t.link_names) for t in types)
+        distinct, numbers = distinct_types(types)
+        self.max_links = max(len(t.link_names) for t in distinct)
+        # Each connection's two face rows (Configuration.faces) and the modules they are on.
+        table = config.face_table
+        self._faces = config.connection_faces
+        ends = table.module[self._faces]
         # Connections are taken in order: one that joins two modules already
         # joined (directly or not) closes a loop; the rest form the spanning tree.
-        tree = nx.Graph()
-        tree.add_nodes_from(range(config.module_count))
-        closing: list[Connection] = []
-        groups = UnionFind(range(config.module_count))
-        for c in config.connections:
-            a, b = self._module(c.face_a), self._module(c.face_b)
-            if groups.union(a, b):
-                tree.add_edge(a, b, connection=c)
-            else:
-                closing.append(c)
-        root = config.module_index[config.root]
-        self.tree_edges = tuple(
-            self._edge(tree.edges[parent, child]["connection"], parent) for parent, child in nx.bfs_edges(tree, root)
-        )
-        self.loop_edges = tuple(self._edge(c, self._module(c.face_a)) for c in closing)
+        joined = np.array(join_in_order(config.module_count, ends.tolist())[0], dtype=bool)
+        tree, self._loop_rows = np.flatnonzero(joined), np.flatnonzero(~joined)
+        order, parents, depths = _breadth_first(config.module_count, ends[tree].tolist(), config.module_index[config.root])
+        self._tree_rows = tree[order]  # connection of each tree edge, parents before children
+        self._tree_parents = np.array(parents, dtype=np.int64).reshape(-1)
+        self._tree_depths = np.array(depths, dtype=np.int64).reshape(-1)  # of each edge's child, nondecreasing
         self.shapes = ShapeTable.build(types)
-        self._type_groups: list[tuple[int, list[int]]] = []
-        for t in dict.fromkeys(types):
-            self._type_groups.append((types.index(t), [i for i, u in enumerate(types) if u is t]))
+        self._type_groups: list[tuple[int, list[int]]] = [
+            (int(np.argmax(numbers == k)), np.flatnonzero(numbers == k).tolist()) for k in range(len(distinct))
+        ]
 
-    def _module(self, face_path: str) -> int:
-        return self.config.module_index[naming.owner(face_path)]
+    def _oriented(self, rows: NDArray[np.int64], parents: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """The face rows of connections ``rows`` joined from ``parents``: the parent's face and the child's."""
+        faces = self._faces[rows].reshape(-1, 2)
+        swap = self.config.face_table.module[faces[:, 0]] != parents
+        return np.where(swap, faces[:, 1], faces[:, 0]), np.where(swap, faces[:, 0], faces[:, 1])
 
-    def _edge(self, connection: Connection, parent: int) -> _Edge:
-        config = self.config
-        a, b = connection.face_a, connection.face_b
-        if self._module(a) != parent:
-            a, b = b, a
-        parent_module, parent_face = naming.split(a)
-        child_module, child_face = naming.split(b)
-        pt, ct = config.module_type_of(parent_module), config.module_type_of(child_module)
-        pf, cf = pt.face(parent_face), ct.face(child_face)
-        return _Edge(
-            parent=config.module_index[parent_module],
-            parent_link=pt.link_names.index(pf.link),
-            parent_face=pt.face_frames[parent_face],
-            child=config.module_index[child_module],
-            child_link=ct.link_names.index(cf.link),
-            child_face_inverse=ct.face_frame_inverses[child_face],
-            joining=_joining(connection.offset_deg),
-            connection=connection,
+    @cached_property
+    def _tree_faces(self) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        return self._oriented(self._tree_rows, self._tree_parents)
+
+    @cached_property
+    def _loop_faces(self) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """A loop connection joined from its first face's module."""
+        rows = self._loop_rows
+        return self._oriented(rows, self.config.face_table.module[self._faces[rows, 0]])
+
+    @cached_property
+    def tree_edges(self) -> tuple[_Edge, ...]:
+        """The spanning tree's edges, breadth first from the root (each module's connections in order)."""
+        return self._edges(self._tree_rows, *self._tree_faces)
+
+    @cached_property
+    def loop_edges(self) -> tuple[_Edge, ...]:
+        """The connections that close loops, in connection order, each from its first face's module."""
+        return self._edges(self._loop_rows, *self._loop_faces)
+
+    def _edges(
+        self, rows: NDArray[np.int64], parent_faces: NDArray[np.int64], child_faces: NDArray[np.int64]
+    ) -> tuple[_Edge, ...]:
+        table, connections = self.config.face_table, self.config.connections
+        module, link, kind = table.module.tolist(), table.link.tolist(), table.kind.tolist()
+        return tuple(
+            _Edge(
+                parent=module[p],
+                parent_link=link[p],
+                parent_face=table.frames[kind[p]],
+                child=module[c],
+                child_link=link[c],
+                child_face_inverse=table.frame_inverses[kind[c]],
+                joining=_joining(connections[k].offset_deg),
+                connection=connections[k],
+            )
+            for k, p, c in zip(rows.tolist(), parent_faces.tolist(), child_faces.tolist(), strict=True)
         )
+
+    def _joined_frames(self, rows: NDArray[np.int64], faces: NDArray[np.int64]) -> Array:
+        """``face frame · joining`` of the faces ``faces`` of connections ``rows``, (E, 4, 4): the same
+        product as each edge's, made once per distinct face kind and offset."""
+        table, connections = self.config.face_table, self.config.connections
+        products: dict[tuple[int, float], int] = {}
+        which = [
+            products.setdefault((k, connections[r].offset_deg), len(products))
+            for r, k in zip(rows.tolist(), table.kind[faces].tolist(), strict=True)
+        ]
+        made = np.array([table.frames[k] @ _joining(offset) for k, offset in products]).reshape(-1, 4, 4)
+        return made[np.array(which, dtype=np.int64)]
 
     # --- local (module-frame) poses -----------------------------------
     def local_link_poses(self, states: Array) -> Array:
@@ -152,31 +182,41 @@ class Kinematics:
         """Body frames with the root module's body frame at the origin: ``(N, M, 4, 4)``."""
         local = self.local_link_poses(states) if local is None else local
         n, count = states.shape[0], self.config.module_count
-        if not self.tree_edges:
+        if not len(self._tree_rows):
             return np.broadcast_to(np.eye(4), (n, count, 4, 4)).copy()
         # Each edge's transform, parent body → child body, for all edges at once ...
         e = self._edge_arrays
         parent_face = local[:, e.parent, e.parent_link] @ e.parent_face_joined
         child_face_inverse = e.child_face_inverse @ rigid_inverse(local[:, e.child, e.child_link])
         step = np.ascontiguousarray((parent_face @ child_face_inverse).transpose(1, 0, 2, 3))
-        # ... then down the tree, one contiguous (N, 4, 4) product per edge.
+        # ... then down the tree a level at a time (breadth first, a level's edges are together): each
+        # child's pose is its parent's times its edge's step, the same (N, 4, 4) product whether taken
+        # alone (a level of one edge, as along a chain) or batched with the level's other edges.
         poses = np.empty((count, n, 4, 4))
         poses[e.root] = np.eye(4)
-        for index, (parent, child) in enumerate(zip(e.parent, e.child, strict=True)):
-            np.matmul(poses[parent], step[index], out=poses[child])
+        for start, stop in e.levels:
+            if stop - start == 1:
+                np.matmul(poses[e.parent[start]], step[start], out=poses[e.child[start]])
+            else:
+                poses[e.child[start:stop]] = poses[e.parent[start:stop]] @ step[start:stop]
         return poses.transpose(1, 0, 2, 3)
 
     @cached_property
     def _edge_arrays(self) -> _EdgeArrays:
-        edges = self.tree_edges
+        table = self.config.face_table
+        parent_faces, child_faces = self._tree_faces
+        inverses = np.array(table.frame_inverses).reshape(-1, 4, 4)
+        stops = np.append(np.flatnonzero(np.diff(self._tree_depths)) + 1, len(self._tree_depths))
+        starts = np.concatenate([[0], stops[:-1]]).astype(np.int64)
         return _EdgeArrays(
             root=self.config.module_index[self.config.root],
-            parent=np.array([e.parent for e in edges]),
-            parent_link=np.array([e.parent_link for e in edges]),
-            child=np.array([e.child for e in edges]),
-            child_link=np.array([e.child_link for e in edges]),
-            parent_face_joined=np.array([e.parent_face @ e.joining for e in edges]),
-            child_face_inverse=np.array([e.child_face_inverse for e in edges]),
+            parent=table.module[parent_faces],
+            parent_link=table.link[parent_faces],
+            child=table.module[child_faces],
+            child_link=table.link[child_faces],
+            parent_face_joined=self._joined_frames(self._tree_rows, parent_faces),
+            child_face_inverse=inverses[table.kind[child_faces]],
+            levels=tuple(zip(starts.tolist(), stops.tolist(), strict=True)),
         )
 
     def solve(self, states: Array, placement: str = "ground") -> Solution:
@@ -283,22 +323,49 @@ class Kinematics:
     @cached_property
     def _loop_frames(self) -> tuple[Array, Array]:
         """Per loop connection: its parent face · joining, and its child face (E, 4, 4) each."""
-        edges = self.loop_edges
-        return (
-            np.array([e.parent_face @ e.joining for e in edges]).reshape(-1, 4, 4),
-            np.array([rigid_inverse(e.child_face_inverse) for e in edges]).reshape(-1, 4, 4),
-        )
+        table = self.config.face_table
+        parent_faces, child_faces = self._loop_faces
+        faces = np.array([rigid_inverse(inverse) for inverse in table.frame_inverses]).reshape(-1, 4, 4)
+        return self._joined_frames(self._loop_rows, parent_faces), faces[table.kind[child_faces]]
+
+    @cached_property
+    def _loop_links(self) -> NDArray[np.int64]:
+        """Per loop connection: parent module, its link, child module, its link (4, E)."""
+        table = self.config.face_table
+        parent_faces, child_faces = self._loop_faces
+        return np.array(
+            [table.module[parent_faces], table.link[parent_faces], table.module[child_faces], table.link[child_faces]],
+            dtype=np.int64,
+        ).reshape(4, -1)
 
     @cached_property
     def face_table(self) -> tuple[NDArray[np.int64], NDArray[np.int64], Array]:
         """For every face of :attr:`Configuration.faces`: module index, link index, local frame."""
-        modules, links, frames = [], [], []
-        for m, t in enumerate(self.config.module_types):
-            for face in t.spec.faces:
-                modules.append(m)
-                links.append(t.link_names.index(face.link))
-                frames.append(t.face_frames[face.name])
-        return np.array(modules), np.array(links), np.array(frames)
+        table = self.config.face_table
+        frames = np.array(table.frames).reshape(-1, 4, 4)
+        return table.module.copy(), table.link.copy(), frames[table.kind]
+
+
+def _breadth_first(count: int, edges: list[list[int]], root: int) -> tuple[list[int], list[int], list[int]]:
+    """The tree ``edges`` (module pairs) breadth first from ``root``: each edge's position, the module it
+    is reached from and the depth of the module it reaches. A module's neighbours come in the order of
+    its edges, as networkx's ``bfs_edges`` gives them for a graph built edge by edge."""
+    neighbours: list[list[tuple[int, int]]] = [[] for _ in range(count)]
+    for edge, (a, b) in enumerate(edges):
+        neighbours[a].append((b, edge))
+        neighbours[b].append((a, edge))
+    depth = [-1] * count
+    depth[root] = 0
+    queue, order, parents, depths = [root], [], [], []
+    for parent in queue:  # the queue grows while it is read
+        for child, edge in neighbours[parent]:
+            if depth[child] < 0:
+                depth[child] = depth[parent] + 1
+                queue.append(child)
+                order.append(edge)
+                parents.append(parent)
+                depths.append(depth[child])
+    return order, parents, depths
 
 
 @functools.cache
@@ -363,25 +430,25 @@ class Solution:
 
     @cached_property
     def loop_closures(self) -> tuple[LoopClosure, ...]:
-        edges = self.kinematics.loop_edges
-        if not edges:
+        kinematics = self.kinematics
+        if not len(kinematics._loop_rows):
             return ()
+        connections = [kinematics.config.connections[k] for k in kinematics._loop_rows.tolist()]
         # All loop connections at once: (N, E, 4, 4) poses of the links each joins.
-        parent, parent_link = [e.parent for e in edges], [e.parent_link for e in edges]
-        child, child_link = [e.child for e in edges], [e.child_link for e in edges]
-        joined, face = self.kinematics._loop_frames
+        index = kinematics._loop_links
+        parent, parent_link, child, child_link = index
+        joined, face = kinematics._loop_frames
         n = len(self.module_poses)
         if n >= COMPILED_STATES and "link_poses" not in self.__dict__:  # the same comparison, compiled
             from modcad.configuration.kernels import loop_closure_kernel
 
-            position, angle = np.empty((n, len(edges))), np.empty((n, len(edges)))
-            index = np.array([parent, parent_link, child, child_link], dtype=np.int64)
+            position, angle = np.empty((n, len(connections))), np.empty((n, len(connections)))
             loop_closure_kernel(
                 self.module_poses, self.local, index[0], index[1], index[2], index[3], joined, face, position, angle
             )
             return tuple(
-                LoopClosure(connection=e.connection, position_error=position[:, k], angle_error=angle[:, k])
-                for k, e in enumerate(edges)
+                LoopClosure(connection=c, position_error=position[:, k], angle_error=angle[:, k])
+                for k, c in enumerate(connections)
             )
         if "link_poses" in self.__dict__:
             near, far = self.link_poses[:, parent, parent_link], self.link_poses[:, child, child_link]
@@ -392,6 +459,5 @@ class Solution:
         position = np.linalg.norm(difference[..., :3, 3], axis=-1)  # (N, E)
         angle = rotation_angle(difference)
         return tuple(
-            LoopClosure(connection=e.connection, position_error=position[:, k], angle_error=angle[:, k])
-            for k, e in enumerate(edges)
+            LoopClosure(connection=c, position_error=position[:, k], angle_error=angle[:, k]) for k, c in enumerate(connections)
         )

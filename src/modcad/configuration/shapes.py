@@ -9,12 +9,14 @@ kind, a group of rows at a time.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
 
+from modcad.configuration.tables import distinct_types, module_by_module
 from modcad.modules.module_type import ModuleType
 from modcad.modules.shape_kinds import KINDS, Box, Cylinder, ShapeKind, ShapeSpec, Sphere, by_kind
 from modcad.transforms import rotate
@@ -79,20 +81,24 @@ class ShapeTable:
 
     @staticmethod
     def build(module_types: tuple[ModuleType, ...]) -> ShapeTable:
-        per_type = {t: _rows_of(t) for t in dict.fromkeys(module_types)}
-        rows = [(m, row) for m, t in enumerate(module_types) for row in per_type[t]]
-        uniform = len(per_type) == 1 and rows
+        types, numbers = distinct_types(module_types)
+        per_type = [_rows_of(t) for t in types]
+        rows = [row for type_rows in per_type for row in type_rows]  # the distinct types' shapes
+        at = module_by_module(numbers, [len(type_rows) for type_rows in per_type])  # every module's, in turn
+        counts = np.array([len(type_rows) for type_rows in per_type], dtype=np.int64)[numbers]
+        labels = [tuple(row[5] for row in type_rows) for type_rows in per_type]
+        looks = [tuple(row[6] for row in type_rows) for type_rows in per_type]
         return ShapeTable(
-            per_module=len(rows) // len(module_types) if uniform else None,
-            labels=tuple(row[5] for _, row in rows),
-            looks=tuple(row[6] for _, row in rows),
-            owner_link=np.array([row[7] for _, row in rows], dtype=np.int64),
-            module=np.array([m for m, _ in rows], dtype=np.int64),
-            link=np.array([row[0] for _, row in rows], dtype=np.int64),
-            kind=np.array([row[1] for _, row in rows], dtype=np.int64),
-            centre=np.array([row[2] for _, row in rows], dtype=float).reshape(-1, 3),
-            frame=np.array([row[3] for _, row in rows], dtype=float).reshape(-1, 3, 3),
-            size=np.array([row[4] for _, row in rows], dtype=float).reshape(-1, 3),
+            per_module=len(at) // len(module_types) if len(types) == 1 and len(at) else None,
+            labels=tuple(itertools.chain.from_iterable(labels[k] for k in numbers.tolist())),
+            looks=tuple(itertools.chain.from_iterable(looks[k] for k in numbers.tolist())),
+            owner_link=np.array([row[7] for row in rows], dtype=np.int64)[at],
+            module=np.repeat(np.arange(len(module_types), dtype=np.int64), counts),
+            link=np.array([row[0] for row in rows], dtype=np.int64)[at],
+            kind=np.array([row[1] for row in rows], dtype=np.int64)[at],
+            centre=np.array([row[2] for row in rows], dtype=float).reshape(-1, 3)[at],
+            frame=np.array([row[3] for row in rows], dtype=float).reshape(-1, 3, 3)[at],
+            size=np.array([row[4] for row in rows], dtype=float).reshape(-1, 3)[at],
         )
 
     def kinds(self, rows: NDArray[np.int64] | None = None) -> list[tuple[ShapeKind, NDArray[np.int64]]]:
