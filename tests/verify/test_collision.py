@@ -202,3 +202,33 @@ def test_a_pair_overlapping_while_its_joints_rest_is_not_certified_apart_by_roun
         found[grid] = [(f.modules, f.t_start, f.t_end) for f in report.findings if f.check == "collision"]
     assert found[collision.GRID] == found[1]
     assert [f for f in found[1] if f[0] == ("body.a.f1.m2", "body.b.palm.m3")][0][1:] == pytest.approx((3.708, 3.994), abs=2e-3)
+
+
+def _lattice(module: Configuration, side: int) -> Configuration:
+    """``side`` × ``side`` modules joined on every side (full of loops): the modules across each diagonal
+    are pairs in the same pose."""
+    parts = {f"m{r}_{c}": module for r in range(side) for c in range(side)}
+    joins = [(f"m{r}_{c}.right", f"m{r}_{c + 1}.left", 0) for r in range(side) for c in range(side - 1)]
+    joins += [(f"m{r}_{c}.front", f"m{r + 1}_{c}.back", 0) for r in range(side - 1) for c in range(side)]
+    return compose(parts, joins, name="lattice")
+
+
+@pytest.mark.parametrize("design", ["lattice", "grasper", "centaur"])
+def test_a_states_check_evaluating_each_pose_once_finds_the_same_overlaps(module: Configuration, design: str) -> None:
+    """``verdicts_only`` evaluates pairs in the same pose once, and stops each clearance bound once it is
+    positive: the same candidates, overlaps and overlapping shapes as the full evaluation, at random
+    angles and at the same angles in every module (all diagonal pairs of a lattice in one pose)."""
+    config = _lattice(module, 4) if design == "lattice" else loading.load(design)
+    model = CollisionModel(config)
+    limits = np.clip(config.tables.joint_limits, -np.pi, np.pi)
+    rng = np.random.default_rng(3)
+    overlaps = 0
+    for trial in range(30):
+        angles = rng.uniform(limits[:, 0], limits[:, 1]) if trial % 2 else np.resize(rng.uniform(-np.pi, np.pi, 3), len(limits))
+        state = np.clip(angles, limits[:, 0], limits[:, 1])[None]
+        full, quick = model.check_states(state), model.check_states(state, verdicts_only=True)
+        for k in (0, 1, 2, 3, 5):  # sample, i, j, hit, the overlapping shapes
+            assert np.array_equal(full[k], quick[k])
+        assert np.all(quick[4] <= full[4] + 1e-12)  # a weaker clearance bound
+        overlaps += int(full[3].sum())
+    assert overlaps > 0

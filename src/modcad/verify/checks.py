@@ -158,32 +158,42 @@ def behavior_limits(config: Configuration, run: Run) -> list[Finding]:
 
 # --- loops ---------------------------------------------------------------------
 def loop_findings(closures: tuple[LoopClosure, ...], times: Array | None = None) -> list[Finding]:
+    """Loop-closing connections whose faces come apart, a finding per run of samples (by loop, then time)."""
+    if not closures:
+        return []
+    # All loops at once (a lattice closes thousands): (N, loops), then the runs of only those that open.
+    position = np.stack([closure.position_error for closure in closures], axis=1)
+    angle = np.stack([closure.angle_error for closure in closures], axis=1)
+    bad = (position > LOOP_POSITION_TOLERANCE) | (angle > LOOP_ANGLE_TOLERANCE)
+    columns = np.flatnonzero(bad.any(axis=0))
     out = []
-    for closure in closures:
-        bad = (closure.position_error > LOOP_POSITION_TOLERANCE) | (closure.angle_error > LOOP_ANGLE_TOLERANCE)
+    for k, start, end in column_runs(bad[:, columns]):
+        closure = closures[int(columns[k])]
         # The worst sample of a run: the one furthest past either tolerance (the faces may be turned apart
         # while their centres meet).
-        excess = np.maximum(closure.position_error / LOOP_POSITION_TOLERANCE, closure.angle_error / LOOP_ANGLE_TOLERANCE)
-        for start, end in _runs(bad):
-            worst = int(np.argmax(excess[start : end + 1])) + start
-            connection = closure.connection
-            when = "" if times is None else f" from {times[start]:.3f} s to {times[end]:.3f} s"
-            out.append(
-                Finding(
-                    "loop",
-                    "error",
-                    f"connection {connection} closes a loop but its faces are {closure.position_error[worst] * 1000:.1f} mm "
-                    f"and {math.degrees(closure.angle_error[worst]):.1f}° apart{when}; the joints around the loop must "
-                    "move together so the faces stay joined",
-                    t_start=0.0 if times is None else float(times[start]),
-                    t_end=0.0 if times is None else float(times[end]),
-                    modules=(naming.owner(connection.face_a), naming.owner(connection.face_b)),
-                    data={
-                        "position_error_m": float(closure.position_error[worst]),
-                        "angle_error_deg": math.degrees(float(closure.angle_error[worst])),
-                    },
-                )
+        excess = np.maximum(
+            closure.position_error[start : end + 1] / LOOP_POSITION_TOLERANCE,
+            closure.angle_error[start : end + 1] / LOOP_ANGLE_TOLERANCE,
+        )
+        worst = int(np.argmax(excess)) + start
+        connection = closure.connection
+        when = "" if times is None else f" from {times[start]:.3f} s to {times[end]:.3f} s"
+        out.append(
+            Finding(
+                "loop",
+                "error",
+                f"connection {connection} closes a loop but its faces are {closure.position_error[worst] * 1000:.1f} mm "
+                f"and {math.degrees(closure.angle_error[worst]):.1f}° apart{when}; the joints around the loop must "
+                "move together so the faces stay joined",
+                t_start=0.0 if times is None else float(times[start]),
+                t_end=0.0 if times is None else float(times[end]),
+                modules=(naming.owner(connection.face_a), naming.owner(connection.face_b)),
+                data={
+                    "position_error_m": float(closure.position_error[worst]),
+                    "angle_error_deg": math.degrees(float(closure.angle_error[worst])),
+                },
             )
+        )
     return out
 
 

@@ -75,15 +75,19 @@ class CollisionModel:
         self.shape_stop = np.searchsorted(table.module, np.arange(count), side="right")
         self.shape_radius = table.bounding_radius()
         # A module's bounding sphere about its body origin, computed once per module type.
-        radius_of = {t: _module_radius(t) for t in dict.fromkeys(config.module_types)}
+        types = list(dict.fromkeys(config.module_types))
+        radius_of = {t: _module_radius(t) for t in types}
         self.module_radius = np.array([radius_of[t] for t in config.module_types])
+        self._type_code = np.array([types.index(t) for t in config.module_types], dtype=np.int64)  # distinct types
+        # Each shape eroded by TOUCH once (shapes do not change size; the narrow phase tests eroded shapes).
+        self._eroded_size = Shapes(table.kind, table.centre, table.frame, table.size).shrunk(TOUCH).size
         self._paths: dict[tuple[int, int], tuple[list[int], int]] = {}
-        self.joined = {
-            tuple(sorted((config.module_index[naming.owner(c.face_a)], config.module_index[naming.owner(c.face_b)])))
-            for c in config.connections
-        }
+        index = config.module_index
+        joins = [(index[naming.owner(c.face_a)], index[naming.owner(c.face_b)]) for c in config.connections]
+        ends = np.sort(np.array(joins, dtype=np.int64).reshape(-1, 2), axis=1)  # the modules each joins, i < j
+        self.joined = set(map(tuple, ends.tolist()))
         # The joined pairs (i < j) as sorted keys i·count + j, to filter many pairs at once.
-        self._joined_keys = np.unique(np.array([i * count + j for i, j in self.joined], dtype=np.int64))
+        self._joined_keys = np.unique(ends[:, 0] * count + ends[:, 1])
 
     def _unjoined(self, i: NDArray[np.int64], j: NDArray[np.int64]) -> NDArray[np.bool_]:
         """Which module pairs (i < j) are not joined."""
@@ -140,9 +144,20 @@ class CollisionModel:
         return owner, sample[owner], a, b
 
     def evaluate(
-        self, centres: Array, rotations: Array, sample: NDArray[np.int64], i: NDArray[np.int64], j: NDArray[np.int64]
+        self,
+        centres: Array,
+        rotations: Array,
+        sample: NDArray[np.int64],
+        i: NDArray[np.int64],
+        j: NDArray[np.int64],
+        *,
+        verdicts_only: bool = False,
     ) -> tuple[NDArray[np.bool_], Array, NDArray[np.int64]]:
-        """For candidate module pairs: overlap, clearance lower bound, and an overlapping shape pair."""
+        """For candidate module pairs: overlap, clearance lower bound, and an overlapping shape pair.
+
+        ``verdicts_only``: only the overlaps are wanted (one state's check): a shape pair's clearance
+        bound stops improving once it is positive (see :func:`~modcad.verify.convex.clearance_lower_bound`),
+        so the clearances are weaker lower bounds; the overlaps and shape pairs are the same."""
         owner, s, a, b = self.shape_pairs(sample, i, j)
         gap = np.linalg.norm(centres[s, a] - centres[s, b], axis=1) - (self.shape_radius[a] + self.shape_radius[b])
         clearance = np.maximum(gap + 2 * TOUCH, 0.0)
@@ -151,7 +166,7 @@ class CollisionModel:
         if close.size:
             sa = self._shapes(centres, rotations, s[close], a[close])
             sb = self._shapes(centres, rotations, s[close], b[close])
-            bound = clearance_lower_bound(sa, sb)
+            bound = clearance_lower_bound(sa, sb, until_apart=verdicts_only)
             clearance[close] = bound
             unclear = close[bound <= 0.0]
             if unclear.size:
@@ -169,17 +184,20 @@ class CollisionModel:
         return any_hit, best_clearance, culprit
 
     def _shapes(self, centres: Array, rotations: Array, s: NDArray[np.int64], rows: NDArray[np.int64]) -> Shapes:
-        table = self.table
-        return Shapes(table.kind[rows], centres[s, rows], rotations[s, rows], table.size[rows]).shrunk(TOUCH)
+        """The shapes ``rows`` posed at samples ``s``, eroded by :data:`TOUCH`."""
+        return Shapes(self.table.kind[rows], centres[s, rows], rotations[s, rows], self._eroded_size[rows])
 
     # --- whole batches of states -----------------------------------------
     def check_states(
-        self, states: Array, pairs: NDArray[np.int64] | None = None
+        self, states: Array, pairs: NDArray[np.int64] | None = None, *, verdicts_only: bool = False
     ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.bool_], Array, NDArray[np.int64]]:
         """Every candidate (sample, i, j) of a batch of states with its verdict; only ``pairs`` (P, 2) of
-        modules (i < j) if given."""
+        modules (i < j) if given.
+
+        ``verdicts_only``: only the overlaps are wanted (a state's check). Candidates in the same pose
+        (:meth:`_same_poses`) are then evaluated once, as :meth:`evaluate` with ``verdicts_only``, and
+        share that evaluation's clearance, a weaker lower bound."""
         solution = self.config.kinematics.solve(states, placement="root")
-        centres, rotations = self.table.world_frames(solution.link_poses)
         module_centres = solution.module_poses[:, :, :3, 3]
         if pairs is None:
             sample, i, j = self.candidates(module_centres)
@@ -189,8 +207,64 @@ class CollisionModel:
         if len(sample) == 0:
             empty = np.zeros(0, dtype=np.int64)
             return empty, empty, empty, np.zeros(0, dtype=bool), np.zeros(0), np.zeros((0, 2), dtype=np.int64)
-        hit, clearance, culprit = self.evaluate(centres, rotations, sample, i, j)
-        return sample, i, j, hit, clearance, culprit
+        if not verdicts_only:
+            centres, rotations = self.table.world_frames(solution.link_poses)
+            hit, clearance, culprit = self.evaluate(centres, rotations, sample, i, j)
+            return sample, i, j, hit, clearance, culprit
+        first, of = self._same_poses(states, solution.module_poses, sample, i, j)
+        # The shapes' world frames only of the modules evaluated (the other rows are never read).
+        modules = np.unique(np.concatenate([i[first], j[first]]))
+        rows = np.flatnonzero(np.isin(self.table.module, modules))
+        centres = np.empty((len(states), self.table.count, 3))
+        rotations = np.empty((len(states), self.table.count, 3, 3))
+        centres[:, rows], rotations[:, rows] = self.table.world_frames(solution.link_poses, rows)
+        hit, clearance, culprit = self.evaluate(centres, rotations, sample[first], i[first], j[first], verdicts_only=True)
+        # Each candidate's overlapping shapes are its own modules' rows at the places of its class's.
+        shift = np.stack(
+            [self.shape_start[i] - self.shape_start[i[first]][of], self.shape_start[j] - self.shape_start[j[first]][of]], axis=1
+        )
+        culprit = np.where(culprit[of] >= 0, culprit[of] + shift, -1)
+        return sample, i, j, hit[of], clearance[of], culprit
+
+    def _same_poses(
+        self, states: Array, module_poses: Array, sample: NDArray[np.int64], i: NDArray[np.int64], j: NDArray[np.int64]
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """The candidates (sample, i, j) in classes of the same pose: the first candidate of each class,
+        and the class of every candidate.
+
+        Two modules' shapes overlap or not by their types, their joints' angles and the pose of one in
+        the other's frame alone; in a lattice thousands of pairs (the modules across each diagonal)
+        share those, and one evaluation answers for all. Poses and angles are told apart to 1e-12 (m,
+        rad), as :func:`_evaluate_distinct` tells samples apart.
+        """
+        near, far = module_poses[sample, i], module_poses[sample, j]
+        back = np.swapaxes(near[:, :3, :3], 1, 2)  # the world in module i's frame
+        turn = (back @ far[:, :3, :3]).reshape(-1, 9)
+        offset = np.einsum("kab,kb->ka", back, far[:, :3, 3] - near[:, :3, 3])
+        module, place, most = self._angle_slots
+        angles = np.zeros((len(states), self.config.module_count, most))  # (N, M, most joints of a type)
+        angles[:, module, place] = states
+        types = self._type_code
+        key = np.concatenate([types[i, None], types[j, None], angles[sample, i], angles[sample, j], turn, offset], axis=1)
+        key = np.round(key, 12)
+        # The classes of equal keys (a stable sort of the rows, then the places where a row differs from the
+        # one before): several times faster than np.unique(axis=0), which sorts the rows as records.
+        order = np.lexsort(key.T[::-1])
+        ordered = key[order]
+        new = np.ones(len(key), dtype=bool)
+        new[1:] = (ordered[1:] != ordered[:-1]).any(axis=1)
+        of = np.empty(len(key), dtype=np.int64)
+        of[order] = np.cumsum(new) - 1
+        return order[new], of
+
+    @cached_property
+    def _angle_slots(self) -> tuple[NDArray[np.int64], NDArray[np.int64], int]:
+        """Where each joint of the state vector goes in a table of angles by module: its module, its place
+        among the module's joints, and the most joints a module has."""
+        counts = np.array([t.joint_count for t in self.config.module_types], dtype=np.int64)
+        module = np.repeat(np.arange(len(counts)), counts)
+        place = np.arange(len(module)) - np.repeat(np.cumsum(counts) - counts, counts)
+        return module, place, int(counts.max(initial=0))
 
     # --- kinematic paths, for the motion bound between samples ------------
     @cached_property
@@ -358,7 +432,7 @@ def _module_radius_of(module_type: ModuleType) -> float:
 
 def collision_findings_for_state(model: CollisionModel, state: Array) -> list[Finding]:
     """Self-collisions of one state."""
-    sample, i, j, hit, _, culprit = model.check_states(np.atleast_2d(state))
+    sample, i, j, hit, _, culprit = model.check_states(np.atleast_2d(state), verdicts_only=True)
     config, labels = model.config, model.table.labels
     out = []
     for k in np.flatnonzero(hit):

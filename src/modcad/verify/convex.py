@@ -140,20 +140,29 @@ def intersect(a: Shapes, b: Shapes, iterations: int = 48, tolerance: float = 1e-
     return hit
 
 
-def clearance_lower_bound(a: Shapes, b: Shapes, steps: int = 6) -> Array:
-    """A certified lower bound on each pair's distance (0 where they may touch or overlap)."""
+def clearance_lower_bound(a: Shapes, b: Shapes, steps: int = 6, *, until_apart: bool = False) -> Array:
+    """A certified lower bound on each pair's distance (0 where they may touch or overlap).
 
-    def support(d: Array) -> Array:
-        return a.support(d) - b.support(-d)
+    ``until_apart``: a pair stops stepping once its bound is positive, which is all a verdict needs
+    (the pair is certified apart); its bound is then that of the steps it took, a weaker one. A pair
+    that steps on takes the same steps as without it, so its bound is the same.
+    """
 
     x = a.centre - b.centre  # a point of the Minkowski difference A − B
     best = np.zeros(x.shape[0])
+    stepping = np.arange(x.shape[0])  # the pairs still stepping (rows of ``best``), with ``a``, ``b`` and ``x`` theirs
     for _ in range(steps):
         direction = _unit(x)
-        s = support(-direction)  # the point of A − B least far along the direction
-        best = np.maximum(best, _dot(direction, s))
+        s = a.support(-direction) - b.support(direction)  # the point of A − B least far along the direction
+        best[stepping] = np.maximum(best[stepping], _dot(direction, s))
         # Gilbert's step: the point of segment [x, s] closest to the origin.
         d = s - x
         t = np.clip(-_dot(x, d) / np.maximum(_dot(d, d), 1e-300), 0.0, 1.0)
         x = x + t[:, None] * d
+        if until_apart:
+            going = best[stepping] <= 0.0
+            if not going.any():
+                break
+            if not going.all():
+                stepping, x, a, b = stepping[going], x[going], a.subset(going), b.subset(going)
     return best
