@@ -47,6 +47,7 @@ from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import Solution
 from modcad.configuration.shapes import COMPILED_STATES
 from modcad.transforms import rotate
+from modcad.verify.elastic import Plan
 
 Array = NDArray[np.float64]
 GRAVITY = 9.81
@@ -601,15 +602,9 @@ class LoadModel:
         moment[:, rows] += (crossed @ x[:, f] + spread @ x[:, m]).reshape(n, cuts, 3)
         return force, moment
 
-    def _compliance(self, normal: Array) -> Array:
-        """The compliance (N, R, 6, 6) of every cut on a loop: connectors stiff; a joint soft about its axis."""
-        compliance = np.zeros(normal.shape[:1] + (self._loop_rows.size, 6, 6))
-        compliance[..., :3, :3] = np.eye(3) / self.stiffness[0]
-        compliance[..., 3:, 3:] = self._moment_compliance(normal)
-        return compliance
-
     def _moment_compliance(self, normal: Array) -> Array:
-        """The moment block (N, R, 3, 3) of :meth:`_compliance` (its force block is isotropic)."""
+        """The moment compliance (N, R, 3, 3) of every cut on a loop (its force compliance is isotropic,
+        ``1 / stiffness[0]``): a connector stiff; a joint soft about its axis."""
         rows = self._loop_rows
         compliance = np.broadcast_to(np.eye(3) / self.stiffness[1], normal.shape[:1] + (rows.size, 3, 3)).copy()
         joint = ~self._cut_arrays["connector"][rows]
@@ -618,74 +613,55 @@ class LoadModel:
         compliance[:, joint] += axis[..., :, None] * axis[..., None, :] * servo[None, :, None, None]
         return compliance
 
-    def _stiffness(self, normal: Array) -> Array:
-        """The stiffness (N, R, 6, 6) of every cut on a loop: the inverse of its compliance."""
-        return np.asarray(np.linalg.inv(self._compliance(normal)), dtype=float)
-
     def _close_loops_sparse(
         self, solution: Solution, force: Array, moment: Array, origin: Array, normal: Array
     ) -> tuple[Array, Array]:
         """:meth:`_close_loops` for many loops, by the displacement method: the same least strain energy.
 
         Each link on a loop moves by a small twist u (about its own origin); each cut on a loop, tree
-        cut or loop connection, is a spring between its near and far links with the stiffness of
-        :meth:`_stiffness`, at the cut's origin. The loads on each link are its own and those of the
-        parts hanging from it beyond bridges (the tree wrenches already found); the top link of each
-        group of loops is held still (the rest of the design holds it). ``K u = f`` is sparse (a
-        block per cut), solved exactly; a cut's wrench on its far side is ``−k · (relative twist)``.
+        cut or loop connection, is a spring between its near and far links, at the cut's origin: as
+        stiff as the inverse of its compliance (:attr:`stiffness` in translation, the inverse of
+        :meth:`_moment_compliance` in rotation). The loads on each link are its own
+        and those of the parts hanging from it beyond bridges (the tree wrenches already found); the top
+        link of each group of loops is held still (the rest of the design holds it). ``K u = f`` is
+        sparse (a block per cut) and solved exactly: the links between just two others first, by
+        blocks (:mod:`~modcad.verify.elastic`), the rest by a sparse factorization. A cut's wrench on
+        its far side is ``−k · (relative twist)``.
         """
         n = force.shape[0]
         s = self._sparse_structure
-        rows, near, far = self._loop_rows, s["near"], s["far"]
-        poses = np.concatenate(
-            [solution.link_poses[:, m, : len(t.link_names)] for m, t in enumerate(self.config.module_types)], axis=1
-        )
+        rows = self._loop_rows
+        position = solution.link_poses[:, s["module"], s["local"]][..., :3, 3]  # (N, nodes, 3): each link's origin
         o = origin[:, rows]  # (N, E, 3)
-        stiffness = self._stiffness(normal)  # (N, E, 6, 6)
-
-        def transport(nodes: NDArray[np.int64]) -> Array:  # a twist about each link's origin, moved to the cut
-            out = np.broadcast_to(np.eye(6), (n, rows.size, 6, 6)).copy()
-            out[..., :3, 3:] = -_skew(o - poses[:, nodes][..., :3, 3])
-            return out
-
-        to_far, to_near = transport(far), transport(near)
-        k_far, k_near = stiffness @ to_far, stiffness @ to_near
-        blocks = (  # (far, far), (near, near), (near, far), (far, near)
-            np.swapaxes(to_far, -1, -2) @ k_far,
-            np.swapaxes(to_near, -1, -2) @ k_near,
-            -np.swapaxes(to_near, -1, -2) @ k_far,
-            -np.swapaxes(to_far, -1, -2) @ k_near,
-        )
         # The tree's wrenches on each link on a loop: −W of its own cut, +W of the cuts below it.
         tree = s["tree"]
         wrench = np.concatenate([force[:, rows], moment[:, rows]], axis=-1)[:, tree]  # about the cut's origin
         load = np.zeros((n, s["links"], 6))
         for nodes, sign in ((s["far_local"][tree], -1.0), (s["near_local"][tree], 1.0)):
             about = wrench.copy()
-            about[..., 3:] += np.cross(o[:, tree] - poses[:, s["nodes"][nodes]][..., :3, 3], wrench[..., :3])
+            about[..., 3:] += np.cross(o[:, tree] - position[:, nodes], wrench[..., :3])
             np.add.at(load.transpose(1, 0, 2), nodes, sign * about.transpose(1, 0, 2))
-        free, size = s["free"], 6 * s["free"].size
-        twist = np.zeros((n, s["links"], 6))
+        plan: Plan = s["plan"]
+        compliance = np.ascontiguousarray(self._servo_compliance[rows])
+        total = np.empty((n, rows.size, 6))
         for k in range(n):
-            data = np.concatenate([block[k][mask].ravel() for block, mask in zip(blocks, s["masks"])])
-            matrix = scipy.sparse.csc_matrix((data, (s["row"], s["column"])), shape=(size, size))
-            # Symmetric positive definite: a symmetric fill-reducing order, no pivoting (7× faster on a lattice).
-            factor = scipy.sparse.linalg.splu(
-                matrix, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+            total[k] = plan.solve(
+                np.ascontiguousarray(o[k]),
+                np.ascontiguousarray(position[k]),
+                self.stiffness,
+                compliance,
+                np.ascontiguousarray(normal[k, rows]),
+                load[k],
             )
-            twist[k, free] = factor.solve(load[k, free].ravel()).reshape(-1, 6)
-        relative = np.einsum("neij,nej->nei", to_far, twist[:, s["far_local"]]) - np.einsum(
-            "neij,nej->nei", to_near, twist[:, s["near_local"]]
-        )
-        total = -np.einsum("neij,nej->nei", stiffness, relative)
         force, moment = force.copy(), moment.copy()
         force[:, rows], moment[:, rows] = total[..., :3], total[..., 3:]
         return force, moment
 
     @cached_property
     def _sparse_structure(self) -> dict[str, Any]:
-        """For :meth:`_close_loops_sparse`: each cut on a loop's near and far links, the links on loops,
-        which are held (the top of each group of loops), and the sparse pattern of the stiffness."""
+        """For :meth:`_close_loops_sparse`: each cut on a loop's near and far links, the links on loops
+        (which module and link each is), which are held (the top of each group of loops), and the
+        plan of their elastic system (:class:`~modcad.verify.elastic.Plan`)."""
         rows = self._loop_rows
         tree_cuts = len(self.cuts) - len(self.loops)
         tree = rows < tree_cuts
@@ -701,29 +677,15 @@ class LoadModel:
         held = np.zeros(nodes.size, dtype=bool)  # the first link of each group in depth-first order
         order = np.lexsort((self.position[nodes], group))
         held[order[np.r_[True, group[order][1:] != group[order][:-1]]]] = True
-        dof = np.full(nodes.size, -1)
-        free = np.flatnonzero(~held)
-        dof[free] = np.arange(free.size)
-        masks, row_dof, column_dof = [], [], []
-        for first, second in ((far_local, far_local), (near_local, near_local), (near_local, far_local), (far_local, near_local)):
-            i, j = dof[first], dof[second]
-            mask = (i >= 0) & (j >= 0)
-            masks.append(mask)
-            row_dof.append(i[mask])
-            column_dof.append(j[mask])
-        block = np.arange(6)  # each 6 × 6 block, row by row: its entries' rows and columns
+        owner = np.searchsorted(self.offset, nodes, side="right") - 1  # each link's module
         return {
-            "near": near,
-            "far": far,
             "tree": tree,
-            "nodes": nodes,
             "links": nodes.size,
+            "module": owner,
+            "local": nodes - self.offset[owner],
             "near_local": near_local,
             "far_local": far_local,
-            "free": free,
-            "masks": masks,
-            "row": (6 * np.concatenate(row_dof)[:, None] + np.repeat(block, 6)).ravel(),
-            "column": (6 * np.concatenate(column_dof)[:, None] + np.tile(block, 6)).ravel(),
+            "plan": Plan(near_local, far_local, ~held),
         }
 
     @cached_property
