@@ -116,6 +116,23 @@ class Kinematics:
         return self._oriented(rows, self.config.face_table.module[self._faces[rows, 0]])
 
     @cached_property
+    def edge_faces(self) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+        """The tree edges, then the loop edges (the order of ``tree_edges + loop_edges``), as arrays: each
+        one's connection (an index into ``config.connections``), its parent's face and its child's face
+        (rows of ``config.face_table``)."""
+        (tree_parent, tree_child), (loop_parent, loop_child) = self._tree_faces, self._loop_faces
+        return (
+            np.concatenate([self._tree_rows, self._loop_rows]),
+            np.concatenate([tree_parent, loop_parent]),
+            np.concatenate([tree_child, loop_child]),
+        )
+
+    @property
+    def tree_edge_count(self) -> int:
+        """How many edges the spanning tree has (``len(tree_edges)``, without making them)."""
+        return len(self._tree_rows)
+
+    @cached_property
     def tree_edges(self) -> tuple[_Edge, ...]:
         """The spanning tree's edges, breadth first from the root (each module's connections in order)."""
         return self._edges(self._tree_rows, *self._tree_faces)

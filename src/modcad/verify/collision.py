@@ -39,7 +39,6 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from modcad import naming
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.shapes import ShapeTable
 from modcad.modules.module_type import ModuleType, ModuleTypeSpec
@@ -82,9 +81,8 @@ class CollisionModel:
         # Each shape eroded by TOUCH once (shapes do not change size; the narrow phase tests eroded shapes).
         self._eroded_size = Shapes(table.kind, table.centre, table.frame, table.size).shrunk(TOUCH).size
         self._paths: dict[tuple[int, int], tuple[list[int], int]] = {}
-        index = config.module_index
-        joins = [(index[naming.owner(c.face_a)], index[naming.owner(c.face_b)]) for c in config.connections]
-        ends = np.sort(np.array(joins, dtype=np.int64).reshape(-1, 2), axis=1)  # the modules each joins, i < j
+        joins = config.face_table.module[config.connection_faces]  # the modules each connection joins
+        ends = np.sort(joins.reshape(-1, 2), axis=1)  # i < j
         self.joined = set(map(tuple, ends.tolist()))
         # The joined pairs (i < j) as sorted keys i·count + j, to filter many pairs at once.
         self._joined_keys = np.unique(ends[:, 0] * count + ends[:, 1])

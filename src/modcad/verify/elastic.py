@@ -373,6 +373,29 @@ def expand(  # noqa: PLR0913  # pragma: no cover - compiled
             wrench[e, 3 + r] = -(moment[r, 0] * relative[3] + moment[r, 1] * relative[4] + moment[r, 2] * relative[5])
 
 
+def _csc_pattern(
+    block_row: NDArray[np.int64], block_column: NDArray[np.int64], value_block: NDArray[np.int64], nodes: int
+) -> tuple[NDArray[np.int64], NDArray[np.int32], NDArray[np.int32]]:
+    """The CSC pattern of a matrix of 6 × 6 blocks (``block_row``, ``block_column``; no two alike) over
+    ``nodes`` block rows and columns, whose block k's entry p, q is value ``36 value_block[k] + 6p + q``:
+    which value each stored entry takes, its row, and where each column starts. Sorted by block column
+    then row, block column J's scalar column q holds, block by block, that block's column q."""
+    by_column = np.lexsort((block_row, block_column))
+    block_row, block_column, value_block = block_row[by_column], block_column[by_column], value_block[by_column]
+    in_column = np.bincount(block_column, minlength=nodes)  # blocks in each block column
+    before = np.cumsum(in_column) - in_column  # blocks in the block columns before
+    rank_in_column = np.arange(by_column.size) - before[block_column]
+    p, q = np.arange(6)[None, None, :], np.arange(6)[None, :, None]  # (block, q, p)
+    start = (36 * before[block_column] + 6 * rank_in_column)[:, None, None]
+    position = (start + 6 * in_column[block_column][:, None, None] * q + p).ravel()
+    order = np.empty(36 * by_column.size, dtype=np.int64)
+    order[position] = (36 * value_block[:, None, None] + 6 * p + q).ravel()
+    rows = np.empty(order.size, dtype=np.int32)
+    rows[position] = np.broadcast_to(6 * block_row[:, None, None] + p, (by_column.size, 6, 6)).ravel()
+    indptr = np.concatenate([[0], np.cumsum(np.repeat(6 * in_column, 6))]).astype(np.int32)
+    return order, rows, indptr
+
+
 class Plan:
     """A design's elastic system of springs ``near`` → ``far`` (E,) between nodes, of which the ``free``
     ones (J,) move: which nodes are eliminated first and how, the sparse pattern of the rest, and
@@ -393,24 +416,27 @@ class Plan:
         self.remaining = np.flatnonzero(free & ~eliminated)
         self.alive = np.flatnonzero(~eliminated[self.a_of] & ~eliminated[b_of])
         # What is left, as condense writes it: each remaining node's diagonal block, then each alive
-        # slot's block (rows of its node a), then their transposes, each row by row. ``order`` puts
-        # those values in CSC order; ``lower`` picks the lower triangle's, for CHOLMOD.
+        # slot's block (rows of its node a), then their transposes, each row by row (block k's entry
+        # p, q is value 36k + 6p + q).
         rank = np.full(count, -1, dtype=np.int64)
         rank[self.remaining] = np.arange(self.remaining.size)
-        p, q = np.repeat(np.arange(6), 6), np.tile(np.arange(6), 6)
-        node = 6 * np.arange(self.remaining.size)[:, None]
-        a, b = 6 * rank[self.a_of[self.alive]][:, None], 6 * rank[b_of[self.alive]][:, None]
-        row = np.concatenate([node + p, a + p, b + p]).ravel()
-        column = np.concatenate([node + q, b + q, a + q]).ravel()
-        self.size = 6 * self.remaining.size
-        pattern = scipy.sparse.csc_matrix((np.arange(row.size, dtype=float), (row, column)), shape=(self.size,) * 2)
-        self.order = pattern.data.astype(np.int64)
-        self.indices, self.indptr = pattern.indices, pattern.indptr
-        columns = np.repeat(np.arange(self.size), np.diff(self.indptr))
-        lower = self.indices >= columns
-        self.lower = self.order[lower]
-        self._lower_rows, self._lower_columns = self.indices[lower], columns[lower]
-        self._symbolic: Any = None
+        a, b = rank[self.a_of[self.alive]], rank[b_of[self.alive]]
+        nodes, slots = self.remaining.size, self.alive.size
+        self._blocks = (  # each block's block row, block column and where its values are
+            np.concatenate([np.arange(nodes), a, b]),
+            np.concatenate([np.arange(nodes), b, a]),
+            np.arange(nodes + 2 * slots),
+        )
+        self.size = 6 * nodes
+        self.values = 36 * (nodes + 2 * slots)
+        # For CHOLMOD, the lower triangle: the blocks below the diagonal and the diagonal blocks' lower halves.
+        block_row, block_column, value_block = self._blocks
+        below = block_row >= block_column
+        order, rows, indptr = _csc_pattern(block_row[below], block_column[below], value_block[below], nodes)
+        columns = np.repeat(np.arange(self.size), np.diff(indptr))
+        lower = rows >= columns
+        self._lower = order[lower], rows[lower], columns[lower]
+        self._cholmod: Any = None  # the lower triangle as cvxopt keeps it, and its symbolic factorization
 
     def solve(
         self,
@@ -429,7 +455,7 @@ class Plan:
         near, far = self.near, self.far
         diagonal, blocks = np.empty((self.free.size, 6, 6)), np.empty((self.a_of.size, 6, 6))
         gain, rest = np.empty((len(steps), 2, 6, 6)), np.empty((len(steps), 6))
-        values, right = np.empty(self.order.size), np.empty(self.size)
+        values, right = np.empty(self.values), np.empty(self.size)
         condense(near, far, self.spring_slot, origin, position, k0, k1, compliance, axis, load, self.free, self.a_of,
                  steps, self.remaining, self.alive, diagonal, blocks, gain, rest, values, right)  # fmt: skip
         solved = self._factor_solve(values, right) if self.size else right
@@ -440,15 +466,19 @@ class Plan:
     def _factor_solve(self, values: Array, right: Array) -> Array:
         """The remaining system's solution: CHOLMOD's if cvxopt is installed, else SuperLU's."""
         if cvxopt is None:
-            matrix = scipy.sparse.csc_matrix((values[self.order], self.indices, self.indptr), shape=(self.size,) * 2)
+            order, rows, indptr = _csc_pattern(*self._blocks, self.size // 6)
+            matrix = scipy.sparse.csc_matrix((values[order], rows, indptr), shape=(self.size,) * 2)
             factor = scipy.sparse.linalg.splu(
                 matrix, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
             )
             return np.asarray(factor.solve(right))
-        lower = cvxopt.spmatrix(values[self.lower], self._lower_rows, self._lower_columns, (self.size, self.size))
-        if self._symbolic is None:  # the fill-reducing order and the factor's pattern: the same for every state
-            self._symbolic = cvxopt.cholmod.symbolic(lower)
-        cvxopt.cholmod.numeric(lower, self._symbolic)  # refactorizes in place, reusing the pattern
+        order, rows, columns = self._lower
+        if self._cholmod is None:  # the pattern, its fill-reducing order and the factor's: the same for every state
+            lower = cvxopt.spmatrix(1.0, rows, columns, (self.size, self.size))
+            self._cholmod = lower, cvxopt.cholmod.symbolic(lower)
+        lower, factor = self._cholmod
+        lower.V = cvxopt.matrix(values[order])  # new values, the same pattern (column-major, as ``lower``)
+        cvxopt.cholmod.numeric(lower, factor)  # refactorizes in place
         out = cvxopt.matrix(right)
-        cvxopt.cholmod.solve(self._symbolic, out)
+        cvxopt.cholmod.solve(factor, out)
         return np.asarray(out).ravel()

@@ -33,9 +33,11 @@ the design.
 
 from __future__ import annotations
 
+import operator
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 import scipy.sparse
@@ -126,11 +128,56 @@ class Cut:
 class Loads:
     """Per cut (columns) and state (rows): the fraction of the limit used (0 where supported)."""
 
-    cuts: tuple[Cut, ...]
+    cuts: Sequence[Cut]
     fraction: Array  # (N, cuts)
     # (N, cuts, 4): force along normal, shear, bending (connectors) or torque (joints), and the hanging
     # mass (0 when both sides stand on the ground)
     detail: Array
+
+
+class Cuts(Sequence[Cut]):
+    """A design's cuts (:class:`Cut`), in :class:`LoadModel`'s order, each made when first asked for: a
+    lattice of 10,000 modules has 70,000, and a check names only the few that come near a limit.
+    ``kinds`` (cuts,) says each one's kind without making it."""
+
+    def __init__(
+        self, config: Configuration, table: dict[str, NDArray[Any]], ends: tuple[NDArray[np.int64], NDArray[np.int64]]
+    ) -> None:
+        self._config, self._table, self._ends = config, table, ends
+        self._made: dict[int, Cut] = {}
+        self.kinds = np.where(table["connector"], "connector", "joint")
+
+    def __len__(self) -> int:
+        return int(self.kinds.size)
+
+    @overload
+    def __getitem__(self, k: int) -> Cut: ...
+
+    @overload
+    def __getitem__(self, k: slice) -> tuple[Cut, ...]: ...
+
+    def __getitem__(self, k: int | slice) -> Cut | tuple[Cut, ...]:
+        if isinstance(k, slice):
+            return tuple(self[i] for i in range(*k.indices(len(self))))
+        k = operator.index(k)
+        if not -len(self) <= k < len(self):
+            raise IndexError(f"cut {k} of {len(self)}")
+        k %= len(self)
+        if k not in self._made:
+            self._made[k] = self._make(k)
+        return self._made[k]
+
+    def _make(self, k: int) -> Cut:
+        t, config = self._table, self._config
+        modules = config.modules
+        first, last, link = int(t["first"][k]), int(t["last"][k]), int(t["link"][k])
+        a, b = int(self._ends[0][k]), int(self._ends[1][k])
+        if t["connector"][k]:
+            name = str(config.connections[int(t["connection"][k])])
+            return Cut("connector", name, (modules[a], modules[b]), None, first, last, link, int(t["face"][k]), None)
+        joint = int(t["joint"][k])
+        path = config.joints[joint] if joint >= 0 else None
+        return Cut("joint", path or "", (modules[a],), path, first, last, link, None, t["axis"][k])
 
 
 def _list_ranks(successor: NDArray[np.int64]) -> NDArray[np.int64]:
@@ -230,7 +277,7 @@ class _Joints:
 class _Joined:
     """The kinematics' connections (its tree edges, then its loop edges) as arrays: the parent and child
     modules, their links (global link indices) and faces (indices into Configuration.faces), and the
-    connection (an index into Configuration.connections) with its text."""
+    connection (an index into Configuration.connections)."""
 
     parent: NDArray[np.int64]
     child: NDArray[np.int64]
@@ -239,37 +286,20 @@ class _Joined:
     parent_face: NDArray[np.int64]
     child_face: NDArray[np.int64]
     connection: NDArray[np.int64]
-    text: list[str]
 
     @classmethod
     def of(cls, config: Configuration, offset: NDArray[np.int64]) -> _Joined:
-        kinematics = config.kinematics
-        face_index = dict(zip(config.faces, range(len(config.faces)), strict=True))
-        connection_index = {c: k for k, c in enumerate(config.connections)}
-        rows = [
-            (
-                e.parent,
-                e.parent_link,
-                e.child,
-                e.child_link,
-                face_index[e.connection.face_a],
-                face_index[e.connection.face_b],
-                connection_index[e.connection],
-            )
-            for e in kinematics.tree_edges + kinematics.loop_edges
-        ]
-        parent, parent_link, child, child_link, face_a, face_b, connection = np.array(rows, dtype=np.int64).reshape(-1, 7).T
-        owner = np.repeat(np.arange(config.module_count), [len(t.face_names) for t in config.module_types])[face_a]
-        text = [str(c) for c in config.connections]
+        connection, parent_face, child_face = config.kinematics.edge_faces
+        table = config.face_table
+        parent, child = table.module[parent_face], table.module[child_face]
         return cls(
             parent,
             child,
-            offset[parent] + parent_link,
-            offset[child] + child_link,
-            np.where(owner == parent, face_a, face_b),
-            np.where(owner == child, face_a, face_b),
+            offset[parent] + table.link[parent_face],
+            offset[child] + table.link[child_face],
+            parent_face,
+            child_face,
             connection,
-            [text[k] for k in connection.tolist()],
         )
 
 
@@ -278,11 +308,10 @@ class LoadModel:
 
     def __init__(self, config: Configuration) -> None:
         self.config = config
-        modules = config.modules
         self.offset = np.concatenate([[0], np.cumsum([len(t.link_names) for t in config.module_types])]).astype(int)
         total = int(self.offset[-1])
         joints, joined = _Joints.of(config, self.offset), _Joined.of(config, self.offset)
-        inside, spanning = joints.module.size, len(config.kinematics.tree_edges)
+        inside, spanning = joints.module.size, config.kinematics.tree_edge_count
         ends = np.stack([joined.parent_link, joined.child_link], axis=1)  # each connection's two links
         # The link tree's edges, in the order each link lists its neighbours (which decides the depth-first
         # order): every module's joints, then the connections of the spanning tree.
@@ -306,30 +335,15 @@ class LoadModel:
         far_of_edge[edge] = far
         far_link[:spanning] = far_of_edge[inside:]
         face = np.where(far_link == joined.child_link, joined.child_face, joined.parent_face)  # on the far side
-        lo, hi = first[far_of_edge].tolist(), last[far_of_edge].tolist()
-        alone = [(m,) for m in modules]
-        names = [config.joints[j] if j >= 0 else None for j in joints.joint.tolist()]
-        pairs = [(modules[a], modules[b]) for a, b in zip(joined.parent.tolist(), joined.child.tolist(), strict=True)]
-        by_edge = [
-            Cut("joint", name or "", alone[m], name, lo[k], hi[k], link, None, axis)
-            for k, (name, m, link, axis) in enumerate(zip(names, joints.module.tolist(), joints.moving.tolist(), joints.axis))
-        ] + [
-            Cut("connector", joined.text[k], pairs[k], None, lo[inside + k], hi[inside + k], link, f, None)
-            for k, (link, f) in enumerate(zip(far_link[:spanning].tolist(), face[:spanning].tolist()))
-        ]
-        loop_cuts = [
-            Cut("connector", joined.text[k], pairs[k], None, 0, 0, b, f, None)
-            for k, b, f in zip(range(spanning, len(pairs)), far_link[spanning:].tolist(), face[spanning:].tolist())
-        ]
-        self.cuts = tuple([by_edge[k] for k in edge.tolist()] + loop_cuts)
-        self.on_loop = np.concatenate([looped[far], np.ones(len(loop_cuts), dtype=bool)])
+        loop_count = len(joined.parent) - spanning
+        self.on_loop = np.concatenate([looped[far], np.ones(loop_count, dtype=bool)])
         self.loops = tuple(zip(joined.parent_link[spanning:].tolist(), far_link[spanning:].tolist(), face[spanning:].tolist()))
 
         def column(per_joint: NDArray[Any], per_connection: NDArray[Any]) -> NDArray[Any]:  # in the cuts' order
             by_edge = np.concatenate([per_joint, per_connection[:spanning]])
             return np.concatenate([by_edge[edge], per_connection[spanning:]])
 
-        connections = len(pairs)
+        connections = len(joined.parent)
         self._cut_table = {  # the cuts' fields as arrays, and each joint cut's joint, each connector's connection
             "first": np.concatenate([first[far], np.zeros(connections - spanning, dtype=np.int64)]),
             "last": np.concatenate([last[far], np.zeros(connections - spanning, dtype=np.int64)]),
@@ -340,6 +354,9 @@ class LoadModel:
             "joint": column(joints.joint, np.full(connections, -1)),
             "connection": column(np.full(inside, -1), joined.connection),
         }
+        # Each cut's module (a joint's), or its two (a connector's: the connection's parent and child).
+        cut_modules = (column(joints.module, joined.parent), column(np.full(inside, -1), joined.child))
+        self.cuts = Cuts(config, self._cut_table, cut_modules)
 
     @cached_property
     def loop_sign(self) -> Array:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import functools
 import math
 import weakref
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,7 +28,7 @@ from modcad.errors import ModcadError
 from modcad.parallel import Background, Shares, can_fork
 from modcad.verify import checks
 from modcad.verify.collision import CollisionModel, SweepResult, collision_findings_for_run, collision_findings_for_state
-from modcad.verify.force import Cut, LoadModel, Loads
+from modcad.verify.force import Cut, Cuts, LoadModel, Loads
 from modcad.verify.report import Finding, Report, Severity, Summary, WorstLoad
 from modcad.verify.rest import Resting, come_to_rest
 from modcad.verify.stability import CONTACT_TOLERANCE, Contacts
@@ -235,12 +235,13 @@ def _worst_loads(loads: Loads) -> dict[str, WorstLoad | None]:
     return _worst_of(loads.cuts, loads.fraction.max(axis=0), np.argmax(loads.fraction, axis=0))
 
 
-def _worst_of(cuts: tuple[Cut, ...], peak: Array, peak_at: NDArray[np.int64]) -> dict[str, WorstLoad | None]:
+def _worst_of(cuts: Sequence[Cut], peak: Array, peak_at: NDArray[np.int64]) -> dict[str, WorstLoad | None]:
     """:func:`_worst_loads` from each cut's largest fraction ``peak`` (cuts,) and the first sample where it is
     reached: of a kind's cuts with the largest, the one that reaches it first (the first of those in order)."""
     out: dict[str, WorstLoad | None] = {"worst_connector": None, "worst_joint": None}
+    kinds = cuts.kinds if isinstance(cuts, Cuts) else np.array([cut.kind for cut in cuts])
     for kind in ("connector", "joint"):
-        columns = np.array([c for c, cut in enumerate(cuts) if cut.kind == kind], dtype=np.int64)
+        columns = np.flatnonzero(kinds == kind)
         if not columns.size:
             continue
         top = columns[peak[columns] == peak[columns].max()]
@@ -249,7 +250,7 @@ def _worst_of(cuts: tuple[Cut, ...], peak: Array, peak_at: NDArray[np.int64]) ->
     return out
 
 
-def _near_limit(cuts: tuple[Cut, ...], parts: list[_Statics]) -> Loads:
+def _near_limit(cuts: Sequence[Cut], parts: list[_Statics]) -> Loads:
     """The loads of the cuts that come above :data:`LOAD_WARNING` in some chunk, over all samples (where
     a chunk did not keep a cut, it stayed below the warning there: 0 stands in)."""
     columns = np.unique(np.concatenate([part.load_columns for part in parts]))
