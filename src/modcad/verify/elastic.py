@@ -177,19 +177,24 @@ def _cholesky(a: np.ndarray, low: np.ndarray) -> None:  # pragma: no cover - com
 
 
 @njit(cache=True)
-def _cholesky_solve(low: np.ndarray, b: np.ndarray) -> None:  # pragma: no cover - compiled
-    """``b ← a⁻¹ b`` in place (6 × k) from ``a``'s Cholesky factor ``low``."""
-    for col in range(b.shape[1]):
+def _forward(low: np.ndarray, b: np.ndarray, columns: int) -> None:  # pragma: no cover - compiled
+    """``b ← L⁻¹ b`` in place for the first ``columns`` columns of ``b`` (6 × k), ``low`` = L lower triangular."""
+    for col in range(columns):
         for i in range(6):
             s = b[i, col]
             for k in range(i):
                 s -= low[i, k] * b[k, col]
             b[i, col] = s / low[i, i]
-        for i in range(5, -1, -1):
-            s = b[i, col]
-            for k in range(i + 1, 6):
-                s -= low[k, i] * b[k, col]
-            b[i, col] = s / low[i, i]
+
+
+@njit(cache=True)
+def _backward(low: np.ndarray, b: np.ndarray) -> None:  # pragma: no cover - compiled
+    """``b ← L⁻ᵀ b`` in place for a vector ``b`` (6), ``low`` = L lower triangular."""
+    for i in range(5, -1, -1):
+        s = b[i]
+        for k in range(i + 1, 6):
+            s -= low[k, i] * b[k]
+        b[i] = s / low[i, i]
 
 
 @njit(cache=True)
@@ -202,23 +207,50 @@ def _block_to(blocks: np.ndarray, a_of: np.ndarray, slot: int, i: int, out: np.n
 
 
 @njit(cache=True)
-def _subtract_product(a: np.ndarray, b: np.ndarray, out: np.ndarray, transpose_a: bool) -> None:  # pragma: no cover
-    """``out −= aᵀ b`` (or ``a b`` when not ``transpose_a``) for 6 × 6 ``a``, ``b`` and ``out``."""
+def _subtract_gram(w: np.ndarray, first: int, out: np.ndarray) -> None:  # pragma: no cover - compiled
+    """``out −= Wᵀ W`` for the 6 × 6 W in columns ``first`` … ``first + 5`` of ``w`` (symmetric: a triangle, mirrored)."""
+    for r in range(6):
+        for c in range(r + 1):
+            s = 0.0
+            for k in range(6):
+                s += w[k, first + r] * w[k, first + c]
+            out[r, c] -= s
+            if c != r:
+                out[c, r] -= s
+
+
+@njit(cache=True)
+def _subtract_cross(w: np.ndarray, first: int, second: int, out: np.ndarray, transpose: bool) -> None:  # pragma: no cover
+    """``out −= Aᵀ B`` (``transpose``: its transpose, ``out −= Bᵀ A``) for the 6 × 6 A and B in the columns
+    from ``first`` and from ``second`` of ``w``."""
     for r in range(6):
         for c in range(6):
             s = 0.0
             for k in range(6):
-                s += (a[k, r] if transpose_a else a[r, k]) * b[k, c]
-            out[r, c] -= s
+                s += w[k, first + r] * w[k, second + c]
+            if transpose:
+                out[c, r] -= s
+            else:
+                out[r, c] -= s
 
 
 @njit(cache=True)
-def _subtract_applied(a: np.ndarray, b: np.ndarray, out: np.ndarray, transpose_a: bool) -> None:  # pragma: no cover
-    """``out −= aᵀ b`` (or ``a b`` when not ``transpose_a``) for 6 × 6 ``a`` and vectors ``b``, ``out``."""
+def _subtract_applied(w: np.ndarray, first: int, column: int, out: np.ndarray) -> None:  # pragma: no cover - compiled
+    """``out −= Aᵀ v`` for the 6 × 6 A in columns from ``first`` of ``w`` and the vector v in its ``column``."""
     for r in range(6):
         s = 0.0
         for k in range(6):
-            s += (a[k, r] if transpose_a else a[r, k]) * b[k]
+            s += w[k, first + r] * w[k, column]
+        out[r] -= s
+
+
+@njit(cache=True)
+def _subtract_times(a: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover - compiled
+    """``out −= a v`` for a 6 × 6 ``a`` and vectors ``v``, ``out``."""
+    for r in range(6):
+        s = 0.0
+        for k in range(6):
+            s += a[r, k] * v[k]
         out[r] -= s
 
 
@@ -241,6 +273,7 @@ def condense(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     alive: np.ndarray,
     diagonal: np.ndarray,
     blocks: np.ndarray,
+    factor: np.ndarray,
     gain: np.ndarray,
     rest: np.ndarray,
     values: np.ndarray,
@@ -249,8 +282,9 @@ def condense(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     """Assemble the stiffness of the springs (``near``, ``far`` (E,) nodes; ``spring_slot`` (E,) their
     pair's slot, −1 where one end is held; ``origin`` (E, 3), ``compliance`` (E,) and ``axis`` (E, 3);
     the nodes' ``position`` (J, 3)) into each free node's ``diagonal`` block and each slot's block,
-    eliminate the nodes of ``steps`` from it and from ``load`` (J, 6), keeping each step's ``gain``
-    (T, 2, 6, 6) and ``rest`` (T, 6) for :func:`expand`, and write what is left: the blocks of the
+    eliminate the nodes of ``steps`` from it and from ``load`` (J, 6), keeping for :func:`expand` each
+    step's ``factor`` L of its node's block D = L Lᵀ (T, 6, 6), ``gain`` L⁻¹ K(i, x) and L⁻¹ K(i, y)
+    (T, 2, 6, 6) and ``rest`` L⁻¹ bᵢ (T, 6), and write what is left: the blocks of the
     ``remaining`` nodes and ``alive`` slots into ``values`` (each remaining node's diagonal block, then
     each alive slot's block, then their transposes, row by row), their loads into ``right``."""
     diagonal[:, :, :] = 0.0
@@ -279,34 +313,29 @@ def condense(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
                 _spring_block(k0, moment, df, dn, block)
                 blocks[s] -= block
     b = load.copy()
-    low = np.empty((6, 6))
-    to_x, to_y = np.empty((6, 6)), np.empty((6, 6))
-    solved = np.empty((6, 13))
+    w = np.empty((6, 13))  # L⁻¹ [K(i, x)  K(i, y)  bᵢ], D = L Lᵀ
     for t in range(steps.shape[0]):
         i, x, sx, y, sy, sxy = steps[t, 0], steps[t, 1], steps[t, 2], steps[t, 3], steps[t, 4], steps[t, 5]
+        low = factor[t]
         _cholesky(diagonal[i], low)
-        solved[:, :] = 0.0
-        solved[:, 12] = b[i]
+        w[:, :] = 0.0
+        w[:, 12] = b[i]
         if x >= 0:
-            _block_to(blocks, a_of, sx, i, to_x)
-            solved[:, :6] = to_x
+            _block_to(blocks, a_of, sx, i, w[:, :6])
         if y >= 0:
-            _block_to(blocks, a_of, sy, i, to_y)
-            solved[:, 6:12] = to_y
-        _cholesky_solve(low, solved)  # D⁻¹ [K(i, x)  K(i, y)  bᵢ]
-        gain[t, 0] = solved[:, :6]
-        gain[t, 1] = solved[:, 6:12]
-        rest[t] = solved[:, 12]
+            _block_to(blocks, a_of, sy, i, w[:, 6:12])
+        _forward(low, w, 13)
+        # Eliminating i: K(p, q) −= K(i, p)ᵀ D⁻¹ K(i, q) = (L⁻¹ K(i, p))ᵀ (L⁻¹ K(i, q)), and so for b.
         if x >= 0:
-            _subtract_product(to_x, gain[t, 0], diagonal[x], True)
-            _subtract_applied(to_x, rest[t], b[x], True)
+            _subtract_gram(w, 0, diagonal[x])
+            _subtract_applied(w, 0, 12, b[x])
         if y >= 0:
-            _subtract_product(to_y, gain[t, 1], diagonal[y], True)
-            _subtract_applied(to_y, rest[t], b[y], True)
-            if a_of[sxy] == x:  # K(x, y) −= K(i, x)ᵀ D⁻¹ K(i, y)
-                _subtract_product(to_x, gain[t, 1], blocks[sxy], True)
-            else:  # the slot keeps K(y, x): its transpose, D⁻¹ K(i, y) transposed times K(i, x)
-                _subtract_product(gain[t, 1], to_x, blocks[sxy], True)
+            _subtract_gram(w, 6, diagonal[y])
+            _subtract_applied(w, 6, 12, b[y])
+            _subtract_cross(w, 0, 6, blocks[sxy], a_of[sxy] != x)  # the slot keeps K(x, y), or its transpose
+        gain[t, 0] = w[:, :6]
+        gain[t, 1] = w[:, 6:12]
+        rest[t] = w[:, 12]
     k = 0
     for r in range(remaining.size):
         node = remaining[r]
@@ -335,6 +364,7 @@ def expand(  # noqa: PLR0913  # pragma: no cover - compiled
     compliance: np.ndarray,
     axis: np.ndarray,
     steps: np.ndarray,
+    factor: np.ndarray,
     gain: np.ndarray,
     rest: np.ndarray,
     remaining: np.ndarray,
@@ -350,11 +380,12 @@ def expand(  # noqa: PLR0913  # pragma: no cover - compiled
         twist[remaining[r]] = solved[6 * r : 6 * r + 6]
     for t in range(steps.shape[0] - 1, -1, -1):
         i, x, y = steps[t, 0], steps[t, 1], steps[t, 3]
-        twist[i] = rest[t]
+        twist[i] = rest[t]  # uᵢ = D⁻¹ (bᵢ − K(i, x) uₓ − K(i, y) u_y) = L⁻ᵀ (L⁻¹bᵢ − W_x uₓ − W_y u_y)
         if x >= 0:
-            _subtract_applied(gain[t, 0], twist[x], twist[i], False)
+            _subtract_times(gain[t, 0], twist[x], twist[i])
         if y >= 0:
-            _subtract_applied(gain[t, 1], twist[y], twist[i], False)
+            _subtract_times(gain[t, 1], twist[y], twist[i])
+        _backward(factor[t], twist[i])
     moment = np.empty((3, 3))
     relative = np.empty(6)
     for e in range(near.size):
@@ -454,13 +485,30 @@ class Plan:
         k0, k1 = stiffness
         near, far = self.near, self.far
         diagonal, blocks = np.empty((self.free.size, 6, 6)), np.empty((self.a_of.size, 6, 6))
-        gain, rest = np.empty((len(steps), 2, 6, 6)), np.empty((len(steps), 6))
+        factor, gain, rest = np.empty((len(steps), 6, 6)), np.empty((len(steps), 2, 6, 6)), np.empty((len(steps), 6))
         values, right = np.empty(self.values), np.empty(self.size)
         condense(near, far, self.spring_slot, origin, position, k0, k1, compliance, axis, load, self.free, self.a_of,
-                 steps, self.remaining, self.alive, diagonal, blocks, gain, rest, values, right)  # fmt: skip
+                 steps, self.remaining, self.alive, diagonal, blocks, factor, gain, rest, values, right)  # fmt: skip
         solved = self._factor_solve(values, right) if self.size else right
         twist, wrench = np.empty((self.free.size, 6)), np.empty((self.near.size, 6))
-        expand(near, far, origin, position, k0, k1, compliance, axis, steps, gain, rest, self.remaining, solved, twist, wrench)
+        expand(
+            near,
+            far,
+            origin,
+            position,
+            k0,
+            k1,
+            compliance,
+            axis,
+            steps,
+            factor,
+            gain,
+            rest,
+            self.remaining,
+            solved,
+            twist,
+            wrench,
+        )
         return wrench
 
     def _factor_solve(self, values: Array, right: Array) -> Array:
