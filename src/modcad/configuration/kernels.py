@@ -30,7 +30,20 @@ def _times(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:  # pragma: no
 
 
 @njit(cache=True)
-def forward_kernel(  # noqa: PLR0913  # pragma: no cover - compiled
+def _held(own: np.ndarray, child_face_inverse: np.ndarray, inverse: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
+    """``out = child_face_inverse · own⁻¹``, the rigid inverse by its transpose (``inverse``: 4 × 4 scratch)."""
+    inverse[:, :] = 0.0
+    for i in range(3):
+        for j in range(3):
+            inverse[i, j] = own[j, i]
+    for i in range(3):
+        inverse[i, 3] = -(inverse[i, 0] * own[0, 3] + inverse[i, 1] * own[1, 3] + inverse[i, 2] * own[2, 3])
+    inverse[3, 3] = 1.0
+    _times(child_face_inverse, inverse, out)
+
+
+@njit(cache=True)
+def forward_kernel(  # noqa: PLR0913, PLR0912, PLR0915  # pragma: no cover - compiled
     states: np.ndarray,  # (N, joints)
     link_parent: np.ndarray,  # (M, L) each link's parent in its module (-1 the body, -2 no such link)
     link_joint: np.ndarray,  # (M, L) the state index of the joint that turns it (-1 none)
@@ -46,73 +59,98 @@ def forward_kernel(  # noqa: PLR0913  # pragma: no cover - compiled
     local: np.ndarray,  # out (N, M, L, 4, 4) link poses in each module's body frame
     poses: np.ndarray,  # out (N, M, 4, 4) body frames, the root's at the origin
 ) -> None:
+    """The products are :func:`_times`'s, written out on the 3 × 4 part of each transform, the edges'
+    indexed in place (a view of an array is built at run time, and there it costs more than the product
+    it feeds). A rotation is formed as nine numbers, never as a matrix; what no state changes is formed
+    once: the factor ``child face⁻¹ · child link⁻¹`` of an edge whose child link is the body."""
     n = states.shape[0]
     modules, links = link_parent.shape
     edges = edge_parent.shape[0]
-    scratch = np.empty((4, 4))
+    rotation = np.empty((3, 3))
     joined = np.empty((4, 4))
-    inverse = np.empty((4, 4))
-    held = np.empty((4, 4))
     step = np.empty((4, 4))
+    inverse = np.empty((4, 4))
+    held = np.empty((edges, 4, 4))  # child face⁻¹ · child link⁻¹ of each edge
+    on_body = np.zeros(edges, dtype=np.bool_)  # its child link is the body: the identity in every state
+    for e in range(edges):
+        if edge_child_link[e] == 0:
+            _held(np.eye(4), edge_child_face_inverse[e], inverse, held[e])
+            on_body[e] = True
+    reached = np.zeros(modules, dtype=np.bool_)  # an edge sets its pose
+    for e in range(edges):
+        reached[edge_child[e]] = True
     for s in range(n):
         for m in range(modules):
             for li in range(links):
-                out = local[s, m, li]
                 parent = link_parent[m, li]
                 if parent < 0:  # the body, or a link this module's type does not have
-                    out[:, :] = 0.0
                     for i in range(4):
-                        out[i, i] = 1.0
+                        for j in range(4):
+                            local[s, m, li, i, j] = 1.0 if i == j else 0.0
                     continue
-                target = scratch if parent != 0 else out  # a link on the body: its pose is T(origin) · R itself
-                target[:, :] = 0.0
+                r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
                 joint = link_joint[m, li]
-                if joint < 0:
-                    for i in range(4):
-                        target[i, i] = 1.0
-                else:
+                if joint >= 0:
                     k = link_principal[m, li]
                     if k >= 0:
-                        theta = link_axis[m, li, k] * states[s, joint]
-                        c, sn = np.cos(theta), np.sin(theta)
-                        i, j = (k + 1) % 3, (k + 2) % 3
-                        target[k, k] = 1.0
-                        target[i, i] = c
-                        target[j, j] = c
-                        target[i, j] = -sn
-                        target[j, i] = sn
+                        c, sn = np.cos(link_axis[m, li, k] * states[s, joint]), np.sin(link_axis[m, li, k] * states[s, joint])
+                        if k == 0:
+                            r11, r12, r21, r22 = c, -sn, sn, c
+                        elif k == 1:
+                            r22, r20, r02, r00 = c, -sn, sn, c
+                        else:
+                            r00, r01, r10, r11 = c, -sn, sn, c
                     else:
-                        theta = states[s, joint]
-                        c, sn = np.cos(theta), np.sin(theta)
+                        c, sn = np.cos(states[s, joint]), np.sin(states[s, joint])
                         ax, ay, az = link_axis[m, li, 0], link_axis[m, li, 1], link_axis[m, li, 2]
                         cross = ((0.0, -az, ay), (az, 0.0, -ax), (-ay, ax, 0.0))
                         for i in range(3):
                             for j in range(3):
                                 square = cross[i][0] * cross[0][j] + cross[i][1] * cross[1][j] + cross[i][2] * cross[2][j]
-                                target[i, j] = ((1.0 if i == j else 0.0) + sn * cross[i][j]) + (1.0 - c) * square
-                    target[3, 3] = 1.0
-                for i in range(3):
-                    target[i, 3] = link_origin[m, li, i]
-                if parent != 0:
-                    _times(local[s, m, parent], target, out)
-        pose = poses[s]  # the root's stays the identity; every other is set from its parent's, parents first
-        for m in range(modules):
-            pose[m, :, :] = 0.0
-            for i in range(4):
-                pose[m, i, i] = 1.0
+                                rotation[i, j] = ((1.0 if i == j else 0.0) + sn * cross[i][j]) + (1.0 - c) * square
+                        r00, r01, r02 = rotation[0, 0], rotation[0, 1], rotation[0, 2]
+                        r10, r11, r12 = rotation[1, 0], rotation[1, 1], rotation[1, 2]
+                        r20, r21, r22 = rotation[2, 0], rotation[2, 1], rotation[2, 2]
+                t0, t1, t2 = link_origin[m, li, 0], link_origin[m, li, 1], link_origin[m, li, 2]
+                out = local[s, m]
+                if parent == 0:  # a link on the body: its pose is T(origin) · R itself
+                    out[li, 0, 0], out[li, 0, 1], out[li, 0, 2], out[li, 0, 3] = r00, r01, r02, t0
+                    out[li, 1, 0], out[li, 1, 1], out[li, 1, 2], out[li, 1, 3] = r10, r11, r12, t1
+                    out[li, 2, 0], out[li, 2, 1], out[li, 2, 2], out[li, 2, 3] = r20, r21, r22, t2
+                else:  # its parent's pose times T(origin) · R
+                    for i in range(3):
+                        a0, a1, a2 = out[parent, i, 0], out[parent, i, 1], out[parent, i, 2]
+                        out[li, i, 0] = a0 * r00 + a1 * r10 + a2 * r20
+                        out[li, i, 1] = a0 * r01 + a1 * r11 + a2 * r21
+                        out[li, i, 2] = a0 * r02 + a1 * r12 + a2 * r22
+                        out[li, i, 3] = a0 * t0 + a1 * t1 + a2 * t2 + out[parent, i, 3]
+                out[li, 3, 0], out[li, 3, 1], out[li, 3, 2], out[li, 3, 3] = 0.0, 0.0, 0.0, 1.0
+        for m in range(modules):  # the root's stays the identity; every other is set from its parent's, parents first
+            if not reached[m]:
+                for i in range(4):
+                    for j in range(4):
+                        poses[s, m, i, j] = 1.0 if i == j else 0.0
         for e in range(edges):
-            _times(local[s, edge_parent[e], edge_parent_link[e]], edge_parent_face[e], joined)
-            own = local[s, edge_child[e], edge_child_link[e]]
-            inverse[:, :] = 0.0
-            for i in range(3):
+            p, pl, child = edge_parent[e], edge_parent_link[e], edge_child[e]
+            if not on_body[e]:
+                _held(local[s, child, edge_child_link[e]], edge_child_face_inverse[e], inverse, held[e])
+            face = edge_parent_face
+            for i in range(3):  # joined = the parent link's pose · its face
+                a0, a1, a2, a3 = local[s, p, pl, i, 0], local[s, p, pl, i, 1], local[s, p, pl, i, 2], local[s, p, pl, i, 3]
                 for j in range(3):
-                    inverse[i, j] = own[j, i]
-            for i in range(3):
-                inverse[i, 3] = -(inverse[i, 0] * own[0, 3] + inverse[i, 1] * own[1, 3] + inverse[i, 2] * own[2, 3])
-            inverse[3, 3] = 1.0
-            _times(edge_child_face_inverse[e], inverse, held)
-            _times(joined, held, step)
-            _times(pose[edge_parent[e]], step, pose[edge_child[e]])
+                    joined[i, j] = a0 * face[e, 0, j] + a1 * face[e, 1, j] + a2 * face[e, 2, j]
+                joined[i, 3] = a0 * face[e, 0, 3] + a1 * face[e, 1, 3] + a2 * face[e, 2, 3] + a3
+            for i in range(3):  # step = joined · held
+                a0, a1, a2, a3 = joined[i, 0], joined[i, 1], joined[i, 2], joined[i, 3]
+                for j in range(3):
+                    step[i, j] = a0 * held[e, 0, j] + a1 * held[e, 1, j] + a2 * held[e, 2, j]
+                step[i, 3] = a0 * held[e, 0, 3] + a1 * held[e, 1, 3] + a2 * held[e, 2, 3] + a3
+            for i in range(3):  # the child's pose = the parent's · step
+                a0, a1, a2, a3 = poses[s, p, i, 0], poses[s, p, i, 1], poses[s, p, i, 2], poses[s, p, i, 3]
+                for j in range(3):
+                    poses[s, child, i, j] = a0 * step[0, j] + a1 * step[1, j] + a2 * step[2, j]
+                poses[s, child, i, 3] = a0 * step[0, 3] + a1 * step[1, 3] + a2 * step[2, 3] + a3
+            poses[s, child, 3, 0], poses[s, child, 3, 1], poses[s, child, 3, 2], poses[s, child, 3, 3] = 0.0, 0.0, 0.0, 1.0
 
 
 CYLINDER, BOX, SPHERE = Cylinder.code, Box.code, Sphere.code
@@ -137,9 +175,20 @@ def lowest_kernel(  # pragma: no cover - compiled
     z = np.empty(4)
     for s in range(n):
         for k in range(shapes):
-            row, pose = module_poses[s, module[k], 2], local[s, module[k], link[k]]
+            m, li = module[k], link[k]  # indexed in place: a view of an array costs more than this product
+            r0, r1, r2, r3 = (
+                module_poses[s, m, 2, 0],
+                module_poses[s, m, 2, 1],
+                module_poses[s, m, 2, 2],
+                module_poses[s, m, 2, 3],
+            )
             for j in range(4):
-                z[j] = row[0] * pose[0, j] + row[1] * pose[1, j] + row[2] * pose[2, j] + row[3] * pose[3, j]
+                z[j] = (
+                    r0 * local[s, m, li, 0, j]
+                    + r1 * local[s, m, li, 1, j]
+                    + r2 * local[s, m, li, 2, j]
+                    + r3 * local[s, m, li, 3, j]
+                )
             height = z[0] * centre[k, 0] + z[1] * centre[k, 1] + z[2] * centre[k, 2] + z[3]
             d0 = -(z[0] * frame[k, 0, 0] + z[1] * frame[k, 1, 0] + z[2] * frame[k, 2, 0])  # the world's −z, in the shape
             d1 = -(z[0] * frame[k, 0, 1] + z[1] * frame[k, 1, 1] + z[2] * frame[k, 2, 1])

@@ -75,7 +75,9 @@ def _solve_symmetric(a: np.ndarray, b: np.ndarray, spare: np.ndarray) -> None:  
     """Solve ``a x = b`` in place (``b`` becomes x) for a symmetric positive definite ``a``, by Cholesky's
     factors (half the work of elimination); should a pivot not be positive, by :func:`_solve` on ``a`` made
     whole again. The factors overwrite only ``a``'s diagonal (kept in ``spare[0]``) and lower triangle (its
-    upper triangle mirrors it), and ``b`` is not touched until they are done."""
+    upper triangle mirrors it), and ``b`` is not touched until they are done. Rows are taken side by side
+    (four in the factors, two in the forward substitution), so that their chains of subtractions overlap;
+    each entry's subtractions keep their order, so the result is the one-row-at-a-time one, bit for bit."""
     n = a.shape[0]
     for j in range(n):
         spare[0, j] = a[j, j]
@@ -92,12 +94,33 @@ def _solve_symmetric(a: np.ndarray, b: np.ndarray, spare: np.ndarray) -> None:  
             return
         d = np.sqrt(d)
         a[j, j] = d
-        for i in range(j + 1, n):
+        i = j + 1
+        while i + 3 < n:  # four rows at a time: their chains of subtractions side by side, each in its order
+            v0, v1, v2, v3 = a[i, j], a[i + 1, j], a[i + 2, j], a[i + 3, j]
+            for k in range(j):
+                ajk = a[j, k]
+                v0 -= a[i, k] * ajk
+                v1 -= a[i + 1, k] * ajk
+                v2 -= a[i + 2, k] * ajk
+                v3 -= a[i + 3, k] * ajk
+            a[i, j], a[i + 1, j], a[i + 2, j], a[i + 3, j] = v0 / d, v1 / d, v2 / d, v3 / d
+            i += 4
+        while i < n:
             v = a[i, j]
             for k in range(j):
                 v -= a[i, k] * a[j, k]
             a[i, j] = v / d
-    for i in range(n):  # L y = b
+            i += 1
+    i = 0
+    while i + 1 < n:  # L y = b, two rows at a time (the second's last term waits for the first)
+        v, w = b[i], b[i + 1]
+        for k in range(i):
+            v -= a[i, k] * b[k]
+            w -= a[i + 1, k] * b[k]
+        b[i] = v / a[i, i]
+        b[i + 1] = (w - a[i + 1, i] * b[i]) / a[i + 1, i + 1]
+        i += 2
+    if i < n:
         v = b[i]
         for k in range(i):
             v -= a[i, k] * b[k]
@@ -178,13 +201,13 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     modules = module_start.shape[0] - 1
     cuts = cut_first.shape[0]
     loops = loop_sign.shape[1]
-    rot = np.empty((links, 3, 3))
-    pos = np.empty((links, 3))
+    pose = np.empty((links, 3, 4))  # each link's world pose, its last row left out
     com = np.empty((links, 3))
     mass = np.empty(links)
     own = np.empty(links)
     support = np.empty(links)
     active = np.empty(links, dtype=np.bool_)
+    contact_links = np.empty(links, dtype=np.int64)
     basis = np.empty((links, 3))
     gram = np.empty((3, 3))
     eigen = np.empty((3, 3))  # scratch of _pinv3_apply
@@ -216,16 +239,20 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     spare = np.empty((size, size))
     for s in range(n):
         # Every link's pose, and its centre of mass in the world.
-        for g in range(links):
-            mp = module_poses[s, link_module[g]]
-            lp = local[s, link_module[g], link_local[g]]
+        for g in range(links):  # the link's local pose read once, before any store (which might alias it)
+            m, li = link_module[g], link_local[g]
+            l00, l01, l02, l03 = local[s, m, li, 0, 0], local[s, m, li, 0, 1], local[s, m, li, 0, 2], local[s, m, li, 0, 3]
+            l10, l11, l12, l13 = local[s, m, li, 1, 0], local[s, m, li, 1, 1], local[s, m, li, 1, 2], local[s, m, li, 1, 3]
+            l20, l21, l22, l23 = local[s, m, li, 2, 0], local[s, m, li, 2, 1], local[s, m, li, 2, 2], local[s, m, li, 2, 3]
+            c0, c1, c2 = local_com[g, 0], local_com[g, 1], local_com[g, 2]
             for i in range(3):
-                for j in range(3):
-                    rot[g, i, j] = mp[i, 0] * lp[0, j] + mp[i, 1] * lp[1, j] + mp[i, 2] * lp[2, j]
-                pos[g, i] = mp[i, 0] * lp[0, 3] + mp[i, 1] * lp[1, 3] + mp[i, 2] * lp[2, 3] + mp[i, 3]
-            for i in range(3):
-                com[g, i] = rot[g, i, 0] * local_com[g, 0] + rot[g, i, 1] * local_com[g, 1] + rot[g, i, 2] * local_com[g, 2]
-                com[g, i] += pos[g, i]
+                a0, a1, a2 = module_poses[s, m, i, 0], module_poses[s, m, i, 1], module_poses[s, m, i, 2]
+                r0 = a0 * l00 + a1 * l10 + a2 * l20
+                r1 = a0 * l01 + a1 * l11 + a2 * l21
+                r2 = a0 * l02 + a1 * l12 + a2 * l22
+                t = (a0 * l03 + a1 * l13 + a2 * l23) + module_poses[s, m, i, 3]
+                pose[g, i, 0], pose[g, i, 1], pose[g, i, 2], pose[g, i, 3] = r0, r1, r2, t
+                com[g, i] = (r0 * c0 + r1 * c1 + r2 * c2) + t
             mass[g] = link_mass[g]
         if with_payload:
             for m in range(modules):
@@ -233,7 +260,7 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
                 held = payload[s, m]
                 denominator = max(link_mass[body] + held, 1e-300)
                 for i in range(3):
-                    com[body, i] = (link_mass[body] * com[body, i] + held * pos[body, i]) / denominator
+                    com[body, i] = (link_mass[body] * com[body, i] + held * pose[body, i, 3]) / denominator
                 mass[body] = link_mass[body] + held
         total_mass = 0.0
         for g in range(links):
@@ -249,6 +276,14 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
         # Each module first stands on its own touching links.
         for m in range(modules):
             lo, hi = module_start[m], module_start[m + 1]
+            any_touch = False
+            for g in range(lo, hi):
+                if touching[s, g] and firmness[s, g] != 0.0:
+                    any_touch = True
+            if not any_touch:
+                for g in range(lo, hi):
+                    own[g] = 0.0
+                continue
             module_mass = 0.0
             mx = 0.0
             my = 0.0
@@ -260,21 +295,15 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
             mx /= module_mass
             my /= module_mass
             gram[:, :] = 0.0
-            any_touch = False
             for g in range(lo, hi):
                 firm = firmness[s, g] if touching[s, g] else 0.0
                 basis[g, 0] = 1.0
                 basis[g, 1] = points[s, g, 0] - mx
                 basis[g, 2] = points[s, g, 1] - my
                 if firm != 0.0:
-                    any_touch = True
                     for i in range(3):
                         for j in range(3):
                             gram[i, j] += firm * basis[g, i] * basis[g, j]
-            if not any_touch:
-                for g in range(lo, hi):
-                    own[g] = 0.0
-                continue
             target[0] = module_mass * GRAVITY
             target[1] = 0.0
             target[2] = 0.0
@@ -288,40 +317,50 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
             scale = module_mass * GRAVITY / max(held, 1e-300) if held > 0 else 0.0
             for g in range(lo, hi):
                 own[g] *= scale
-        # The ground shares the rest as a rigid body on springs, letting go of links it would pull down.
+        # The ground shares the rest as a rigid body on springs, letting go of links it would pull down
+        # (the most negative first; only touching links take part, every other's support stays 0).
+        contacts = 0
         for g in range(links):
-            basis[g, 0] = 1.0
-            basis[g, 1] = points[s, g, 0] - centre_x
-            basis[g, 2] = points[s, g, 1] - centre_y
-            active[g] = touching[s, g]
             support[g] = 0.0
+            active[g] = touching[s, g]
+            if active[g]:
+                basis[g, 0] = 1.0
+                basis[g, 1] = points[s, g, 0] - centre_x
+                basis[g, 2] = points[s, g, 1] - centre_y
+                contact_links[contacts] = g
+                contacts += 1
         for _round in range(links):
             target[0] = weight
             target[1] = 0.0
             target[2] = 0.0
             gram[:, :] = 0.0
-            for g in range(links):
+            for t in range(contacts):
+                g = contact_links[t]
                 if active[g]:
                     for i in range(3):
                         target[i] -= own[g] * basis[g, i]
                         for j in range(3):
                             gram[i, j] += firmness[s, g] * basis[g, i] * basis[g, j]
             _pinv3_apply(gram, target, coefficients, eigen, vectors)
-            worst = 0
-            for g in range(links):
+            worst = -1  # the first link of the lowest support, should it be negative
+            lowest = 0.0
+            for t in range(contacts):
+                g = contact_links[t]
                 if active[g]:
                     support[g] = own[g] + firmness[s, g] * (
                         basis[g, 0] * coefficients[0] + basis[g, 1] * coefficients[1] + basis[g, 2] * coefficients[2]
                     )
                 else:
                     support[g] = 0.0
-                if support[g] < support[worst]:
+                if support[g] < lowest:
+                    lowest = support[g]
                     worst = g
-            if not support[worst] < -1e-9 * weight:
+            if worst < 0 or not lowest < -1e-9 * weight:
                 break
             active[worst] = False
         carried = 0.0
-        for g in range(links):
+        for t in range(contacts):
+            g = contact_links[t]
             support[g] = max(support[g], 0.0)
             carried += support[g]
         for g in range(links):
@@ -359,16 +398,18 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
             if cut_connector[c]:
                 g = module_start[face_module[c]] + face_link[c]
                 for i in range(3):  # the face frame's origin and normal (its columns 3 and 2) in the world
-                    normal[c, i] = rot[g, i, 0] * face_frame[c, 0, 2] + rot[g, i, 1] * face_frame[c, 1, 2]
-                    normal[c, i] += rot[g, i, 2] * face_frame[c, 2, 2]
-                    origin[c, i] = rot[g, i, 0] * face_frame[c, 0, 3] + rot[g, i, 1] * face_frame[c, 1, 3]
-                    origin[c, i] += rot[g, i, 2] * face_frame[c, 2, 3]
-                    origin[c, i] += pos[g, i]
+                    normal[c, i] = pose[g, i, 0] * face_frame[c, 0, 2] + pose[g, i, 1] * face_frame[c, 1, 2]
+                    normal[c, i] += pose[g, i, 2] * face_frame[c, 2, 2]
+                    origin[c, i] = pose[g, i, 0] * face_frame[c, 0, 3] + pose[g, i, 1] * face_frame[c, 1, 3]
+                    origin[c, i] += pose[g, i, 2] * face_frame[c, 2, 3]
+                    origin[c, i] += pose[g, i, 3]
             else:
                 g = cut_link[c]
                 for i in range(3):
-                    origin[c, i] = pos[g, i]
-                    normal[c, i] = rot[g, i, 0] * cut_axis[c, 0] + rot[g, i, 1] * cut_axis[c, 1] + rot[g, i, 2] * cut_axis[c, 2]
+                    origin[c, i] = pose[g, i, 3]
+                    normal[c, i] = (
+                        pose[g, i, 0] * cut_axis[c, 0] + pose[g, i, 1] * cut_axis[c, 1] + pose[g, i, 2] * cut_axis[c, 2]
+                    )
             force[c, 0] = 0.0
             force[c, 1] = 0.0
             force[c, 2] = -far_force
@@ -377,7 +418,7 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
             moment[c, 2] = 0.0
         if loops > 0:
             _close_loops(
-                rot, pos, module_start, loop_rows, loop_sign, loop_face_module, loop_face_link, loop_face_frame,
+                pose, module_start, loop_rows, loop_sign, loop_face_module, loop_face_link, loop_face_frame,
                 cut_connector, origin, normal, force, moment, force_compliance, moment_compliance, servo_compliance,
                 system, right, point, groups, group_of, group_sign, group_sums, group_moments,
                 group_count, lever, cross, spare,
@@ -450,8 +491,7 @@ def _cross_matrix(x: float, y: float, z: float, out: np.ndarray) -> None:  # pra
 
 @njit(cache=True)
 def _close_loops(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
-    rot: np.ndarray,
-    pos: np.ndarray,
+    pose: np.ndarray,  # (G, 3, 4) each link's world pose
     module_start: np.ndarray,
     loop_rows: np.ndarray,
     loop_sign: np.ndarray,
@@ -497,10 +537,10 @@ def _close_loops(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
         g = module_start[loop_face_module[k]] + loop_face_link[k]
         for i in range(3):
             point[k, i] = (
-                rot[g, i, 0] * loop_face_frame[k, 0, 3]
-                + rot[g, i, 1] * loop_face_frame[k, 1, 3]
-                + rot[g, i, 2] * loop_face_frame[k, 2, 3]
-                + pos[g, i]
+                pose[g, i, 0] * loop_face_frame[k, 0, 3]
+                + pose[g, i, 1] * loop_face_frame[k, 1, 3]
+                + pose[g, i, 2] * loop_face_frame[k, 2, 3]
+                + pose[g, i, 3]
             )
     sums[:groups] = 0.0
     moments[:groups] = 0.0
