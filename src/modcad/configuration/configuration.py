@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from modcad import naming
+from modcad.collector import collector_paused
 from modcad.configuration.connection import Connection, ConnectionLike, as_connection
 from modcad.configuration.tables import DesignTables, FaceTable
 from modcad.configuration.union_find import join_in_order
@@ -395,6 +396,7 @@ def module_configuration(module_type: ModuleType, name: str = "module", descript
     return Configuration(name=name, description=description, module_type=module_type)
 
 
+@collector_paused()  # a large design makes many lasting objects at once
 def compose(
     parts: Mapping[str, Configuration] | Sequence[tuple[str, Configuration]],
     connections: Sequence[ConnectionLike],

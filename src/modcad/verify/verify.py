@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from modcad.behavior.nodes import Named, Node
 from modcad.behavior.schedule import Run, execute
+from modcad.collector import collector_paused
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.kinematics import LoopClosure
 from modcad.configuration.shapes import COMPILED_STATES
@@ -51,6 +52,7 @@ def _models(config: Configuration) -> tuple[CollisionModel, LoadModel]:
     return _MODELS[config]
 
 
+@collector_paused()  # a large design's models are many lasting objects, made at its first check
 def verify(
     config: Configuration,
     behavior: str | Node | None = None,

@@ -1,0 +1,71 @@
+"""The cyclic garbage collector is paused inside compose and verify, and back as it was after them."""
+
+from __future__ import annotations
+
+import gc
+import threading
+
+import pytest
+
+from modcad import compose, module_configuration
+from modcad.collector import collector_paused
+from modcad.errors import ModcadError
+from modcad.modules import load_module_type
+
+
+def test_paused_inside_nested_pauses_and_back_after_the_last() -> None:
+    assert gc.isenabled()
+    with collector_paused():
+        assert not gc.isenabled()
+        with collector_paused():
+            assert not gc.isenabled()
+        assert not gc.isenabled()  # the outer pause is still open
+    assert gc.isenabled()
+
+
+def test_a_collector_that_was_off_stays_off() -> None:
+    gc.disable()
+    try:
+        with collector_paused():
+            assert not gc.isenabled()
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
+
+
+def test_pauses_from_two_threads_end_with_the_last() -> None:
+    inside, release = threading.Event(), threading.Event()
+
+    def other() -> None:
+        with collector_paused():
+            inside.set()
+            release.wait(5)
+
+    thread = threading.Thread(target=other)
+    thread.start()
+    inside.wait(5)
+    with collector_paused():
+        pass
+    assert not gc.isenabled()  # the other thread's pause is still open
+    release.set()
+    thread.join(5)
+    assert gc.isenabled()
+
+
+def test_compose_pauses_the_collector_and_restores_it_after_an_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    import modcad.configuration.configuration as configuration
+
+    module = module_configuration(load_module_type())
+    seen = []
+    taken = configuration.as_connection
+
+    def noting(item):  # noqa: ANN001, ANN202  # each connection compose takes: is the collector on?
+        seen.append(gc.isenabled())
+        return taken(item)
+
+    monkeypatch.setattr(configuration, "as_connection", noting)
+    compose([("a", module), ("b", module)], [("a.front", "b.back", 0)])
+    assert seen == [False] and gc.isenabled()
+    with pytest.raises(ModcadError):
+        compose([("a", module)], [("a.front", "nothing.back", 0)])
+    assert gc.isenabled()
