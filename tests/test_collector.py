@@ -1,4 +1,5 @@
-"""The cyclic garbage collector is paused inside compose and verify, and back as it was after them."""
+"""The cyclic garbage collector is paused while a design is composed and while its models are built, and
+back as it was after them."""
 
 from __future__ import annotations
 
@@ -69,3 +70,28 @@ def test_compose_pauses_the_collector_and_restores_it_after_an_error(monkeypatch
     with pytest.raises(ModcadError):
         compose([("a", module)], [("a.front", "nothing.back", 0)])
     assert gc.isenabled()
+
+
+def test_a_designs_models_are_built_with_the_collector_paused_and_a_check_runs_with_it_on(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import importlib
+
+    verify_module = importlib.import_module("modcad.verify.verify")
+    module = module_configuration(load_module_type())
+    design = compose([("a", module), ("b", module)], [("a.front", "b.back", 0)])
+    seen: dict[str, bool] = {}
+    built, checked = verify_module.CollisionModel, verify_module.collision_findings_for_state
+
+    def building(config):  # noqa: ANN001, ANN202
+        seen["building"] = gc.isenabled()
+        return built(config)
+
+    def checking(*args):  # noqa: ANN002, ANN202
+        seen["checking"] = gc.isenabled()
+        return checked(*args)
+
+    monkeypatch.setattr(verify_module, "CollisionModel", building)
+    monkeypatch.setattr(verify_module, "collision_findings_for_state", checking)
+    verify_module.verify(design)
+    assert seen == {"building": False, "checking": True} and gc.isenabled()

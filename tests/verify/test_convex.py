@@ -25,5 +25,6 @@ def test_stopping_once_apart_keeps_every_verdict_and_the_bound_of_the_pairs_that
     early = clearance_lower_bound(a, b, until_apart=True)
     assert np.array_equal(full > 0, early > 0)  # the same pairs certified apart
     assert np.all(early <= full)  # with a weaker bound, never a larger one
+    assert (early < full).any()  # some pairs did stop early
     stepped_on = early <= 0
     assert stepped_on.any() and np.array_equal(full[stepped_on], early[stepped_on])

@@ -24,11 +24,23 @@ def test_there_is_a_cut_for_every_link_below_a_body_and_for_every_connection(des
     # Every connection is cut once, named as it prints; every joint is cut once, named by its path.
     assert sorted(c.name for c in cuts if c.kind == "connector") == sorted(str(c) for c in config.connections)
     assert sorted(c.joint for c in cuts if c.joint) == sorted(config.joints)
+    faces = {str(c): (c.face_a, c.face_b) for c in config.connections}
+    moving = {}  # each joint's moving link, as a global link index
+    first_link = 0
+    for module, module_type in zip(config.modules, config.module_types, strict=True):
+        for number, link in enumerate(module_type.spec.links):
+            if link.joint:
+                moving[f"{module}.{link.joint}"] = first_link + number
+        first_link += len(module_type.link_names)
     for cut in cuts:
         if cut.kind == "connector":
-            assert len(cut.modules) == 2 and cut.face is not None and cut.axis is None
+            assert len(cut.modules) == 2 and cut.axis is None
+            assert config.faces[cut.face] in faces[cut.name]  # the far side's face is one of the connection's
+            assert {config.faces[cut.face].rsplit(".", 1)[0]} <= set(cut.modules)
         else:
             assert len(cut.modules) == 1 and cut.face is None and cut.axis is not None
+            if cut.joint:
+                assert cut.link == moving[cut.joint] and cut.joint.startswith(cut.modules[0] + ".")
 
 
 def test_cuts_index_like_a_tuple() -> None:

@@ -89,10 +89,12 @@ def test_condensing_then_factorizing_gives_the_dense_solution(solver: str, monke
         near, far, free, origin, position, compliance, axis, load = _network(rng, count, extra)
         plan = elastic.Plan(near, far, free)
         left.append(plan.size)
-        expected = _dense_wrenches(near, far, free, origin, position, compliance, axis, load)
-        for _ in range(2):  # the second reuses the first's symbolic factorization
+        for _ in range(2):  # the second, of other springs and loads, reuses the first's symbolic factorization
+            expected = _dense_wrenches(near, far, free, origin, position, compliance, axis, load)
             got = plan.solve(origin, position, STIFFNESS, compliance, axis, load)
             np.testing.assert_allclose(got, expected, rtol=1e-8, atol=1e-8 * np.abs(expected).max())
+            origin, position = origin + rng.normal(scale=0.05, size=origin.shape), position[::-1].copy()
+            compliance, load = compliance[::-1].copy(), rng.normal(size=load.shape)
     assert left[0] == 0 and max(left) > 0  # trees are eliminated entirely; the denser ones leave a system
 
 
@@ -132,3 +134,8 @@ def test_a_lattice_leaves_only_bodies_with_three_neighbours_or_more_to_factorize
     assert (local[plan.remaining] == 0).all()
     assert sorted(module[plan.remaining].tolist()) == [2, 5, 6, 7, 8, 9, 10, 11, 13, 14]
     assert plan.size == 60
+
+
+def test_a_spring_from_a_node_to_itself_is_refused() -> None:
+    with pytest.raises(ValueError, match="node 1 to itself"):
+        elastic.Plan(np.array([0, 1]), np.array([1, 1]), np.array([False, True]))

@@ -356,7 +356,7 @@ class Kinematics:
         ).reshape(4, -1)
 
     @cached_property
-    def face_table(self) -> tuple[NDArray[np.int64], NDArray[np.int64], Array]:
+    def face_links(self) -> tuple[NDArray[np.int64], NDArray[np.int64], Array]:
         """For every face of :attr:`Configuration.faces`: module index, link index, local frame."""
         table = self.config.face_table
         frames = np.array(table.frames).reshape(-1, 4, 4)
@@ -442,7 +442,7 @@ class Solution:
     @cached_property
     def face_poses(self) -> Array:
         """World face frames ``(N, F, 4, 4)`` in :attr:`Configuration.faces` order."""
-        modules, links, frames = self.kinematics.face_table
+        modules, links, frames = self.kinematics.face_links
         return self.link_poses[:, modules, links] @ frames
 
     @cached_property

@@ -41,6 +41,7 @@ from numpy.typing import NDArray
 
 from modcad.configuration.configuration import Configuration
 from modcad.configuration.shapes import ShapeTable
+from modcad.configuration.tables import distinct_types
 from modcad.modules.module_type import ModuleType, ModuleTypeSpec
 from modcad.transforms import rotation
 from modcad.verify.checks import chunks
@@ -74,10 +75,8 @@ class CollisionModel:
         self.shape_stop = np.searchsorted(table.module, np.arange(count), side="right")
         self.shape_radius = table.bounding_radius()
         # A module's bounding sphere about its body origin, computed once per module type.
-        types = list(dict.fromkeys(config.module_types))
-        radius_of = {t: _module_radius(t) for t in types}
-        self.module_radius = np.array([radius_of[t] for t in config.module_types])
-        self._type_code = np.array([types.index(t) for t in config.module_types], dtype=np.int64)  # distinct types
+        types, self._type_code = distinct_types(config.module_types)  # each module's number among the types
+        self.module_radius = np.array([_module_radius(t) for t in types])[self._type_code]
         # Each shape eroded by TOUCH once (shapes do not change size; the narrow phase tests eroded shapes).
         self._eroded_size = Shapes(table.kind, table.centre, table.frame, table.size).shrunk(TOUCH).size
         self._paths: dict[tuple[int, int], tuple[list[int], int]] = {}

@@ -29,6 +29,7 @@ lattice CHOLMOD is about four times faster.
 
 from __future__ import annotations
 
+import threading
 from typing import Any
 
 import numpy as np
@@ -63,8 +64,8 @@ def elimination_plan(  # pragma: no cover - compiled
     slot_a: np.ndarray, slot_b: np.ndarray, free: np.ndarray, max_degree: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Which free nodes to eliminate before the factorization, and in what order: every node with at
-    most two neighbours, as long as one is left (eliminating a node between x and y never adds a
-    neighbour to x or y, so degrees only fall, and a node that comes down to two is taken too).
+    most two neighbours, and every node that comes down to two as others go (eliminating a node between
+    x and y never adds a neighbour to x or y, so degrees only fall); a ring or a tree goes entirely.
 
     ``slot_a``, ``slot_b`` (S,): the pairs of free nodes that some spring joins, each pair once
     (``slot_a < slot_b``). Returns the pairs' nodes ``a``, ``b`` for every slot (those given, then one
@@ -434,6 +435,8 @@ class Plan:
 
     def __init__(self, near: NDArray[np.int64], far: NDArray[np.int64], free: NDArray[np.bool_]) -> None:
         count = free.size
+        if np.any(near == far):
+            raise ValueError(f"a spring joins node {int(near[np.argmax(near == far)])} to itself")
         self.near, self.far, self.free = near, far, free
         # The pairs of free nodes that springs join, each pair once (parallel springs add up in its block).
         both = free[near] & free[far]
@@ -459,7 +462,7 @@ class Plan:
             np.arange(nodes + 2 * slots),
         )
         self.size = 6 * nodes
-        self.values = 36 * (nodes + 2 * slots)
+        self.value_count = 36 * (nodes + 2 * slots)
         # For CHOLMOD, the lower triangle: the blocks below the diagonal and the diagonal blocks' lower halves.
         block_row, block_column, value_block = self._blocks
         below = block_row >= block_column
@@ -468,6 +471,7 @@ class Plan:
         lower = rows >= columns
         self._lower = order[lower], rows[lower], columns[lower]
         self._cholmod: Any = None  # the lower triangle as cvxopt keeps it, and its symbolic factorization
+        self._factorizing = threading.Lock()  # they are refilled by each solve: one at a time (a design is shared)
 
     def solve(
         self,
@@ -486,7 +490,7 @@ class Plan:
         near, far = self.near, self.far
         diagonal, blocks = np.empty((self.free.size, 6, 6)), np.empty((self.a_of.size, 6, 6))
         factor, gain, rest = np.empty((len(steps), 6, 6)), np.empty((len(steps), 2, 6, 6)), np.empty((len(steps), 6))
-        values, right = np.empty(self.values), np.empty(self.size)
+        values, right = np.empty(self.value_count), np.empty(self.size)
         condense(near, far, self.spring_slot, origin, position, k0, k1, compliance, axis, load, self.free, self.a_of,
                  steps, self.remaining, self.alive, diagonal, blocks, factor, gain, rest, values, right)  # fmt: skip
         solved = self._factor_solve(values, right) if self.size else right
@@ -521,11 +525,16 @@ class Plan:
             )
             return np.asarray(factor.solve(right))
         order, rows, columns = self._lower
+        with self._factorizing:
+            return self._cholmod_solve(values[order], rows, columns, right)
+
+    def _cholmod_solve(self, lower_values: Array, rows: NDArray[np.int32], columns: NDArray[np.int64], right: Array) -> Array:
+        """CHOLMOD's solution, the lower triangle's values given in its pattern (``rows``, ``columns``)."""
         if self._cholmod is None:  # the pattern, its fill-reducing order and the factor's: the same for every state
             lower = cvxopt.spmatrix(1.0, rows, columns, (self.size, self.size))
             self._cholmod = lower, cvxopt.cholmod.symbolic(lower)
         lower, factor = self._cholmod
-        lower.V = cvxopt.matrix(values[order])  # new values, the same pattern (column-major, as ``lower``)
+        lower.V = cvxopt.matrix(lower_values)  # new values, the same pattern (column-major, as ``lower``)
         cvxopt.cholmod.numeric(lower, factor)  # refactorizes in place
         out = cvxopt.matrix(right)
         cvxopt.cholmod.solve(factor, out)

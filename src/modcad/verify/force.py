@@ -517,7 +517,7 @@ class LoadModel:
     def _kernel_arrays(self) -> dict[str, NDArray]:  # type: ignore[type-arg]
         """The design's tables for the compiled kernel, contiguous and typed as it takes them."""
         t = self._cut_arrays
-        modules, links, frames = self.config.kinematics.face_table
+        modules, links, frames = self.config.kinematics.face_links
         link_mass, local_com = self._mass
         counts = np.diff(self.offset)
         loop_faces = np.array([face for _, _, face in self.loops], dtype=np.int64)

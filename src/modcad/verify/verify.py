@@ -48,11 +48,11 @@ _MODELS: weakref.WeakKeyDictionary[Configuration, tuple[CollisionModel, LoadMode
 def _models(config: Configuration) -> tuple[CollisionModel, LoadModel]:
     """The collision and load models of a configuration, built once (configurations are immutable)."""
     if config not in _MODELS:
-        _MODELS[config] = (CollisionModel(config), LoadModel(config))
+        with collector_paused():  # a large design's models (and its kinematics, tables) are many lasting objects
+            _MODELS[config] = (CollisionModel(config), LoadModel(config))
     return _MODELS[config]
 
 
-@collector_paused()  # a large design's models are many lasting objects, made at its first check
 def verify(
     config: Configuration,
     behavior: str | Node | None = None,
