@@ -5,7 +5,8 @@
    of loops), to show how the cost grows with the module count (the exponent of a fit of
    time ∝ modules^k: 1 is linear, 2 quadratic). Cold: composing the design and its first check
    (every per-design model built on the way), as a user's first ``modcad verify`` of a new design;
-   warm: the models kept, as the studio does.
+   warm: the models kept, as the studio does. The process loads its compiled kernels once, before
+   (about 0.3 s, paid by whatever check comes first in a process, whatever its design).
 2. The behavior check of the centaur's longest behavior at dt = 1 ms, against a reference in the
    same run: MuJoCo (mujoco==4.0.1) computing mj_kinematics + mj_collision on the same design's
    exported model for every sample of the same trajectory. The ratio modcad / MuJoCo is printed
@@ -57,6 +58,7 @@ def lattice(count: int):  # noqa: ANN201
 def configuration_checks(sizes: list[int]) -> dict[str, object]:
     centaur = loading.load("centaur")
     verify(centaur)
+    verify(lattice(25))  # the process's one-time load of the compiled kernels of many loops, not any design's
     out: dict[str, object] = {"centaur_ms": round(best(20, lambda: verify(centaur)) * 1000, 3)}
     for kind, make in (("chain", chain), ("lattice", lattice)):
         rows = []
