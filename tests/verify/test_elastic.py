@@ -126,7 +126,7 @@ def test_a_lattice_leaves_only_bodies_with_three_neighbours_or_more_to_factorize
     structure = force.LoadModel(config)._sparse_structure
     plan = structure["plan"]
     module, local = structure["module"], structure["local"]
-    assert structure["links"] == 64
+    assert plan.free.size == 64
     assert module[~plan.free].tolist() == [0] and local[~plan.free].tolist() == [0]  # m0_0's body is held
     eliminated = plan.steps[:, 0]
     assert (local[eliminated] != 0).sum() == 48

@@ -93,7 +93,8 @@ def forward_kernel(  # noqa: PLR0913, PLR0912, PLR0915  # pragma: no cover - com
                 if joint >= 0:
                     k = link_principal[m, li]
                     if k >= 0:
-                        c, sn = np.cos(link_axis[m, li, k] * states[s, joint]), np.sin(link_axis[m, li, k] * states[s, joint])
+                        theta = link_axis[m, li, k] * states[s, joint]
+                        c, sn = np.cos(theta), np.sin(theta)
                         if k == 0:
                             r11, r12, r21, r22 = c, -sn, sn, c
                         elif k == 1:
@@ -134,12 +135,15 @@ def forward_kernel(  # noqa: PLR0913, PLR0912, PLR0915  # pragma: no cover - com
             p, pl, child = edge_parent[e], edge_parent_link[e], edge_child[e]
             if not on_body[e]:
                 _held(local[s, child, edge_child_link[e]], edge_child_face_inverse[e], inverse, held[e])
-            face = edge_parent_face
             for i in range(3):  # joined = the parent link's pose · its face
                 a0, a1, a2, a3 = local[s, p, pl, i, 0], local[s, p, pl, i, 1], local[s, p, pl, i, 2], local[s, p, pl, i, 3]
                 for j in range(3):
-                    joined[i, j] = a0 * face[e, 0, j] + a1 * face[e, 1, j] + a2 * face[e, 2, j]
-                joined[i, 3] = a0 * face[e, 0, 3] + a1 * face[e, 1, 3] + a2 * face[e, 2, 3] + a3
+                    joined[i, j] = (
+                        a0 * edge_parent_face[e, 0, j] + a1 * edge_parent_face[e, 1, j] + a2 * edge_parent_face[e, 2, j]
+                    )
+                joined[i, 3] = (
+                    a0 * edge_parent_face[e, 0, 3] + a1 * edge_parent_face[e, 1, 3] + a2 * edge_parent_face[e, 2, 3] + a3
+                )
             for i in range(3):  # step = joined · held
                 a0, a1, a2, a3 = joined[i, 0], joined[i, 1], joined[i, 2], joined[i, 3]
                 for j in range(3):

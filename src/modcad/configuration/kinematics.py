@@ -289,7 +289,7 @@ class Kinematics:
                     along = np.flatnonzero(np.abs(axis[m, li]) == 1.0)
                     principal[m, li] = int(along[0]) if along.size == 1 else -1
         e = self._edge_arrays
-        edges = len(self.tree_edges)
+        edges = self.tree_edge_count
         return {
             "parent": parent,
             "joint": joint,
@@ -360,7 +360,7 @@ class Kinematics:
         """For every face of :attr:`Configuration.faces`: module index, link index, local frame."""
         table = self.config.face_table
         frames = np.array(table.frames).reshape(-1, 4, 4)
-        return table.module.copy(), table.link.copy(), frames[table.kind]
+        return table.module, table.link, frames[table.kind]
 
 
 def _breadth_first(count: int, edges: list[list[int]], root: int) -> tuple[list[int], list[int], list[int]]:

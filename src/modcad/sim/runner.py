@@ -164,7 +164,7 @@ class Simulation:
         by modcad's exact check."""
         modules, index = self.config.modules, self.config.module_index
         only = None if pairs is None else np.array([sorted(index[m] for m in pair) for pair in pairs], dtype=np.int64)
-        _, i, j, hit, _, _ = self.collision_check_model().check_states(np.atleast_2d(state), only)
+        _, i, j, hit, _, _ = self.collision_check_model().check_states(np.atleast_2d(state), only, verdicts_only=True)
         return {frozenset((modules[a], modules[b])) for a, b in zip(i[hit], j[hit])}
 
     def _hold(self, records: Sequence[ActionRecord], base_mass: Array, base_ipos: Array) -> None:

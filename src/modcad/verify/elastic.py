@@ -306,13 +306,12 @@ def condense(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
             _spring_block(k0, moment, dn, dn, block)
             diagonal[n] += block
         s = spring_slot[e]
-        if s >= 0:  # K(near, far) = −T_nᵀ k T_f; the slot keeps K(a, b)
+        if s >= 0:  # K(near, far) = −T_nᵀ k T_f; the slot keeps K(a, b): that, or K(far, near)
             if a_of[s] == n:
                 _spring_block(k0, moment, dn, df, block)
-                blocks[s] -= block
             else:
                 _spring_block(k0, moment, df, dn, block)
-                blocks[s] -= block
+            blocks[s] -= block
     b = load.copy()
     w = np.empty((6, 13))  # L⁻¹ [K(i, x)  K(i, y)  bᵢ], D = L Lᵀ
     for t in range(steps.shape[0]):
@@ -471,6 +470,7 @@ class Plan:
         lower = rows >= columns
         self._lower = order[lower], rows[lower], columns[lower]
         self._cholmod: Any = None  # the lower triangle as cvxopt keeps it, and its symbolic factorization
+        self._full: tuple[NDArray[np.int64], NDArray[np.int32], NDArray[np.int32]] | None = None  # SuperLU's pattern
         self._factorizing = threading.Lock()  # they are refilled by each solve: one at a time (a design is shared)
 
     def solve(
@@ -518,7 +518,9 @@ class Plan:
     def _factor_solve(self, values: Array, right: Array) -> Array:
         """The remaining system's solution: CHOLMOD's if cvxopt is installed, else SuperLU's."""
         if cvxopt is None:
-            order, rows, indptr = _csc_pattern(*self._blocks, self.size // 6)
+            if self._full is None:  # the whole matrix's pattern, made once
+                self._full = _csc_pattern(*self._blocks, self.size // 6)
+            order, rows, indptr = self._full
             matrix = scipy.sparse.csc_matrix((values[order], rows, indptr), shape=(self.size,) * 2)
             factor = scipy.sparse.linalg.splu(
                 matrix, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}

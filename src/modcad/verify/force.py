@@ -648,28 +648,23 @@ class LoadModel:
         n = force.shape[0]
         s = self._sparse_structure
         rows = self._loop_rows
-        position = solution.link_poses[:, s["module"], s["local"]][..., :3, 3]  # (N, nodes, 3): each link's origin
+        plan: Plan = s["plan"]
+        # (N, nodes, 3): each link's origin, contiguous for the kernels
+        position = np.ascontiguousarray(solution.link_poses[:, s["module"], s["local"]][..., :3, 3])
         o = origin[:, rows]  # (N, E, 3)
         # The tree's wrenches on each link on a loop: −W of its own cut, +W of the cuts below it.
         tree = s["tree"]
         wrench = np.concatenate([force[:, rows], moment[:, rows]], axis=-1)[:, tree]  # about the cut's origin
-        load = np.zeros((n, s["links"], 6))
-        for nodes, sign in ((s["far_local"][tree], -1.0), (s["near_local"][tree], 1.0)):
+        load = np.zeros((n, plan.free.size, 6))
+        for nodes, sign in ((plan.far[tree], -1.0), (plan.near[tree], 1.0)):
             about = wrench.copy()
             about[..., 3:] += np.cross(o[:, tree] - position[:, nodes], wrench[..., :3])
             np.add.at(load.transpose(1, 0, 2), nodes, sign * about.transpose(1, 0, 2))
-        plan: Plan = s["plan"]
-        compliance = np.ascontiguousarray(self._servo_compliance[rows])
+        compliance = self._servo_compliance[rows]
+        axis = normal[:, rows]
         total = np.empty((n, rows.size, 6))
         for k in range(n):
-            total[k] = plan.solve(
-                np.ascontiguousarray(o[k]),
-                np.ascontiguousarray(position[k]),
-                self.stiffness,
-                compliance,
-                np.ascontiguousarray(normal[k, rows]),
-                load[k],
-            )
+            total[k] = plan.solve(o[k], position[k], self.stiffness, compliance, axis[k], load[k])
         force, moment = force.copy(), moment.copy()
         force[:, rows], moment[:, rows] = total[..., :3], total[..., 3:]
         return force, moment
@@ -697,11 +692,8 @@ class LoadModel:
         owner = np.searchsorted(self.offset, nodes, side="right") - 1  # each link's module
         return {
             "tree": tree,
-            "links": nodes.size,
             "module": owner,
             "local": nodes - self.offset[owner],
-            "near_local": near_local,
-            "far_local": far_local,
             "plan": Plan(near_local, far_local, ~held),
         }
 

@@ -109,7 +109,7 @@ def verify_state(config: Configuration, state: Array) -> tuple[Report, Resting]:
     findings += _stability_state(margin, kind, rolled, bool(resting.rolled_over[0]))
     loads = load_model.loads(resting.solution, *link_contact(config, resting.contacts))
     findings += _load_findings(loads, np.zeros(1))
-    worst = _worst_loads(loads)
+    worst = _worst_of(load_model.cuts, loads.fraction.max(axis=0), np.argmax(loads.fraction, axis=0))
     summary = Summary(
         stability_margin_m=round(margin, 6),
         support=kind,
@@ -232,18 +232,13 @@ def _load_findings(loads: Loads, times: Array) -> list[Finding]:
     return out
 
 
-def _worst_loads(loads: Loads) -> dict[str, WorstLoad | None]:
-    """``worst_connector`` and ``worst_joint`` of :class:`Summary`."""
-    return _worst_of(loads.cuts, loads.fraction.max(axis=0), np.argmax(loads.fraction, axis=0))
-
-
-def _worst_of(cuts: Sequence[Cut], peak: Array, peak_at: NDArray[np.int64]) -> dict[str, WorstLoad | None]:
-    """:func:`_worst_loads` from each cut's largest fraction ``peak`` (cuts,) and the first sample where it is
-    reached: of a kind's cuts with the largest, the one that reaches it first (the first of those in order)."""
+def _worst_of(cuts: Cuts, peak: Array, peak_at: NDArray[np.int64]) -> dict[str, WorstLoad | None]:
+    """``worst_connector`` and ``worst_joint`` of :class:`Summary`, from each cut's largest fraction ``peak``
+    (cuts,) and the first sample where it is reached: of a kind's cuts with the largest, the one that reaches
+    it first (the first of those in order)."""
     out: dict[str, WorstLoad | None] = {"worst_connector": None, "worst_joint": None}
-    kinds = cuts.kinds if isinstance(cuts, Cuts) else np.array([cut.kind for cut in cuts])
     for kind in ("connector", "joint"):
-        columns = np.flatnonzero(kinds == kind)
+        columns = np.flatnonzero(cuts.kinds == kind)
         if not columns.size:
             continue
         top = columns[peak[columns] == peak[columns].max()]
