@@ -236,12 +236,13 @@ def show(
     config = load(design)
     catalog = config.behavior_catalog
     by_part = {instance: [f"{instance}.{name}" for name in part.behavior_catalog.own] for instance, part in config.parts}
+    loops = [str(e.connection) for e in config.kinematics.loop_edges]
     facts = _summary(config) | {
         "mass_kg": round(config.mass, 4),
         "root": config.root,
         "composition": _tree_json(config),
         "connections": [[c.face_a, c.face_b, c.offset_deg] for c in config.connections],
-        "loops": [str(e.connection) for e in config.kinematics.loop_edges],
+        "loops": loops,
         "free_faces": len(config.free_faces),
         "own_behaviors": {name: config.behaviors[name] for name in config.behavior_catalog.own},
         "inherited_behaviors": sorted(catalog.inherited),
@@ -254,7 +255,7 @@ def show(
     console.print(
         f"order {config.order} · {config.module_count} modules · {config.joint_count} joints · "
         f"{config.mass:.3f} kg · root {config.root} · {len(config.connections)} connections "
-        f"({len(facts['loops'])} closing loops) · {len(config.free_faces)} free faces"
+        f"({len(loops)} closing loops) · {len(config.free_faces)} free faces"
     )
     if not catalog.all:
         console.print("no behaviors")

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from modcad.configuration.kernels import forward_kernel
+from modcad.configuration.kernels import forward_kernel, turned_kernel
 
 
 def _turn(axis: np.ndarray, angle: float) -> np.ndarray:
@@ -47,3 +47,31 @@ def test_links_and_modules_as_the_products_say() -> None:
         np.testing.assert_allclose(local[s], expected, rtol=0, atol=1e-12)
         child = (expected[0, 3] @ faces[0]) @ (faces[1] @ np.linalg.inv(expected[1, 2]))
         np.testing.assert_allclose(poses[s], np.stack([np.eye(4), child]), rtol=0, atol=1e-12)
+
+
+def test_turned_poses_are_the_products() -> None:
+    rng = np.random.default_rng(11)
+    tilted = np.array([2.0, -1.0, 2.0]) / 3.0
+    turn = _transform(_turn(tilted, 0.4), rng.normal(size=3))
+    poses = np.array(
+        [[_transform(_turn(tilted, a), rng.normal(size=3)) for a in rng.uniform(-3, 3, 3)] for _ in range(5)]
+    )  # (5, 3, 4, 4)
+    out = np.empty_like(poses)
+    turned_kernel(turn, poses, out)
+    np.testing.assert_allclose(out, turn @ poses, rtol=0, atol=1e-14)
+    np.testing.assert_array_equal(out[..., 3, :], np.broadcast_to([0.0, 0.0, 0.0, 1.0], (5, 3, 4)))
+
+
+def test_shape_frames_of_many_states_are_those_of_the_link_poses() -> None:
+    import modcad.loading as loading
+
+    config = loading.load("centaur")
+    rng = np.random.default_rng(3)
+    states = config.default_state + rng.uniform(-0.6, 0.6, (80, config.joint_count))  # compiled from 64 states
+    rows = np.array([0, 5, 17, 40, config.kinematics.shapes.count - 1])
+    compiled = config.kinematics.solve(states).shape_frames(rows)
+    solution = config.kinematics.solve(states)
+    reference = config.kinematics.shapes.world_frames(solution.link_poses, rows)  # by the batch's products
+    for ours, theirs in zip(compiled, reference, strict=True):
+        assert ours.shape == theirs.shape
+        np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-14)

@@ -30,6 +30,20 @@ def _times(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:  # pragma: no
 
 
 @njit(cache=True)
+def turned_kernel(turn: np.ndarray, poses: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover - compiled
+    """``out = turn @ poses`` for a rigid ``turn`` (4 × 4) and rigid ``poses`` (N, M, 4, 4), pose by pose (a
+    batch's stacked product calls BLAS once per 4 × 4 pair). ``out`` may not be ``poses``."""
+    for s in range(poses.shape[0]):
+        for m in range(poses.shape[1]):
+            for i in range(3):
+                t0, t1, t2 = turn[i, 0], turn[i, 1], turn[i, 2]
+                for j in range(3):
+                    out[s, m, i, j] = t0 * poses[s, m, 0, j] + t1 * poses[s, m, 1, j] + t2 * poses[s, m, 2, j]
+                out[s, m, i, 3] = t0 * poses[s, m, 0, 3] + t1 * poses[s, m, 1, 3] + t2 * poses[s, m, 2, 3] + turn[i, 3]
+            out[s, m, 3, 0], out[s, m, 3, 1], out[s, m, 3, 2], out[s, m, 3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
+@njit(cache=True)
 def _held(own: np.ndarray, child_face_inverse: np.ndarray, inverse: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
     """``out = child_face_inverse · own⁻¹``, the rigid inverse by its transpose (``inverse``: 4 × 4 scratch)."""
     inverse[:, :] = 0.0
@@ -155,6 +169,40 @@ def forward_kernel(  # noqa: PLR0913, PLR0912, PLR0915  # pragma: no cover - com
                     poses[s, child, i, j] = a0 * step[0, j] + a1 * step[1, j] + a2 * step[2, j]
                 poses[s, child, i, 3] = a0 * step[0, 3] + a1 * step[1, 3] + a2 * step[2, 3] + a3
             poses[s, child, 3, 0], poses[s, child, 3, 1], poses[s, child, 3, 2], poses[s, child, 3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
+@njit(cache=True)
+def shape_frames_kernel(  # pragma: no cover - compiled
+    module_poses: np.ndarray,  # (N, M, 4, 4) in the world
+    local: np.ndarray,  # (N, M, L, 4, 4)
+    module: np.ndarray,  # (K,) each shape's module
+    link: np.ndarray,  # (K,) and the link that carries it
+    centre: np.ndarray,  # (K, 3) its centre in that link
+    frame: np.ndarray,  # (K, 3, 3) its axes in that link
+    centres: np.ndarray,  # out (N, K, 3) in the world
+    rotations: np.ndarray,  # out (N, K, 3, 3)
+) -> None:
+    """:meth:`Solution.shape_frames <modcad.configuration.kinematics.Solution.shape_frames>` of K shapes: each
+    link's world pose (module pose · local pose), then the shape's centre and axes in it, shape by shape."""
+    pose = np.empty((3, 4))
+    for s in range(module_poses.shape[0]):
+        for k in range(module.shape[0]):
+            m, li = module[k], link[k]
+            for i in range(3):
+                a0, a1, a2, a3 = (
+                    module_poses[s, m, i, 0],
+                    module_poses[s, m, i, 1],
+                    module_poses[s, m, i, 2],
+                    module_poses[s, m, i, 3],
+                )
+                for j in range(3):
+                    pose[i, j] = a0 * local[s, m, li, 0, j] + a1 * local[s, m, li, 1, j] + a2 * local[s, m, li, 2, j]
+                pose[i, 3] = a0 * local[s, m, li, 0, 3] + a1 * local[s, m, li, 1, 3] + a2 * local[s, m, li, 2, 3] + a3
+            for i in range(3):
+                p0, p1, p2 = pose[i, 0], pose[i, 1], pose[i, 2]
+                centres[s, k, i] = (p0 * centre[k, 0] + p1 * centre[k, 1] + p2 * centre[k, 2]) + pose[i, 3]
+                for j in range(3):
+                    rotations[s, k, i, j] = p0 * frame[k, 0, j] + p1 * frame[k, 1, j] + p2 * frame[k, 2, j]
 
 
 CYLINDER, BOX, SPHERE = Cylinder.code, Box.code, Sphere.code

@@ -407,6 +407,12 @@ class Solution:
         turn = self.kinematics.placement_rotation
         if np.array_equal(turn, np.eye(4)):
             return self
+        if len(self.module_poses) >= COMPILED_STATES:  # the same product, pose by pose, compiled
+            from modcad.configuration.kernels import turned_kernel
+
+            turned = np.empty_like(self.module_poses)
+            turned_kernel(turn, np.ascontiguousarray(self.module_poses), turned)
+            return Solution(self.kinematics, self.states, self.local, turned)
         return Solution(self.kinematics, self.states, self.local, turn @ self.module_poses)
 
     def moved(self, transforms: Array) -> Solution:
@@ -437,6 +443,16 @@ class Solution:
         if "link_poses" in self.__dict__:
             return table.world_frames(self.link_poses, rows)
         module, link = table.module[rows], table.link[rows]
+        n = len(self.module_poses)
+        if n >= COMPILED_STATES:  # the same products, shape by shape, compiled
+            from modcad.configuration.kernels import shape_frames_kernel
+
+            centres, rotations = np.empty((n, len(rows), 3)), np.empty((n, len(rows), 3, 3))
+            shape_frames_kernel(
+                np.ascontiguousarray(self.module_poses), np.ascontiguousarray(self.local), module, link,
+                table.centre[rows], table.frame[rows], centres, rotations,
+            )  # fmt: skip
+            return centres, rotations
         return table.frames_from(self.module_poses[:, module] @ self.local[:, module, link], rows)
 
     @cached_property

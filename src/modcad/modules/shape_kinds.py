@@ -210,13 +210,7 @@ class Cylinder(_Shape):
     @staticmethod
     def ground_points(rotation: Array, centre: Array, size: Array) -> Array:
         n, count = centre.shape[:2]
-        angles = np.linspace(0, 2 * np.pi, RIM_POINTS, endpoint=False)
-        radius = size[:, 0][:, None, None]
-        half = size[:, 1][:, None, None]
-        ring = radius * np.stack([np.cos(angles), np.sin(angles), np.zeros(RIM_POINTS)], axis=1)[None]  # (K, R, 3)
         up = np.array([0.0, 0.0, 1.0])
-        rims = np.concatenate([ring + half * up, ring - half * up], axis=1)  # (K, 2R, 3)
-        world = rotate_points(rotation, rims) + centre[:, :, None, :]
         # The exact lowest point of each end disc's rim (the ring points may straddle it).
         down = -rotation[:, :, 2, :]  # world -z in each shape's frame, (N, K, 3)
         down_across = down.copy()
@@ -229,8 +223,14 @@ class Cylinder(_Shape):
         # its rims near the bottom are not support (they would widen it by up to √(2·r·tolerance)).
         # Only an end disc lying flat stands on its whole rim.
         flat = np.abs(rotation[:, :, 2, 2]) >= FLAT_DISC
-        instead = np.repeat(exact, RIM_POINTS, axis=2)  # each end's exact point in place of its rim points
-        world = np.where(flat[..., None, None], world, instead)
+        world = np.repeat(exact, RIM_POINTS, axis=2)  # each end's exact point in place of its rim points ...
+        state, shape = np.nonzero(flat)
+        if state.size:  # ... but where a disc lies flat, the points around both rims
+            angles = np.linspace(0, 2 * np.pi, RIM_POINTS, endpoint=False)
+            radius, half = size[shape, 0][:, None, None], size[shape, 1][:, None, None]
+            ring = radius * np.stack([np.cos(angles), np.sin(angles), np.zeros(RIM_POINTS)], axis=1)[None]  # (F, R, 3)
+            rims = np.concatenate([ring + half * up, ring - half * up], axis=1)  # (F, 2R, 3)
+            world[state, shape] = np.matmul(rims, np.swapaxes(rotation[state, shape], -1, -2)) + centre[state, shape][:, None, :]
         return np.concatenate([world, exact], axis=2).reshape(n, count, 2 * RIM_POINTS + 2, 3)
 
     @staticmethod

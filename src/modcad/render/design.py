@@ -34,7 +34,8 @@ def _shade(polys: list[NDArray[np.float64]], colour: str) -> list[tuple[float, f
         normal = np.cross(p[1] - p[0], p[2] - p[0])
         norm = np.linalg.norm(normal)
         k = 0.55 + 0.45 * abs(normal @ _LIGHT) / norm if norm > 0 else 0.8
-        out.append((*(base[:3] * k), 1.0))
+        red, green, blue = (float(c) for c in base[:3] * k)
+        out.append((red, green, blue, 1.0))
     return out
 
 

@@ -205,7 +205,7 @@ class CollisionModel:
             empty = np.zeros(0, dtype=np.int64)
             return empty, empty, empty, np.zeros(0, dtype=bool), np.zeros(0), np.zeros((0, 2), dtype=np.int64)
         if not verdicts_only:
-            centres, rotations = self.table.world_frames(solution.link_poses)
+            centres, rotations = solution.shape_frames(np.arange(self.table.count))
             hit, clearance, culprit = self.evaluate(centres, rotations, sample, i, j)
             return sample, i, j, hit, clearance, culprit
         first, of = self._same_poses(states, solution.module_poses, sample, i, j)
@@ -214,7 +214,7 @@ class CollisionModel:
         rows = np.flatnonzero(np.isin(self.table.module, modules))
         centres = np.empty((len(states), self.table.count, 3))
         rotations = np.empty((len(states), self.table.count, 3, 3))
-        centres[:, rows], rotations[:, rows] = self.table.world_frames(solution.link_poses, rows)
+        centres[:, rows], rotations[:, rows] = solution.shape_frames(rows)
         hit, clearance, culprit = self.evaluate(centres, rotations, sample[first], i[first], j[first], verdicts_only=True)
         # Each candidate's overlapping shapes are its own modules' rows at the places of its class's.
         shift = np.stack(
@@ -511,7 +511,7 @@ def collision_findings_for_run(
         refined += len(mids)
         index_of = {t: k for k, t in enumerate(mids)}
         mid_solution = config.kinematics.solve(sample_states(np.array(mids)), placement="root")
-        mid_centres, mid_rotations = model.table.world_frames(mid_solution.link_poses)
+        mid_centres, mid_rotations = mid_solution.shape_frames(np.arange(model.table.count))
         requests = [(pair, t0, t1) for pair, intervals in pending.items() for t0, t1 in intervals]
         r_sample = np.array([index_of[(t0 + t1) / 2] for _, t0, t1 in requests])
         r_i = np.array([pair[0] for pair, _, _ in requests])
@@ -752,7 +752,7 @@ def _evaluate_distinct(
     representative = np.unique(owner)
     needed, at = np.unique(sample[representative], return_inverse=True)
     frames = [
-        model.table.world_frames(model.config.kinematics.solve(states[needed[c]], placement="root").link_poses)
+        model.config.kinematics.solve(states[needed[c]], placement="root").shape_frames(np.arange(model.table.count))
         for c in chunks(len(needed))
     ]
     centres = np.concatenate([f[0] for f in frames])

@@ -219,8 +219,12 @@ def support(
         short = bound < floor
         if not short.any():
             break
-        ends = np.unique(np.stack([before[short], after[short]], axis=1), axis=0)
-        judge_all(np.unique((ends[:, 0] + ends[:, 1]) // 2))
+        # The intervals, each once: ``check`` is sorted, so their ends come sorted and alike ones side by side.
+        first, last = before[short], after[short]
+        keep = np.r_[True, (first[1:] != first[:-1]) | (last[1:] != last[:-1])]
+        ends = np.stack([first[keep], last[keep]], axis=1)
+        middles = (ends[:, 0] + ends[:, 1]) // 2  # sorted too
+        judge_all(middles[np.r_[True, middles[1:] != middles[:-1]]])
         inside = np.zeros(n + 1, dtype=np.int64)  # the states strictly inside those intervals
         np.add.at(inside, ends[:, 0] + 1, 1)
         np.add.at(inside, ends[:, 1], -1)
