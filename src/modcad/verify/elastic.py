@@ -468,7 +468,7 @@ class Plan:
         order, rows, indptr = _csc_pattern(block_row[below], block_column[below], value_block[below], nodes)
         columns = np.repeat(np.arange(self.size), np.diff(indptr))
         lower = rows >= columns
-        self._lower = order[lower], rows[lower], columns[lower]
+        self._lower = order[lower], rows[lower].astype(np.int64), columns[lower]  # cvxopt reads int64 indices fastest
         self._cholmod: Any = None  # the lower triangle as cvxopt keeps it, and its symbolic factorization
         self._full: tuple[NDArray[np.int64], NDArray[np.int32], NDArray[np.int32]] | None = None  # SuperLU's pattern
         self._factorizing = threading.Lock()  # they are refilled by each solve: one at a time (a design is shared)
@@ -520,8 +520,8 @@ class Plan:
         if cvxopt is None:
             if self._full is None:  # the whole matrix's pattern, made once
                 self._full = _csc_pattern(*self._blocks, self.size // 6)
-            order, rows, indptr = self._full
-            matrix = scipy.sparse.csc_matrix((values[order], rows, indptr), shape=(self.size,) * 2)
+            order, full_rows, indptr = self._full
+            matrix = scipy.sparse.csc_matrix((values[order], full_rows, indptr), shape=(self.size,) * 2)
             factor = scipy.sparse.linalg.splu(
                 matrix, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
             )
@@ -530,7 +530,7 @@ class Plan:
         with self._factorizing:
             return self._cholmod_solve(values[order], rows, columns, right)
 
-    def _cholmod_solve(self, lower_values: Array, rows: NDArray[np.int32], columns: NDArray[np.int64], right: Array) -> Array:
+    def _cholmod_solve(self, lower_values: Array, rows: NDArray[np.int64], columns: NDArray[np.int64], right: Array) -> Array:
         """CHOLMOD's solution, the lower triangle's values given in its pattern (``rows``, ``columns``)."""
         if self._cholmod is None:  # the pattern, its fill-reducing order and the factor's: the same for every state
             lower = cvxopt.spmatrix(1.0, rows, columns, (self.size, self.size))
