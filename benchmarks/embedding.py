@@ -21,6 +21,7 @@ import numpy as np
 
 import modcad.loading as loading
 from modcad import compose, module_configuration
+from modcad.configuration.generated import chain
 from modcad.embedding import embed, symmetries
 from modcad.modules import load_module_type
 
@@ -39,12 +40,6 @@ def grasper_with_chain(total: int):  # noqa: ANN201
     parts = [("g", loading.load("grasper"))] + [(f"c{i}", module) for i in range(total - 9)]
     connections = [("g.palm.m2.left", "c0.back", 0)] + [(f"c{i}.front", f"c{i + 1}.back", 0) for i in range(total - 10)]
     return compose(parts, connections, name=f"grasper_and_chain{total}")
-
-
-def chain(count: int):  # noqa: ANN201
-    module = module_configuration(load_module_type())
-    parts = [(f"m{i}", module) for i in range(count)]
-    return compose(parts, [(f"m{i}.front", f"m{i + 1}.back", 0) for i in range(count - 1)], name=f"chain{count}")
 
 
 def main() -> None:

@@ -25,8 +25,8 @@ import time
 import numpy as np
 
 import modcad.loading as loading
-from modcad import compose, module_configuration
-from modcad.modules import load_module_type
+from modcad.configuration import generated
+from modcad.configuration.generated import chain
 from modcad.verify import verify
 
 
@@ -39,20 +39,9 @@ def best(repeats: int, work) -> float:  # noqa: ANN001
     return out
 
 
-def chain(count: int):  # noqa: ANN201
-    module = module_configuration(load_module_type())
-    parts = [(f"m{i}", module) for i in range(count)]
-    connections = [(f"m{i}.front", f"m{i + 1}.back", 0) for i in range(count - 1)]
-    return compose(parts, connections, name=f"chain{count}")
-
-
 def lattice(count: int):  # noqa: ANN201
-    side = int(round(math.sqrt(count)))
-    module = module_configuration(load_module_type())
-    parts = [(f"m{r}_{c}", module) for r in range(side) for c in range(side)]
-    connections = [(f"m{r}_{c}.right", f"m{r}_{c + 1}.left", 0) for r in range(side) for c in range(side - 1)]
-    connections += [(f"m{r}_{c}.front", f"m{r + 1}_{c}.back", 0) for r in range(side - 1) for c in range(side)]
-    return compose(parts, connections, name=f"lattice{side * side}")
+    """The square lattice of about ``count`` modules."""
+    return generated.lattice(int(round(math.sqrt(count))))
 
 
 def configuration_checks(sizes: list[int]) -> dict[str, object]:

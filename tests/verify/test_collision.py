@@ -8,6 +8,7 @@ import pytest
 
 import modcad.loading as loading
 from modcad import Configuration, compose
+from modcad.configuration.generated import lattice
 from modcad.transforms import translation
 from modcad.verify import collision, verify
 from modcad.verify.collision import CollisionModel
@@ -204,21 +205,12 @@ def test_a_pair_overlapping_while_its_joints_rest_is_not_certified_apart_by_roun
     assert [f for f in found[1] if f[0] == ("body.a.f1.m2", "body.b.palm.m3")][0][1:] == pytest.approx((3.708, 3.994), abs=2e-3)
 
 
-def _lattice(module: Configuration, side: int) -> Configuration:
-    """``side`` × ``side`` modules joined on every side (full of loops): the modules across each diagonal
-    are pairs in the same pose."""
-    parts = {f"m{r}_{c}": module for r in range(side) for c in range(side)}
-    joins = [(f"m{r}_{c}.right", f"m{r}_{c + 1}.left", 0) for r in range(side) for c in range(side - 1)]
-    joins += [(f"m{r}_{c}.front", f"m{r + 1}_{c}.back", 0) for r in range(side - 1) for c in range(side)]
-    return compose(parts, joins, name="lattice")
-
-
 @pytest.mark.parametrize("design", ["lattice", "grasper", "centaur"])
 def test_a_states_check_evaluating_each_pose_once_finds_the_same_overlaps(module: Configuration, design: str) -> None:
     """``verdicts_only`` evaluates pairs in the same pose once, and stops each clearance bound once it is
     positive: the same candidates, overlaps and overlapping shapes as the full evaluation, at random
     angles and at the same angles in every module (all diagonal pairs of a lattice in one pose)."""
-    config = _lattice(module, 4) if design == "lattice" else loading.load(design)
+    config = lattice(4, module) if design == "lattice" else loading.load(design)
     model = CollisionModel(config)
     limits = np.clip(config.tables.joint_limits, -np.pi, np.pi)
     rng = np.random.default_rng(3)

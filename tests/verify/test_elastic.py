@@ -9,7 +9,7 @@ import importlib
 import numpy as np
 import pytest
 
-from tests.verify.test_loop_loads import _lattice
+from modcad.configuration.generated import lattice
 
 elastic = importlib.import_module("modcad.verify.elastic")
 force = importlib.import_module("modcad.verify.force")
@@ -122,7 +122,7 @@ def test_a_lattice_leaves_only_bodies_with_three_neighbours_or_more_to_factorize
     below the last row. Each of those 48 lies between two links and is eliminated. Then so are the
     bodies left with two free neighbours: the corners m0_3, m3_0 and m3_3, and m0_1 and m1_0, next to
     the held body m0_0. The other 10 bodies are factorized: 60 unknowns."""
-    config = _lattice(4)
+    config = lattice(4)
     structure = force.LoadModel(config)._sparse_structure
     plan = structure["plan"]
     module, local = structure["module"], structure["local"]

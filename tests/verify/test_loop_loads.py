@@ -7,19 +7,10 @@ import numpy as np
 import pytest
 
 import modcad.loading as loading
-from modcad import compose, module_configuration
-from modcad.modules import load_module_type
+from modcad.configuration.generated import lattice
 from modcad.verify import force, verify
 from modcad.verify.force import LoadModel
 from tests.verify.verdicts import capture_loads
-
-
-def _lattice(side: int):  # noqa: ANN202
-    module = module_configuration(load_module_type())
-    parts = [(f"m{r}_{c}", module) for r in range(side) for c in range(side)]
-    connections = [(f"m{r}_{c}.right", f"m{r}_{c + 1}.left", 0) for r in range(side) for c in range(side - 1)]
-    connections += [(f"m{r}_{c}.front", f"m{r + 1}_{c}.back", 0) for r in range(side - 1) for c in range(side)]
-    return compose(parts, connections, name=f"lattice{side}")
 
 
 def _loads_both_ways(config, monkeypatch: pytest.MonkeyPatch, behavior: str | None = None):  # noqa: ANN001, ANN202
@@ -40,7 +31,7 @@ def _loads_both_ways(config, monkeypatch: pytest.MonkeyPatch, behavior: str | No
 def test_the_sparse_method_gives_the_dense_methods_loads(
     design: str, behavior: str | None, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    config = _lattice(4) if design == "lattice" else loading.load(design)
+    config = lattice(4) if design == "lattice" else loading.load(design)
     assert len(config.kinematics.loop_edges) in (3, 9)  # the walkbot's palms: 3 loops; a 4 × 4 lattice: 9
     (dense_report, dense), (sparse_report, sparse) = _loads_both_ways(config, monkeypatch, behavior)
     assert len(dense) == len(sparse) > 0
@@ -54,7 +45,7 @@ def test_a_lattice_of_hundreds_of_loops_is_checked_with_its_loops() -> None:
     """A 20 × 20 lattice lying on its wheels (361 loops): every module stands on its own wheels, so
     the connectors carry next to nothing and the design is valid; the loop analysis ran (its
     loop connections have loads of their own, not the zero of an unclosed loop)."""
-    config = _lattice(20)
+    config = lattice(20)
     assert len(config.kinematics.loop_edges) == 361
     report = verify(config)
     assert report.valid

@@ -1,0 +1,25 @@
+"""The designs made by rule: their modules, connections and loops counted by hand."""
+
+from __future__ import annotations
+
+from modcad.configuration.generated import chain, lattice
+
+
+def test_a_chain_joins_each_module_to_the_next() -> None:
+    design = chain(4)
+    assert design.modules == ("m0", "m1", "m2", "m3")
+    assert [(c.face_a, c.face_b) for c in design.connections] == [
+        ("m0.front", "m1.back"),
+        ("m1.front", "m2.back"),
+        ("m2.front", "m3.back"),
+    ]
+    assert not design.kinematics.loop_edges
+
+
+def test_a_lattice_closes_a_loop_in_every_square() -> None:
+    design = lattice(3)  # 9 modules, 2 × 3 joins in the rows and as many in the columns, 12 - 8 = 4 loops
+    assert design.module_count == 9
+    assert len(design.connections) == 12
+    assert len(design.kinematics.loop_edges) == 4
+    assert ("m1_1.right", "m1_2.left") in [(c.face_a, c.face_b) for c in design.connections]
+    assert ("m0_2.front", "m1_2.back") in [(c.face_a, c.face_b) for c in design.connections]
