@@ -75,3 +75,18 @@ def test_shape_frames_of_many_states_are_those_of_the_link_poses() -> None:
     for ours, theirs in zip(compiled, reference, strict=True):
         assert ours.shape == theirs.shape
         np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-14)
+
+
+def test_many_states_are_turned_as_the_design_is_placed() -> None:
+    import modcad.loading as loading
+
+    config = loading.load("walkbot")  # it rests on a face: its placement turns it
+    turn = config.kinematics.placement_rotation
+    assert not np.allclose(turn, np.eye(4))
+    rng = np.random.default_rng(5)
+    states = config.default_state + rng.uniform(-0.5, 0.5, (70, config.joint_count))  # compiled from 64 states
+    rooted = config.kinematics.solve(states, placement="root")
+    oriented = rooted.oriented()
+    assert oriented.module_poses.flags.c_contiguous
+    np.testing.assert_allclose(oriented.module_poses, turn @ rooted.module_poses, rtol=0, atol=1e-14)
+    assert oriented.local is rooted.local

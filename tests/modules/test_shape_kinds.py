@@ -20,7 +20,7 @@ from modcad import compose, module_configuration
 from modcad.errors import ModuleTypeError
 from modcad.modules import ModuleType, load_module_type_file
 from modcad.modules.inertia import link_mass_properties
-from modcad.modules.shape_kinds import KINDS, Box, Cylinder, Sphere, triangles
+from modcad.modules.shape_kinds import KINDS, RIM_POINTS, Box, Cylinder, Sphere, triangles
 from modcad.transforms import rotation
 from modcad.verify import verify
 from modcad.verify.convex import Shapes, clearance_lower_bound, intersect
@@ -167,3 +167,29 @@ def test_nothing_outside_the_kinds_module_asks_which_kind_a_shape_is() -> None:
         if pattern.search(line)
     ]
     assert offenders == []
+
+
+def test_ground_points_of_cylinders_flat_and_on_their_sides_by_hand() -> None:
+    """A disc lying flat offers its rims' points; a cylinder on its side only the lowest point of each end
+    disc's rim (repeated in the rims' places), whatever the batch: three states of two cylinders of different
+    sizes, one flat and one on its side in each state, the other way round in the last. The last two points
+    are each end disc's lowest rim point (a flat disc's centre, as every rim point is as low)."""
+    size = np.array([[0.04, 0.03, 0.0], [0.02, 0.05, 0.0]])  # radius, half length
+    flat, side = np.eye(3), rotation((1.0, 0.0, 0.0), np.pi / 2)[:3, :3]  # on its side: its axis along −y
+    lying = np.array([[True, False], [True, False], [False, True]])
+    rotations = np.where(lying[..., None, None], flat, side)
+    centres = np.array([[[0.0, 0.0, 1.0], [1.0, 0.0, 1.0]], [[0.5, 0.5, 0.5], [2.0, 0.0, 0.0]], [[0.0, 0.0, 0.0]] * 2])
+    points = Cylinder.ground_points(rotations, centres, size)
+    assert points.shape == (3, 2, 2 * RIM_POINTS + 2, 3)
+    for s in range(3):
+        for k in range(2):
+            radius, half = size[k, 0], size[k, 1]
+            found = points[s, k] - centres[s, k]
+            if lying[s, k]:
+                rims, ends = found[: 2 * RIM_POINTS], np.array([[0.0, 0.0, half], [0.0, 0.0, -half]])
+                np.testing.assert_allclose(np.hypot(rims[:, 0], rims[:, 1]), radius, atol=1e-12)  # around each rim
+                np.testing.assert_allclose(rims[:, 2], [half] * RIM_POINTS + [-half] * RIM_POINTS, atol=1e-12)
+            else:  # the end discs at y = ∓half, their lowest rim points a radius below the axis
+                ends = np.array([[0.0, -half, -radius], [0.0, half, -radius]])
+                np.testing.assert_allclose(found[: 2 * RIM_POINTS], np.repeat(ends, RIM_POINTS, axis=0), atol=1e-12)
+            np.testing.assert_allclose(found[-2:], ends, atol=1e-12)

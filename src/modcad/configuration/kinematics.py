@@ -410,7 +410,7 @@ class Solution:
         if len(self.module_poses) >= COMPILED_STATES:  # the same product, pose by pose, compiled
             from modcad.configuration.kernels import turned_kernel
 
-            turned = np.empty_like(self.module_poses)
+            turned = np.empty(self.module_poses.shape)  # C-contiguous, as the kernel was compiled for
             turned_kernel(turn, np.ascontiguousarray(self.module_poses), turned)
             return Solution(self.kinematics, self.states, self.local, turned)
         return Solution(self.kinematics, self.states, self.local, turn @ self.module_poses)
@@ -438,7 +438,7 @@ class Solution:
 
     def shape_frames(self, rows: NDArray[np.int64]) -> tuple[Array, Array]:
         """:meth:`ShapeTable.world_frames` of the shapes ``rows``: only their links' world poses are computed
-        (unless all are at hand already), the same products as :attr:`link_poses`."""
+        (unless all are at hand already), the same products as :attr:`link_poses` (to rounding)."""
         table = self.kinematics.shapes
         if "link_poses" in self.__dict__:
             return table.world_frames(self.link_poses, rows)
