@@ -247,6 +247,8 @@ def judge_below_floor(stable: Support, judge: Callable[[NDArray[np.int64]], Supp
 def _unique_rows(points: Array) -> Array:
     """The distinct rows of (K, 2) points, sorted as ``np.unique(points, axis=0)`` sorts them (several times
     faster for the few points of one support)."""
+    if len(points) > 1:  # runs of one point first (a cylinder on its side offers its lowest points many times)
+        points = points[np.r_[True, np.any(points[1:] != points[:-1], axis=1)]]
     ordered = points[np.lexsort((points[:, 1], points[:, 0]))]
     keep = np.ones(len(ordered), dtype=bool)
     keep[1:] = np.any(ordered[1:] != ordered[:-1], axis=1)
