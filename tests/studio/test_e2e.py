@@ -386,6 +386,12 @@ def _select_module(tab: Studio, session_tab: Any, module: str) -> None:
 
     design = session_tab.session.design
     centre = design.kinematics.solve(np.atleast_2d(session_tab.session.pose)).module_poses[0, design.module_index[module], :3, 3]
+    for _ in range(2):  # where the module is on the page, again after a miss (the camera may have moved since)
+        try:
+            _click_until(tab, *_on_screen(tab, session_tab, centre), lambda: session_tab.handles.module == module)
+            return
+        except AssertionError:
+            pass
     _click_until(tab, *_on_screen(tab, session_tab, centre), lambda: session_tab.handles.module == module)
 
 
@@ -397,12 +403,17 @@ def _ring_on_screen(tab: Studio, session_tab: Any, joint: str) -> tuple[float, f
     import numpy as np
     from PIL import Image
 
-    u, v = _on_screen(tab, session_tab, session_tab.handles.grip_point(joint))
-    shot = np.asarray(Image.open(io.BytesIO(tab.page.screenshot())).convert("RGB")).astype(int)
-    red, green, blue = shot[..., 0], shot[..., 1], shot[..., 2]
-    ys, xs = np.nonzero((red > 180) & (green < 110) & (blue > 50) & (blue < 170))
+    deadline = time.monotonic() + 10  # the page draws new rings (and ends a camera move) a few frames later
+    while True:
+        u, v = _on_screen(tab, session_tab, session_tab.handles.grip_point(joint))  # the camera as the page has it now
+        shot = np.asarray(Image.open(io.BytesIO(tab.page.screenshot())).convert("RGB")).astype(int)
+        red, green, blue = shot[..., 0], shot[..., 1], shot[..., 2]
+        ys, xs = np.nonzero((red > 180) & (green < 110) & (blue > 50) & (blue < 170))
+        best = int(np.argmin(np.hypot(xs - u, ys - v))) if len(xs) else -1
+        if (best >= 0 and math.hypot(xs[best] - u, ys[best] - v) < 12) or time.monotonic() > deadline:
+            break
+        time.sleep(0.3)
     assert len(xs), "no ring on the page"
-    best = int(np.argmin(np.hypot(xs - u, ys - v)))
     assert math.hypot(xs[best] - u, ys[best] - v) < 12, "the ring is not where its joint is"
     return float(xs[best]), float(ys[best])
 
@@ -424,7 +435,7 @@ def test_drag_a_joint_handle_and_the_verdict_follows(browser: object, studio: tu
     step = (c - a, d - b)
     size = math.hypot(*step)
     tab.page.mouse.move(u, v)
-    time.sleep(0.3)
+    time.sleep(1.0)  # the page finds the ring under the pointer at its next frame (100-250 ms without a GPU)
     tab.page.mouse.down()
     for k in range(1, 13):  # along the ring, away from the tilt's +90° limit, 6 px a step
         tab.page.mouse.move(u + 6 * k * step[0] / size, v + 6 * k * step[1] / size)
@@ -432,9 +443,13 @@ def test_drag_a_joint_handle_and_the_verdict_follows(browser: object, studio: tu
     tab.shot("12-dragging-a-joint-handle")
     tab.page.mouse.up()
     body = tab.wait_for("joint palm.m1.pan must hold")  # the straightened finger overloads the palm
-    angle = math.degrees(session_tab.session.pose[joint])
+    deadline = time.monotonic() + 10
+    while session_tab.handles.dragging is not None and time.monotonic() < deadline:  # the drag's end handled
+        time.sleep(0.1)
+    with session_tab.lock:  # the drag's last events are handled under the tab's lock
+        angle = math.degrees(session_tab.session.pose[joint])
+        label = session_tab.handles.angles()["f1.m2.tilt"]
     assert -90.0 <= angle < 60.0  # turned from +90°, and never past the joint's limits
-    label = session_tab.handles.angles()["f1.m2.tilt"]
     assert label == f"tilt {round(angle) + 0}°"
     assert "margin 91.8 mm" not in body
     tab.tab("Pose")

@@ -136,12 +136,14 @@ class JointHandles:
             return
         self.shown += 1
         frames = joint_frames(design, module, state)
-        for n, (joint, point, axis, sign) in enumerate(frames):
-            if joint in kept:
-                self.handles.append(kept[joint])
-            else:
-                self.handles.append(self._make(design, n, len(frames), joint, point, axis, sign, state))
-        self.module = module  # last: the handles are all there
+        handles = [
+            kept[joint] if joint in kept else self._make(design, n, len(frames), joint, point, axis, sign, state)
+            for n, (joint, point, axis, sign) in enumerate(frames)
+        ]
+        # All at once, the module last: a reader on another thread (a drag's events come on viser's) sees
+        # the module's handles whole or none of them.
+        self.handles = handles
+        self.module = module
 
     def _make(
         self, design: Configuration, n: int, count: int, joint: str, point: Array, axis: Array, sign: float, state: Array
