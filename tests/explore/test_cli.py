@@ -64,7 +64,15 @@ def test_ctrl_c_stops_an_exploration_with_what_was_checked() -> None:
     args = ["explore", "walkbot", "--joint", "a.f1.m1.tilt=-30deg:30deg:1deg", "--json"]
     for face in ("b.palm.m1.left", "b.palm.m3.left", "a.palm.m1.left"):
         args += ["--offset", face]
-    process = subprocess.Popen([sys.executable, "-m", "modcad", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "modcad", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        # Ctrl-C as a terminal delivers it, however the tests were started: a shell's background job
+        # (``make test-slow &``) passes SIGINT on ignored, and Python then never turns it into KeyboardInterrupt.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     time.sleep(10)
     process.send_signal(signal.SIGINT)
     out, err = process.communicate(timeout=60)
