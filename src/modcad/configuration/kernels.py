@@ -35,12 +35,7 @@ def turned_kernel(turn: np.ndarray, poses: np.ndarray, out: np.ndarray) -> None:
     batch's stacked product calls BLAS once per 4 × 4 pair). ``out`` may not be ``poses``."""
     for s in range(poses.shape[0]):
         for m in range(poses.shape[1]):
-            for i in range(3):
-                t0, t1, t2 = turn[i, 0], turn[i, 1], turn[i, 2]
-                for j in range(3):
-                    out[s, m, i, j] = t0 * poses[s, m, 0, j] + t1 * poses[s, m, 1, j] + t2 * poses[s, m, 2, j]
-                out[s, m, i, 3] = t0 * poses[s, m, 0, 3] + t1 * poses[s, m, 1, 3] + t2 * poses[s, m, 2, 3] + turn[i, 3]
-            out[s, m, 3, 0], out[s, m, 3, 1], out[s, m, 3, 2], out[s, m, 3, 3] = 0.0, 0.0, 0.0, 1.0
+            _times(turn, poses[s, m], out[s, m])
 
 
 @njit(cache=True)

@@ -436,10 +436,11 @@ class Solution:
         """World link poses ``(N, M, L, 4, 4)``."""
         return self.module_poses[:, :, None] @ self.local
 
-    def shape_frames(self, rows: NDArray[np.int64]) -> tuple[Array, Array]:
-        """:meth:`ShapeTable.world_frames` of the shapes ``rows``: only their links' world poses are computed
+    def shape_frames(self, rows: NDArray[np.int64] | None = None) -> tuple[Array, Array]:
+        """:meth:`ShapeTable.world_frames` of the shapes ``rows`` (default all): only their links' world poses are computed
         (unless all are at hand already), the same products as :attr:`link_poses` (to rounding)."""
         table = self.kinematics.shapes
+        rows = np.arange(table.count) if rows is None else rows
         if "link_poses" in self.__dict__:
             return table.world_frames(self.link_poses, rows)
         module, link = table.module[rows], table.link[rows]

@@ -230,7 +230,7 @@ class Cylinder(_Shape):
             radius, half = size[shape, 0][:, None, None], size[shape, 1][:, None, None]
             ring = radius * np.stack([np.cos(angles), np.sin(angles), np.zeros(RIM_POINTS)], axis=1)[None]  # (F, R, 3)
             rims = np.concatenate([ring + half * up, ring - half * up], axis=1)  # (F, 2R, 3)
-            world[state, shape] = np.matmul(rims, np.swapaxes(rotation[state, shape], -1, -2)) + centre[state, shape][:, None, :]
+            world[state, shape] = rotate_points(rotation[None, state, shape], rims[None])[0] + centre[state, shape][:, None, :]
         return np.concatenate([world, exact], axis=2).reshape(n, count, 2 * RIM_POINTS + 2, 3)
 
     @staticmethod

@@ -205,7 +205,7 @@ class CollisionModel:
             empty = np.zeros(0, dtype=np.int64)
             return empty, empty, empty, np.zeros(0, dtype=bool), np.zeros(0), np.zeros((0, 2), dtype=np.int64)
         if not verdicts_only:
-            centres, rotations = solution.shape_frames(np.arange(self.table.count))
+            centres, rotations = solution.shape_frames()
             hit, clearance, culprit = self.evaluate(centres, rotations, sample, i, j)
             return sample, i, j, hit, clearance, culprit
         first, of = self._same_poses(states, solution.module_poses, sample, i, j)
@@ -511,7 +511,7 @@ def collision_findings_for_run(
         refined += len(mids)
         index_of = {t: k for k, t in enumerate(mids)}
         mid_solution = config.kinematics.solve(sample_states(np.array(mids)), placement="root")
-        mid_centres, mid_rotations = mid_solution.shape_frames(np.arange(model.table.count))
+        mid_centres, mid_rotations = mid_solution.shape_frames()
         requests = [(pair, t0, t1) for pair, intervals in pending.items() for t0, t1 in intervals]
         r_sample = np.array([index_of[(t0 + t1) / 2] for _, t0, t1 in requests])
         r_i = np.array([pair[0] for pair, _, _ in requests])
@@ -751,10 +751,7 @@ def _evaluate_distinct(
         owner[rows] = rows[np.maximum.accumulate(np.where(new, np.arange(len(rows)), 0))]
     representative = np.unique(owner)
     needed, at = np.unique(sample[representative], return_inverse=True)
-    frames = [
-        model.config.kinematics.solve(states[needed[c]], placement="root").shape_frames(np.arange(model.table.count))
-        for c in chunks(len(needed))
-    ]
+    frames = [model.config.kinematics.solve(states[needed[c]], placement="root").shape_frames() for c in chunks(len(needed))]
     centres = np.concatenate([f[0] for f in frames])
     rotations = np.concatenate([f[1] for f in frames])
     r_hit, r_clearance, r_culprit = model.evaluate(centres, rotations, at.reshape(-1), i[representative], j[representative])

@@ -223,8 +223,7 @@ def support(
         first, last = before[short], after[short]
         keep = np.r_[True, (first[1:] != first[:-1]) | (last[1:] != last[:-1])]
         ends = np.stack([first[keep], last[keep]], axis=1)
-        middles = (ends[:, 0] + ends[:, 1]) // 2  # sorted too
-        judge_all(middles[np.r_[True, middles[1:] != middles[:-1]]])
+        judge_all((ends[:, 0] + ends[:, 1]) // 2)  # distinct intervals between judged states: distinct middles
         inside = np.zeros(n + 1, dtype=np.int64)  # the states strictly inside those intervals
         np.add.at(inside, ends[:, 0] + 1, 1)
         np.add.at(inside, ends[:, 1], -1)
