@@ -333,6 +333,35 @@ def test_dragging_a_ring_turns_its_joint_and_stops_at_its_limits() -> None:
     assert control.removed and all(label.removed for label in client.scene.labels) and handles.module is None
 
 
+def test_a_rings_arc_and_grip_follow_its_turns() -> None:
+    """The quarter ring lies at 0.65 of the handle's size about its joint, from the ring's y axis to its z
+    axis; its middle is the grip; turning the ring carries each point along the tangent the arc gives,
+    with the handle's sign (here held beyond the joint: −1)."""
+    from scipy.spatial.transform import Rotation
+
+    from modcad.studio.handles import ARC, JointHandles
+
+    pair = _pair("m2")
+    handles = JointHandles(_Client(), lambda _joint, angle: angle, lambda _joint: None)  # type: ignore[arg-type]
+    handles.show(pair, "m1", np.array(pair.default_state, dtype=float))
+    tilt = next(h for h in handles.handles if h.joint == "m1.tilt")
+    assert tilt.sign == -1.0
+    centre, radius = np.asarray(tilt.control.position), ARC * JointHandles.size(tilt.n)
+    points, tangents = handles.arc("m1.tilt", [0.0, math.pi / 4, math.pi / 2])
+    assert np.linalg.norm(points - centre, axis=1) == pytest.approx([radius] * 3)
+    assert points[0] == pytest.approx(centre + radius * tilt.base[:, 1])  # the arc's start, on the ring's y axis
+    assert points[2] == pytest.approx(centre + radius * tilt.base[:, 2])  # its end, on its z axis
+    assert handles.grip_point("m1.tilt") == pytest.approx(centre + tilt.base @ np.array(JointHandles.grip(tilt.n)))
+    assert np.abs(tangents @ tilt.base[:, 0]) == pytest.approx([0.0] * 3, abs=1e-12)  # in the ring's plane
+    turn = 1e-6  # a turn of the ring that takes the joint's angle up: by the handle's sign
+    _drag(tilt.control, tilt.base, tilt.sign * turn, "update")
+    moved = handles.arc("m1.tilt", [0.0, math.pi / 4, math.pi / 2])[0]
+    assert (moved - points) / (radius * turn) == pytest.approx(tangents, abs=1e-5)
+    w, x, y, z = tilt.control.wxyz
+    assert handles.grip_tangent("m1.tilt") == pytest.approx(tangents[1], abs=1e-5)
+    assert Rotation.from_quat([x, y, z, w]).as_matrix()[:, 0] == pytest.approx(tilt.base[:, 0])  # about its axis
+
+
 def test_a_ring_held_beyond_its_joint_turns_the_joint_the_other_way_from_where_it_was_set() -> None:
     """Held by m2, m1's tilt turns m1's own body: sign −1. Set at 30°, a turn of the ring by +20° takes the
     joint to 10°, and the ring's own stops lie at the joint's limits seen from 30° the other way round."""

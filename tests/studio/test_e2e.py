@@ -323,6 +323,13 @@ def _server_tab(tab: Studio) -> Any:
 
 def _on_screen(tab: Studio, session_tab: Any, point: Any) -> tuple[float, float]:
     """Where a point of the world is on the page, through the tab's camera."""
+    _camera_settled(session_tab)
+    ((u, v),) = _project(tab, session_tab, [point])
+    return float(u), float(v)
+
+
+def _camera_settled(session_tab: Any) -> None:
+    """Wait until the camera the server knows is the page's, and the page has drawn a frame from it."""
     import numpy as np
     from scipy.spatial.transform import Rotation
 
@@ -341,12 +348,22 @@ def _on_screen(tab: Studio, session_tab: Any, point: Any) -> tuple[float, float]
             break
         time.sleep(0.1)
     time.sleep(0.3)  # and the page has drawn a frame from there
-    local = rotation.T @ (np.asarray(point) - np.asarray(camera.position))  # the camera looks along +z
+
+
+def _project(tab: Studio, session_tab: Any, points: Any) -> Any:
+    """Where points of the world (N, 3) are on the page (N, 2), through the camera the server knows now."""
+    import numpy as np
+    from scipy.spatial.transform import Rotation
+
+    camera = session_tab.client.camera
+    w, x, y, z = camera.wxyz
+    rotation = Rotation.from_quat([x, y, z, w]).as_matrix()
+    local = (np.asarray(points, dtype=float) - np.asarray(camera.position)) @ rotation  # the camera looks along +z
     focal = 0.5 * camera.image_height / math.tan(camera.fov / 2)
     size = tab.page.viewport_size
-    u = (camera.image_width / 2 + focal * local[0] / local[2]) * size["width"] / camera.image_width
-    v = (camera.image_height / 2 + focal * local[1] / local[2]) * size["height"] / camera.image_height
-    return float(u), float(v)
+    u = (camera.image_width / 2 + focal * local[:, 0] / local[:, 2]) * size["width"] / camera.image_width
+    v = (camera.image_height / 2 + focal * local[:, 1] / local[:, 2]) * size["height"] / camera.image_height
+    return np.stack([u, v], axis=1)
 
 
 def _click_until(tab: Studio, u: float, v: float, done: Any, tries: int = 3) -> None:
@@ -395,27 +412,38 @@ def _select_module(tab: Studio, session_tab: Any, module: str) -> None:
     _click_until(tab, *_on_screen(tab, session_tab, centre), lambda: session_tab.handles.module == module)
 
 
-def _ring_on_screen(tab: Studio, session_tab: Any, joint: str) -> tuple[float, float]:
-    """The pixel of ``joint``'s ring nearest the middle of its arc: the ring's colour (viser's x axis,
-    pink-red) in a screenshot, near where the arc's middle projects."""
+def _ring_on_screen(tab: Studio, session_tab: Any, joint: str) -> tuple[float, float, float]:
+    """A pixel of ``joint``'s ring where no other ring of its module is near (all of a module's rings
+    are drawn in one colour, viser's x axis, pink-red, and they cross): the point of its arc farthest on
+    the page from the other arcs, then the ring-coloured pixel nearest it in a screenshot. Returns the
+    pixel and the turn along the arc (radians) it is at."""
     import io
 
     import numpy as np
     from PIL import Image
 
+    turns = np.radians(np.arange(10.0, 81.0, 2.5))  # not the arc's ends
+    everywhere = np.radians(np.arange(0.0, 90.1, 2.5))
     deadline = time.monotonic() + 10  # the page draws new rings (and ends a camera move) a few frames later
     while True:
-        u, v = _on_screen(tab, session_tab, session_tab.handles.grip_point(joint))  # the camera as the page has it now
+        _camera_settled(session_tab)
+        others = [h.joint for h in session_tab.handles.handles if h.joint != joint]
+        ours = _project(tab, session_tab, session_tab.handles.arc(joint, turns)[0])
+        theirs = np.concatenate([_project(tab, session_tab, session_tab.handles.arc(o, everywhere)[0]) for o in others])
+        clearance = np.min(np.hypot(*(ours[:, None, :] - theirs[None, :, :]).transpose(2, 0, 1)), axis=1)
+        at = int(np.argmax(clearance))
+        u, v = ours[at]
         shot = np.asarray(Image.open(io.BytesIO(tab.page.screenshot())).convert("RGB")).astype(int)
         red, green, blue = shot[..., 0], shot[..., 1], shot[..., 2]
         ys, xs = np.nonzero((red > 180) & (green < 110) & (blue > 50) & (blue < 170))
         best = int(np.argmin(np.hypot(xs - u, ys - v))) if len(xs) else -1
-        if (best >= 0 and math.hypot(xs[best] - u, ys[best] - v) < 12) or time.monotonic() > deadline:
+        if (best >= 0 and math.hypot(xs[best] - u, ys[best] - v) < 8) or time.monotonic() > deadline:
             break
         time.sleep(0.3)
     assert len(xs), "no ring on the page"
-    assert math.hypot(xs[best] - u, ys[best] - v) < 12, "the ring is not where its joint is"
-    return float(xs[best]), float(ys[best])
+    assert math.hypot(xs[best] - u, ys[best] - v) < 8, "the ring is not where its joint is"
+    assert clearance[at] > 12, f"every point of the ring lies within {clearance[at]:.0f} px of another ring"
+    return float(xs[best]), float(ys[best]), float(turns[at])
 
 
 def test_drag_a_joint_handle_and_the_verdict_follows(browser: object, studio: tuple[str, Path]) -> None:
@@ -429,9 +457,9 @@ def test_drag_a_joint_handle_and_the_verdict_follows(browser: object, studio: tu
     tab.wait_for("selected f1.m2 \\(part 'f1'\\): drag a ring")
     joint = session_tab.session.design.joint_index["f1.m2.tilt"]
     assert session_tab.session.pose[joint] == pytest.approx(math.pi / 2)
-    u, v = _ring_on_screen(tab, session_tab, "f1.m2.tilt")
-    grip, tangent = session_tab.handles.grip_point("f1.m2.tilt"), session_tab.handles.grip_tangent("f1.m2.tilt")
-    (a, b), (c, d) = _on_screen(tab, session_tab, grip), _on_screen(tab, session_tab, grip - 0.03 * tangent)
+    u, v, turn = _ring_on_screen(tab, session_tab, "f1.m2.tilt")
+    (point,), (tangent,) = session_tab.handles.arc("f1.m2.tilt", [turn])
+    (a, b), (c, d) = _project(tab, session_tab, [point, point - 0.03 * tangent])
     step = (c - a, d - b)
     size = math.hypot(*step)
     tab.page.mouse.move(u, v)

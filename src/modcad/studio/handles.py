@@ -195,20 +195,26 @@ class JointHandles:
         r = ARC * JointHandles.size(n) / math.sqrt(2.0)
         return (0.0, r, r)
 
+    def arc(self, joint: str, turns: NDArray[np.float64] | list[float]) -> tuple[Array, Array]:
+        """Points of ``joint``'s quarter ring at ``turns`` (radians along it from its start, 0 to π/2; its
+        middle, π/4, is :meth:`grip`), in the world, as the ring is now (turned by the drags since it was
+        set), and the unit directions in which they move when the ring turns the joint's angle up."""
+        handle = next(h for h in self.handles if h.joint == joint)
+        w, x, y, z = handle.control.wxyz
+        now = Rotation.from_quat([x, y, z, w]).as_matrix()
+        turns = np.asarray(turns, dtype=float)
+        radial = ARC * self.size(handle.n) * (np.outer(np.cos(turns), now[:, 1]) + np.outer(np.sin(turns), now[:, 2]))
+        tangent = handle.sign * np.cross(now[:, 0], radial)
+        return np.asarray(handle.control.position) + radial, tangent / np.linalg.norm(tangent, axis=1, keepdims=True)
+
     def grip_point(self, joint: str) -> Array:
         """Where to grab ``joint``'s ring, in the world."""
-        handle = next(h for h in self.handles if h.joint == joint)
-        w, x, y, z = handle.control.wxyz  # the ring as it is now (turned by the drags since it was set)
-        now = Rotation.from_quat([x, y, z, w]).as_matrix()
-        return np.asarray(handle.control.position) + now @ np.array(self.grip(handle.n))
+        return self.arc(joint, [math.pi / 4])[0][0]
 
     def grip_tangent(self, joint: str) -> Array:
         """The direction (a unit vector, in the world) in which the grip point moves when the ring turns
         ``joint``'s angle up: along the ring, with the sign of the handle."""
-        handle = next(h for h in self.handles if h.joint == joint)
-        radial = self.grip_point(joint) - np.asarray(handle.control.position)
-        tangent = np.cross(handle.base[:, 0], radial) * handle.sign
-        return tangent / np.linalg.norm(tangent)
+        return self.arc(joint, [math.pi / 4])[1][0]
 
     def _dragged(self, handle: Handle) -> Callable[[Any], None]:
         def dragged(event: Any) -> None:
