@@ -1,5 +1,5 @@
-"""The cyclic garbage collector is paused while a design is composed and while its models are built, and
-back as it was after them."""
+"""The cyclic garbage collector is paused while a design is composed (or made by rule), while its models are
+built and while one state of it is checked, and back as it was after them."""
 
 from __future__ import annotations
 
@@ -72,16 +72,17 @@ def test_compose_pauses_the_collector_and_restores_it_after_an_error(monkeypatch
     assert gc.isenabled()
 
 
-def test_a_designs_models_are_built_with_the_collector_paused_and_a_check_runs_with_it_on(
+def test_a_designs_models_and_a_state_check_run_with_the_collector_paused_a_behavior_check_with_it_on(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
+    """A state's check is bounded work; a behavior's samples are not, so its check lets the collector run."""
     import importlib
 
     verify_module = importlib.import_module("modcad.verify.verify")
     module = module_configuration(load_module_type())
     design = compose([("a", module), ("b", module)], [("a.front", "b.back", 0)])
     seen: dict[str, bool] = {}
-    built, checked = verify_module.CollisionModel, verify_module.collision_findings_for_state
+    built, checked, run = verify_module.CollisionModel, verify_module.collision_findings_for_state, verify_module._verify_run
 
     def building(config):  # noqa: ANN001, ANN202
         seen["building"] = gc.isenabled()
@@ -91,7 +92,32 @@ def test_a_designs_models_are_built_with_the_collector_paused_and_a_check_runs_w
         seen["checking"] = gc.isenabled()
         return checked(*args)
 
+    def running(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+        seen["running"] = gc.isenabled()
+        return run(*args, **kwargs)
+
     monkeypatch.setattr(verify_module, "CollisionModel", building)
     monkeypatch.setattr(verify_module, "collision_findings_for_state", checking)
+    monkeypatch.setattr(verify_module, "_verify_run", running)
     verify_module.verify(design)
-    assert seen == {"building": False, "checking": True} and gc.isenabled()
+    assert seen == {"building": False, "checking": False} and gc.isenabled()
+    from modcad.loading import load
+
+    verify_module.verify(load("module"), "drive")
+    assert seen["running"] is True and gc.isenabled()
+
+
+def test_designs_made_by_rule_are_made_with_the_collector_paused(monkeypatch: pytest.MonkeyPatch) -> None:
+    import modcad.configuration.generated as generated
+
+    seen = []
+    taken = generated.compose
+
+    def noting(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+        seen.append(gc.isenabled())
+        return taken(*args, **kwargs)
+
+    monkeypatch.setattr(generated, "compose", noting)
+    generated.chain(3)
+    generated.lattice(2)
+    assert seen == [False, False] and gc.isenabled()

@@ -4,9 +4,10 @@ Composing a design of 10,000 modules and building its models makes hundreds of t
 that all live on (the design, its tables, its cached models). CPython's collector counts them as they
 are made and, every so often, walks every object the process holds, looking for unreachable cycles
 that this work does not make: on a 10,000-module lattice two such walks took a quarter of a second
-of its first check. :func:`collector_paused` holds collections off while a design is composed and while
-its models are built (bounded work, never a whole check); any garbage made meanwhile is collected at the
-first collection after it.
+of its first check. :func:`collector_paused` holds collections off while a design is composed (and
+made by rule, :mod:`modcad.configuration.generated`), while its models are built and while one state of
+it is checked: bounded work, never a behavior check, whose samples have no bound. Any garbage made
+meanwhile is collected at the first collection after it.
 """
 
 from __future__ import annotations

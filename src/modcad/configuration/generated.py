@@ -7,6 +7,7 @@ sides it has neighbours, so a side × side lattice closes (side − 1)² loops.
 
 from __future__ import annotations
 
+from modcad.collector import collector_paused
 from modcad.configuration.configuration import Configuration, compose, module_configuration
 
 
@@ -18,6 +19,7 @@ def _module(module: Configuration | None) -> Configuration:
     return module_configuration(load_module_type())
 
 
+@collector_paused()  # its names and joins, as compose's own objects, are many lasting objects at once
 def chain(count: int, module: Configuration | None = None) -> Configuration:
     """``count`` modules ``m0`` … in a row, each one's front joined to the next one's back (offset 0°);
     ``module``: the part repeated (default: one SMORES module)."""
@@ -26,6 +28,7 @@ def chain(count: int, module: Configuration | None = None) -> Configuration:
     return compose(parts, [(f"m{i}.front", f"m{i + 1}.back", 0) for i in range(count - 1)], name=f"chain{count}")
 
 
+@collector_paused()
 def lattice(side: int, module: Configuration | None = None) -> Configuration:
     """``side`` × ``side`` modules ``m<row>_<column>``, each one's right joined to the left of the next in its
     row and its front to the back of the next in its column (offsets 0°); ``module`` as for :func:`chain`."""

@@ -92,6 +92,7 @@ def default_min_duration(dt: float) -> float:
     return min(dt, max(dt / 10, 0.001))
 
 
+@collector_paused()  # one state's check is bounded work, and a large design's makes many objects at once
 def verify_state(config: Configuration, state: Array) -> tuple[Report, Resting]:
     """The configuration check of ``config`` in ``state`` (as :func:`verify` with ``state``), and where the
     design comes to rest in it (for a view that draws the support and the centre of mass)."""
