@@ -134,3 +134,37 @@ def test_servo_settings_and_the_timestep_come_from_the_module_types_data() -> No
     np.testing.assert_allclose(model.actuator_gainprm[:, 0], servo.servo_gain.value)
     ball = module_configuration(load_module_type_file(Path(__file__).parents[1] / "modules" / "data" / "ball.yaml"), "ball")
     assert timestep(ball) == pytest.approx(0.005)
+
+
+def test_modules_are_written_in_an_order_whose_newton_factor_is_smaller_with_the_same_motion(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The bodies come in Cuthill–McKee order of the connections: along a chain from one end to the other;
+    on the centaur (loops through its legs, back and arm) MuJoCo's Newton factor has fewer entries than
+    in the design's own order, and a second of standing moves every module the same to rounding."""
+
+    import modcad.export.mjcf as mjcf
+    from modcad.configuration.generated import chain
+
+    order = mjcf.body_order(chain(5))
+    assert order in ([0, 1, 2, 3, 4], [4, 3, 2, 1, 0])  # a chain's order runs along it
+    assert mjcf.body_order(loading.load("module")) == [0]
+    config = loading.load("centaur")
+    assert sorted(mjcf.body_order(config)) == list(range(config.module_count))
+    element, _ = mjcf.mjcf_element(config)
+    written = [b.get("name") for b in element.find("worldbody").findall("body")]  # type: ignore[union-attr]
+    assert written == [config.modules[m] for m in mjcf.body_order(config)]
+
+    def stand(model: mujoco.MjModel) -> tuple[int, np.ndarray]:
+        data = mujoco.MjData(model)
+        data.qpos[:] = qpos_of(config, model, config.default_state)
+        data.ctrl[:] = [config.default_state[config.joint_index[model.actuator(a).name]] for a in range(model.nu)]
+        mujoco.mj_step(model, data, nstep=250)  # 1 s
+        bodies = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, module) for module in config.modules]
+        return int(data.solver_nnz[0]), data.xpos[bodies].copy()
+
+    ordered, ordered_positions = stand(mujoco.MjModel.from_xml_string(mjcf_text(config)))
+    monkeypatch.setattr(mjcf, "body_order", lambda config: list(range(config.module_count)))
+    own, own_positions = stand(mujoco.MjModel.from_xml_string(mjcf_text(config)))
+    assert ordered < 0.9 * own
+    np.testing.assert_allclose(ordered_positions, own_positions, atol=1e-6)

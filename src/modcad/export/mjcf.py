@@ -35,6 +35,9 @@ Settings, and why:
   friction (tyre or body).
 - Newton solver, 10 iterations (5 line-search): a step converges in one or two iterations when
   nothing hits; the cap only matters in collisions.
+- Modules in the order of :func:`body_order` (reverse Cuthill–McKee elimination of the welds'
+  graph): the same model, with less fill in the Newton solver's factor, so faster steps (the
+  centaur's walk about 13%).
 - Welds: ``solref`` 8 ms (two steps, MuJoCo's lower bound) and ``solimp`` 0.99–0.999. MuJoCo's soft
   constraints are as stiff as the bodies they join are heavy, and a module's parts are light: with
   the default impedance (0.9–0.95) a weld bent 2–3° under the centaur's torso (about 40 N·m/rad)
@@ -53,7 +56,9 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+import scipy.sparse
 from numpy.typing import NDArray
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from modcad import naming
 from modcad.configuration.configuration import Configuration
@@ -220,12 +225,14 @@ def mjcf_element(config: Configuration, props: Sequence[Prop] = ()) -> tuple[ET.
     free_bodies: list[str] = []
     link_bodies: list[tuple[str, ...]] = []
     connection_index = {c: k for k, c in enumerate(config.connections)}
-    for m, (module, module_type) in enumerate(zip(config.modules, config.module_types, strict=True)):
+    for module, module_type in zip(config.modules, config.module_types, strict=True):
+        free_bodies.append(module)
+        link_bodies.append(tuple(link_name(module, link) for link in module_type.link_names))
+    for m in body_order(config):
+        module, module_type = config.modules[m], config.module_types[m]
         body = ET.SubElement(world, "body", name=module)
         _pose(body, solution.module_poses[0, m])
         ET.SubElement(body, "freejoint", name=f"{module}.free")
-        free_bodies.append(module)
-        link_bodies.append(tuple(link_name(module, link) for link in module_type.link_names))
         _module_bodies(body, module, module_type, module_type.link_names[0], actuators)
     equality = ET.SubElement(root, "equality")
     contact = ET.SubElement(root, "contact")
@@ -262,6 +269,24 @@ def mjcf_element(config: Configuration, props: Sequence[Prop] = ()) -> tuple[ET.
         props=tuple(f"prop:{p.name}" for p in props if not p.fixed),
     )
     return root, mapping
+
+
+def body_order(config: Configuration) -> list[int]:
+    """The modules (indices) in the order their bodies are written: Cuthill–McKee order of the graph of
+    connections, so that MuJoCo's Newton solver, which factorizes its Hessian (mass matrix plus the
+    constraints' terms) from the last degree of freedom to the first in the order of the bodies,
+    eliminates them in reverse Cuthill–McKee order. Each module is its own tree and each weld couples
+    the two modules it joins; in this order the factor has less fill than in the design's own order
+    (the centaur's Hessian factor 8,610 entries instead of 10,242, the walkbot's 5,571 instead of
+    6,568) and a step takes less time, with the same physics."""
+    count = config.module_count
+    index = config.module_index
+    pairs = [(index[naming.owner(c.face_a)], index[naming.owner(c.face_b)]) for c in config.connections]
+    if not pairs:
+        return list(range(count))
+    a, b = np.array(pairs, dtype=np.int64).T
+    graph = scipy.sparse.csr_matrix((np.ones(2 * a.size), (np.concatenate([a, b]), np.concatenate([b, a]))), shape=(count, count))
+    return [int(m) for m in reverse_cuthill_mckee(graph, symmetric_mode=True)[::-1]]
 
 
 def _module_bodies(
