@@ -549,12 +549,8 @@ def _check_connection(config: Configuration, connection: Connection) -> None:
 
 def _own_faces(config: Configuration) -> NDArray[np.int64] | None:
     """:meth:`FaceTable.connection_faces` of the own connections, or None (not an error) if one names no face."""
-    paths = [face for c in config.own_connections for face in (c.face_a, c.face_b)]
-    if not all(isinstance(face, str) for face in paths):
-        return None
-    index = config.face_table.index
-    rows = [index.get(face, -1) for face in paths]
-    return None if -1 in rows else np.array(rows, dtype=np.int64).reshape(-1, 2)
+    rows = config.face_table.face_rows(config.own_connections)
+    return None if -1 in rows else rows
 
 
 def _all_connections_pass(config: Configuration, faces: NDArray[np.int64]) -> bool:

@@ -90,12 +90,18 @@ class FaceTable:
     def connection_faces(self, config: Configuration, connections: Sequence[Connection]) -> NDArray[np.int64]:
         """The rows of each connection's two faces, (C, 2); a face that is not one of ``config``'s raises
         what :meth:`Configuration.resolve_face` says of it (the first such, face_a before face_b)."""
-        index = self.index
-        out = [index.get(face, -1) for c in connections for face in (c.face_a, c.face_b)]
-        if -1 in out:
-            position = out.index(-1)
+        rows = self.face_rows(connections)
+        if -1 in rows:
+            position = int(np.argmax(rows.reshape(-1) == -1))
             connection = connections[position // 2]
             self.row(config, connection.face_b if position % 2 else connection.face_a)
+        return rows
+
+    def face_rows(self, connections: Sequence[Connection]) -> NDArray[np.int64]:
+        """The rows of each connection's two faces, (C, 2), −1 for a face (or anything else) that is not
+        one of the table's."""
+        index = self.index
+        out = [index.get(face, -1) if isinstance(face, str) else -1 for c in connections for face in (c.face_a, c.face_b)]
         return np.array(out, dtype=np.int64).reshape(-1, 2)
 
     def pairs(self, faces: NDArray[np.int64]) -> tuple[list[tuple[int, int]], NDArray[np.int64]]:
