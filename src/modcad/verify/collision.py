@@ -267,14 +267,23 @@ class CollisionModel:
     @cached_property
     def _tree(self) -> tuple[NDArray[np.int64], list[tuple[int, int] | None], NDArray[np.int64]]:
         """Parent module, (parent link, own link) of the joining edge, and depth, of every module."""
-        count = self.config.module_count
+        count, kinematics, table = self.config.module_count, self.config.kinematics, self.config.face_table
         parent = np.full(count, -1)
         links: list[tuple[int, int] | None] = [None] * count
         depth = np.zeros(count, dtype=np.int64)
-        for e in self.config.kinematics.tree_edges:
-            parent[e.child] = e.parent
-            links[e.child] = (e.parent_link, e.child_link)
-            depth[e.child] = depth[e.parent] + 1
+        _, parent_faces, child_faces = kinematics.edge_faces  # the tree's edges first, parents before children
+        tree = slice(0, kinematics.tree_edge_count)
+        parents, children = parent_faces[tree], child_faces[tree]
+        for p, c, pl, cl in zip(
+            table.module[parents].tolist(),
+            table.module[children].tolist(),
+            table.link[parents].tolist(),
+            table.link[children].tolist(),
+            strict=True,
+        ):
+            parent[c] = p
+            links[c] = (pl, cl)
+            depth[c] = depth[p] + 1
         return parent, links, depth
 
     def path(self, i: int, j: int) -> tuple[list[int], int]:
