@@ -216,12 +216,10 @@ def _moves_ground_contacts(config: Configuration, run: Run) -> bool:
     on_ground: NDArray[np.bool_] = link_contact(config, contacts(config, solution))[0]
     touching: NDArray[np.bool_] = np.any(on_ground, axis=0)  # (links,): ever on the ground
     model = LoadModel(config)  # its joint cuts know each joint's far side, as links in depth-first order
+    cuts = model.cuts
     return any(
-        cut.kind == "joint"
-        and cut.joint is not None
-        and moved[config.joint_index[cut.joint]]
-        and touching[model.order[cut.first : cut.last]].any()
-        for cut in model.cuts
+        cut.joint is not None and moved[config.joint_index[cut.joint]] and touching[model.order[cut.first : cut.last]].any()
+        for cut in (cuts[int(k)] for k in np.flatnonzero(cuts.kinds == "joint"))  # made only for the joints
     )
 
 
