@@ -103,8 +103,9 @@ def test_a_designs_models_and_a_state_check_run_with_the_collector_paused_a_beha
     assert seen == {"building": False, "checking": False} and gc.isenabled()
     from modcad.loading import load
 
-    verify_module.verify(load("module"), "drive")
-    assert seen["running"] is True and gc.isenabled()
+    seen.clear()
+    verify_module.verify(load("module"), "drive")  # a new design: its models are built first
+    assert seen == {"building": False, "running": True} and gc.isenabled()
 
 
 def test_designs_made_by_rule_are_made_with_the_collector_paused(monkeypatch: pytest.MonkeyPatch) -> None:

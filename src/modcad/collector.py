@@ -7,7 +7,9 @@ that this work does not make: on a 10,000-module lattice two such walks took a q
 of its first check. :func:`collector_paused` holds collections off while a design is composed (and
 made by rule, :mod:`modcad.configuration.generated`), while its models are built and while one state of
 it is checked: bounded work, never a behavior check, whose samples have no bound. Any garbage made
-meanwhile is collected at the first collection after it.
+meanwhile is collected at the first collection after it. The pause is the whole process's: work on
+another thread meanwhile (in the studio, a behavior check beside a fix search's state checks) runs
+without collections until the last open pause ends.
 """
 
 from __future__ import annotations

@@ -144,10 +144,16 @@ def test_modules_are_written_in_an_order_whose_newton_factor_is_smaller_with_the
     in the design's own order, and a second of standing moves every module the same to rounding."""
 
     import modcad.export.mjcf as mjcf
+    from modcad import compose, module_configuration
     from modcad.configuration.generated import chain
+    from modcad.modules import load_module_type
 
-    order = mjcf.body_order(chain(5))
-    assert order in ([0, 1, 2, 3, 4], [4, 3, 2, 1, 0])  # a chain's order runs along it
+    module = module_configuration(load_module_type())
+    listed = ["m2", "m0", "m4", "m1", "m3"]  # a chain m0 - m1 - m2 - m3 - m4, its parts listed out of its order
+    scrambled = compose([(m, module) for m in listed], [(f"m{i}.front", f"m{i + 1}.back", 0) for i in range(4)])
+    along = [scrambled.modules[m] for m in mjcf.body_order(scrambled)]
+    assert along in (["m0", "m1", "m2", "m3", "m4"], ["m4", "m3", "m2", "m1", "m0"])  # it runs along the chain
+    assert mjcf.body_order(chain(5)) in ([0, 1, 2, 3, 4], [4, 3, 2, 1, 0])
     assert mjcf.body_order(loading.load("module")) == [0]
     config = loading.load("centaur")
     assert sorted(mjcf.body_order(config)) == list(range(config.module_count))

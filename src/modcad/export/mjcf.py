@@ -36,7 +36,7 @@ Settings, and why:
 - Newton solver, 10 iterations (5 line-search): a step converges in one or two iterations when
   nothing hits; the cap only matters in collisions.
 - Modules in the order of :func:`body_order` (reverse Cuthill–McKee elimination of the welds'
-  graph): the same model, with less fill in the Newton solver's factor, so faster steps (the
+  graph): the same physics, with less fill in the Newton solver's factor, so faster steps (the
   centaur's walk about 13%).
 - Welds: ``solref`` 8 ms (two steps, MuJoCo's lower bound) and ``solimp`` 0.99–0.999. MuJoCo's soft
   constraints are as stiff as the bodies they join are heavy, and a module's parts are light: with
@@ -280,11 +280,9 @@ def body_order(config: Configuration) -> list[int]:
     (the centaur's Hessian factor 8,610 entries instead of 10,242, the walkbot's 5,571 instead of
     6,568) and a step takes less time, with the same physics."""
     count = config.module_count
-    index = config.module_index
-    pairs = [(index[naming.owner(c.face_a)], index[naming.owner(c.face_b)]) for c in config.connections]
-    if not pairs:
+    a, b = config.face_table.module[config.connection_faces].T  # the modules each connection joins
+    if not a.size:
         return list(range(count))
-    a, b = np.array(pairs, dtype=np.int64).T
     graph = scipy.sparse.csr_matrix((np.ones(2 * a.size), (np.concatenate([a, b]), np.concatenate([b, a]))), shape=(count, count))
     return [int(m) for m in reverse_cuthill_mckee(graph, symmetric_mode=True)[::-1]]
 
