@@ -101,10 +101,11 @@ def test_a_designs_models_and_a_state_check_run_with_the_collector_paused_a_beha
     monkeypatch.setattr(verify_module, "_verify_run", running)
     verify_module.verify(design)
     assert seen == {"building": False, "checking": False} and gc.isenabled()
-    from modcad.loading import load
-
+    spinning = compose(  # a new design (its models not built yet) with a behavior of its own
+        [("a", module), ("b", module)], [("a.front", "b.back", 0)], behaviors={"roll": "spin(a.left, 138deg/s, for=1s)"}
+    )
     seen.clear()
-    verify_module.verify(load("module"), "drive")  # a new design: its models are built first
+    verify_module.verify(spinning, "roll")
     assert seen == {"building": False, "running": True} and gc.isenabled()
 
 
