@@ -29,6 +29,20 @@ def _times(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:  # pragma: no
     out[3, 0], out[3, 1], out[3, 2], out[3, 3] = 0.0, 0.0, 0.0, 1.0
 
 
+@njit(cache=True, inline="always")
+def link_pose(  # pragma: no cover - compiled
+    module_poses: np.ndarray, local: np.ndarray, s: int, m: int, li: int, out: np.ndarray
+) -> None:
+    """``out`` (3 × 4) = the first three rows of link ``li`` of module ``m``'s world pose in state ``s``:
+    ``module_poses[s, m] @ local[s, m, li]`` as :func:`_times` forms it, read in place (a view of each
+    matrix costs more than the product)."""
+    for i in range(3):
+        a0, a1, a2, a3 = module_poses[s, m, i, 0], module_poses[s, m, i, 1], module_poses[s, m, i, 2], module_poses[s, m, i, 3]
+        for j in range(3):
+            out[i, j] = a0 * local[s, m, li, 0, j] + a1 * local[s, m, li, 1, j] + a2 * local[s, m, li, 2, j]
+        out[i, 3] = a0 * local[s, m, li, 0, 3] + a1 * local[s, m, li, 1, 3] + a2 * local[s, m, li, 2, 3] + a3
+
+
 @njit(cache=True)
 def turned_kernel(turn: np.ndarray, poses: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover - compiled
     """``out = turn @ poses`` for a rigid ``turn`` (4 × 4) and rigid ``poses`` (N, M, 4, 4), pose by pose (a
@@ -183,16 +197,7 @@ def shape_frames_kernel(  # pragma: no cover - compiled
     for s in range(module_poses.shape[0]):
         for k in range(module.shape[0]):
             m, li = module[k], link[k]
-            for i in range(3):
-                a0, a1, a2, a3 = (
-                    module_poses[s, m, i, 0],
-                    module_poses[s, m, i, 1],
-                    module_poses[s, m, i, 2],
-                    module_poses[s, m, i, 3],
-                )
-                for j in range(3):
-                    pose[i, j] = a0 * local[s, m, li, 0, j] + a1 * local[s, m, li, 1, j] + a2 * local[s, m, li, 2, j]
-                pose[i, 3] = a0 * local[s, m, li, 0, 3] + a1 * local[s, m, li, 1, 3] + a2 * local[s, m, li, 2, 3] + a3
+            link_pose(module_poses, local, s, m, li, pose)
             for i in range(3):
                 p0, p1, p2 = pose[i, 0], pose[i, 1], pose[i, 2]
                 centres[s, k, i] = (p0 * centre[k, 0] + p1 * centre[k, 1] + p2 * centre[k, 2]) + pose[i, 3]

@@ -21,6 +21,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from modcad.configuration.kernels import link_pose
+
 GRAVITY = 9.81
 PINV_RCOND = 1e-15  # NumPy's default for pinv
 
@@ -239,20 +241,11 @@ def loads_kernel(  # noqa: PLR0913, PLR0915  # pragma: no cover - compiled
     spare = np.empty((size, size))
     for s in range(n):
         # Every link's pose, and its centre of mass in the world.
-        for g in range(links):  # the link's local pose read once, before any store (which might alias it)
-            m, li = link_module[g], link_local[g]
-            l00, l01, l02, l03 = local[s, m, li, 0, 0], local[s, m, li, 0, 1], local[s, m, li, 0, 2], local[s, m, li, 0, 3]
-            l10, l11, l12, l13 = local[s, m, li, 1, 0], local[s, m, li, 1, 1], local[s, m, li, 1, 2], local[s, m, li, 1, 3]
-            l20, l21, l22, l23 = local[s, m, li, 2, 0], local[s, m, li, 2, 1], local[s, m, li, 2, 2], local[s, m, li, 2, 3]
+        for g in range(links):
+            link_pose(module_poses, local, s, link_module[g], link_local[g], pose[g])
             c0, c1, c2 = local_com[g, 0], local_com[g, 1], local_com[g, 2]
             for i in range(3):
-                a0, a1, a2 = module_poses[s, m, i, 0], module_poses[s, m, i, 1], module_poses[s, m, i, 2]
-                r0 = a0 * l00 + a1 * l10 + a2 * l20
-                r1 = a0 * l01 + a1 * l11 + a2 * l21
-                r2 = a0 * l02 + a1 * l12 + a2 * l22
-                t = (a0 * l03 + a1 * l13 + a2 * l23) + module_poses[s, m, i, 3]
-                pose[g, i, 0], pose[g, i, 1], pose[g, i, 2], pose[g, i, 3] = r0, r1, r2, t
-                com[g, i] = (r0 * c0 + r1 * c1 + r2 * c2) + t
+                com[g, i] = (pose[g, i, 0] * c0 + pose[g, i, 1] * c1 + pose[g, i, 2] * c2) + pose[g, i, 3]
             mass[g] = link_mass[g]
         if with_payload:
             for m in range(modules):
