@@ -351,14 +351,14 @@ def test_a_rings_arc_and_grip_follow_its_turns() -> None:
     assert np.linalg.norm(points - centre, axis=1) == pytest.approx([radius] * 3)
     assert points[0] == pytest.approx(centre + radius * tilt.base[:, 1])  # the arc's start, on the ring's y axis
     assert points[2] == pytest.approx(centre + radius * tilt.base[:, 2])  # its end, on its z axis
-    assert handles.grip_point("m1.tilt") == pytest.approx(centre + tilt.base @ np.array(JointHandles.grip(tilt.n)))
+    assert points[1] == pytest.approx(centre + tilt.base @ np.array(JointHandles.grip(tilt.n)))  # its middle: the grip
     assert np.abs(tangents @ tilt.base[:, 0]) == pytest.approx([0.0] * 3, abs=1e-12)  # in the ring's plane
     turn = 1e-6  # a turn of the ring that takes the joint's angle up: by the handle's sign
     _drag(tilt.control, tilt.base, tilt.sign * turn, "update")
     moved = handles.arc("m1.tilt", [0.0, math.pi / 4, math.pi / 2])[0]
     assert (moved - points) / (radius * turn) == pytest.approx(tangents, abs=1e-5)
     w, x, y, z = tilt.control.wxyz
-    assert handles.grip_tangent("m1.tilt") == pytest.approx(tangents[1], abs=1e-5)
+    assert handles.arc("m1.tilt", [math.pi / 4])[1][0] == pytest.approx(tangents[1], abs=1e-5)
     assert Rotation.from_quat([x, y, z, w]).as_matrix()[:, 0] == pytest.approx(tilt.base[:, 0])  # about its axis
 
 

@@ -207,15 +207,6 @@ class JointHandles:
         tangent = handle.sign * np.cross(now[:, 0], radial)
         return np.asarray(handle.control.position) + radial, tangent / np.linalg.norm(tangent, axis=1, keepdims=True)
 
-    def grip_point(self, joint: str) -> Array:
-        """Where to grab ``joint``'s ring, in the world."""
-        return self.arc(joint, [math.pi / 4])[0][0]
-
-    def grip_tangent(self, joint: str) -> Array:
-        """The direction (a unit vector, in the world) in which the grip point moves when the ring turns
-        ``joint``'s angle up: along the ring, with the sign of the handle."""
-        return self.arc(joint, [math.pi / 4])[1][0]
-
     def _dragged(self, handle: Handle) -> Callable[[Any], None]:
         def dragged(event: Any) -> None:
             def turn_joint() -> None:
